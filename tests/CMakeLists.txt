@@ -1,0 +1,41 @@
+# One doctest executable per pipeline stage (few executables keep the header-only build fast).
+# Each suite is every tests/<area>/*.cpp plus the shared main; a precompiled header (tests/pch.hpp)
+# carries doctest, Eigen and the standard library.
+find_package(doctest REQUIRED)
+
+add_library(hexgen_test_main OBJECT main.cpp)
+target_link_libraries(hexgen_test_main PRIVATE doctest::doctest hexgen::hexgen)
+target_precompile_headers(hexgen_test_main PRIVATE pch.hpp)
+# main.cpp defines DOCTEST_CONFIG_IMPLEMENT_WITH_MAIN before including doctest: no PCH there.
+set_source_files_properties(main.cpp PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
+
+find_program(HEXGEN_PYTHON3 NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+find_program(HEXGEN_GMSH gmsh)
+
+function(hexgen_add_test_suite area)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/*.cpp)
+  if(NOT sources)
+    return()
+  endif()
+  set(target hexgen_tests_${area})
+  add_executable(${target} ${sources} $<TARGET_OBJECTS:hexgen_test_main>)
+  hexgen_project_options(${target})
+  target_link_libraries(${target} PRIVATE doctest::doctest)
+  target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_precompile_headers(${target} REUSE_FROM hexgen_test_main)
+  target_compile_definitions(${target} PRIVATE
+    HEXGEN_DATA_DIR="${HEXGEN_DATA_DIR}"
+    HEXGEN_PYTHON3="${HEXGEN_PYTHON3}"
+    HEXGEN_GMSH="${HEXGEN_GMSH}"
+    HEXGEN_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp_${area}"
+    HEXGEN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/tmp_${area})
+  add_test(NAME ${area} COMMAND ${target})
+  set_tests_properties(${area} PROPERTIES TIMEOUT 600)
+endfunction()
+
+foreach(area core io quality geometry tree conform boundary pipeline features)
+  hexgen_add_test_suite(${area})
+endforeach()
+
+add_subdirectory(package)

@@ -1,0 +1,5 @@
+cmake_minimum_required(VERSION 3.21)
+project(hexgen_consumer LANGUAGES CXX)
+find_package(hexgen 0.1 REQUIRED)
+add_executable(app ../app.cpp)
+target_link_libraries(app PRIVATE hexgen::hexgen)

@@ -1,0 +1,20 @@
+# Configures, builds and runs a consumer project (called by ctest, see CMakeLists.txt).
+file(REMOVE_RECURSE ${WORK})
+file(MAKE_DIRECTORY ${WORK})
+function(step)
+  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "step failed (${rc}): ${ARGN}\n${out}\n${err}")
+  endif()
+endfunction()
+if(MODE STREQUAL "install")
+  step(${CMAKE_COMMAND} --install ${HEXGEN_BINARY_DIR} --prefix ${WORK}/prefix)
+  step(${CMAKE_COMMAND} -S ${CONSUMER_SOURCE} -B ${WORK}/build -DCMAKE_BUILD_TYPE=Release
+       -DCMAKE_PREFIX_PATH=${WORK}/prefix)
+else()
+  step(${CMAKE_COMMAND} -S ${CONSUMER_SOURCE} -B ${WORK}/build -DCMAKE_BUILD_TYPE=Release
+       -DHEXGEN_SOURCE_DIR=${HEXGEN_SOURCE_DIR})
+endif()
+step(${CMAKE_COMMAND} --build ${WORK}/build)
+step(${WORK}/build/app ${WORK}/out.vtu)
+message(STATUS "consumer ran")

@@ -1,0 +1,5 @@
+cmake_minimum_required(VERSION 3.21)
+project(hexgen_subdir_consumer LANGUAGES CXX)
+add_subdirectory(${HEXGEN_SOURCE_DIR} hexgen EXCLUDE_FROM_ALL)
+add_executable(app ../app.cpp)
+target_link_libraries(app PRIVATE hexgen::hexgen)
