@@ -1,0 +1,60 @@
+// hexgen/core/parallel.hpp
+// parallel_for: a deterministic static-partition parallel loop over [0, n) on a given number of threads.
+//
+// threads <= 0 means std::thread::hardware_concurrency(). Block b of the partition always covers the same
+// indices for a given (n, threads), and the body must not depend on which thread runs it, so results are
+// the same on any thread count when the body writes only to index-owned slots. Exceptions thrown by the
+// body are re-thrown on the calling thread (the first one, by block order).
+#pragma once
+#include <algorithm>
+#include <cstddef>
+#include <exception>
+#include <thread>
+#include <vector>
+
+#include "config.hpp"
+
+HEXGEN_NAMESPACE_BEGIN
+
+/// Resolves a requested thread count (<= 0: all hardware threads).
+inline int resolve_threads(int threads) {
+    if (threads > 0) return threads;
+    unsigned h = std::thread::hardware_concurrency();
+    return h == 0 ? 1 : static_cast<int>(h);
+}
+
+/// Calls body(begin, end, block) for contiguous blocks of [0, n); blocks run in parallel.
+template <class Body>
+void parallel_blocks(std::size_t n, int threads, Body&& body, std::size_t min_block = 1024) {
+    const int t = std::max(1, std::min<int>(resolve_threads(threads), static_cast<int>((n + min_block - 1) / std::max<std::size_t>(min_block, 1))));
+    if (t <= 1 || n == 0) {
+        if (n) body(std::size_t{0}, n, 0);
+        return;
+    }
+    std::vector<std::exception_ptr> errors(t);
+    std::vector<std::thread> pool;
+    pool.reserve(t - 1);
+    auto run = [&](int b) {
+        const std::size_t lo = n * b / t, hi = n * (b + 1) / t;
+        try {
+            body(lo, hi, b);
+        } catch (...) {
+            errors[b] = std::current_exception();
+        }
+    };
+    for (int b = 1; b < t; ++b) pool.emplace_back(run, b);
+    run(0);
+    for (auto& th : pool) th.join();
+    for (auto& e : errors)
+        if (e) std::rethrow_exception(e);
+}
+
+/// Calls body(i) for every i in [0, n), in parallel blocks.
+template <class Body>
+void parallel_for(std::size_t n, int threads, Body&& body, std::size_t min_block = 1024) {
+    parallel_blocks(n, threads, [&](std::size_t lo, std::size_t hi, int) {
+        for (std::size_t i = lo; i < hi; ++i) body(i);
+    }, min_block);
+}
+
+HEXGEN_NAMESPACE_END
