@@ -11,6 +11,8 @@
 //   hexes[c]    the 8 vertices of leaf c in VTK order, positive (right-handed).
 //   level[c]    refinement level of leaf c (roots are level 0).
 //   leaf[c]     the tree's handle of leaf c, to ask the tree to split it (valid until the tree changes).
+//   parent[c]   an id of leaf c's parent cell, equal for the 8 siblings and unique in the tree (-1 for a root).
+//   root[c]     index of the root cell leaf c descends from.
 // Vertices are those of the leaves' corners only: a hanging node (a fine corner in the middle of a coarse
 // edge or face) is a vertex of the fine leaves and not of the coarse one.
 #pragma once
@@ -33,6 +35,8 @@ struct LeafMesh {
     std::vector<Hex> hexes;
     std::vector<std::int8_t> level;
     std::vector<std::int32_t> leaf;
+    std::vector<std::int64_t> parent;
+    std::vector<std::int32_t> root;
 
     Index num_vertices() const { return static_cast<Index>(keys.size()); }
     Index num_leaves() const { return static_cast<Index>(hexes.size()); }
