@@ -1,0 +1,349 @@
+// hexgen/boundary/buffer_zone.hpp
+// Buffer-zone clearance (paper Sec. 2.3, Fig. 7 a-c): from a conforming hex mesh covering the surface's
+// region, keep the "core": the hexes well inside the surface, with a boundary that is a closed 2-manifold.
+//
+// Input:  a conforming HexMesh (every interior face shared by exactly two hexes, no hanging node), and a
+//         surface object with signed_distance(p) (negative inside; e.g. geometry/SurfaceIndex).
+// Output: BufferZoneResult { HexMesh core (compacted points, cell_attributes carried over, boundary quads
+//         outward), hex_origin / point_origin (index in the input mesh), BufferZoneReport }.
+//
+// Rules, applied in this order and repeated until nothing changes:
+//  1. distance: a vertex v is "near" when signed_distance(v) > -eps_s(v), eps_s(v) = eps_factor *
+//     max(size of the hexes sharing v) (size = mean edge length; eps_factor = 1/2 as in the paper).
+//     Every hex with a near vertex is deleted (this also deletes every hex outside the surface), and so is
+//     a hex whose centroid is outside (a thin hole through the middle of a cell).
+//  2. weak attachment: a hex sharing at most one face with other kept hexes is deleted (it is attached to
+//     the rest only by a face, an edge or a vertex; Fig. 7 a, b).
+//  3. non-manifold boundary: for every boundary edge used by more than two boundary quads and every
+//     boundary vertex whose boundary quads form more than one fan (Fig. 7 c), the kept hexes around that
+//     edge / vertex are split into groups connected through faces containing it; the largest group stays
+//     (ties: the group with the smallest hex id) and the others are deleted. If they form one group (the
+//     empty side is what is pinched) all of them are deleted.
+//  4. components: face-connected components of fewer than min_component_hexes hexes are deleted (default 8:
+//     smaller pieces cannot carry a buffer layer of sensible quality). Larger components are always kept,
+//     so separate input components and handles that the mesh resolves survive.
+// The result is deterministic (no dependence on thread count): every round decides on the whole current
+// state, then deletes.
+//
+// Usage:
+//   SurfaceIndex index(surface);
+//   BufferZoneResult z = clear_buffer_zone(conformed_mesh, index, {.threads = 2});
+//   // z.core.boundary is a closed 2-manifold quad surface, z.report says what was removed and why.
+#pragma once
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <numeric>
+#include <vector>
+
+#include "../core/hex_mesh.hpp"
+#include "../core/parallel.hpp"
+#include "../core/progress.hpp"
+#include "detail/hex_adjacency.hpp"
+
+HEXGEN_NAMESPACE_BEGIN
+
+struct BufferZoneOptions {
+    /// eps_s(v) = eps_factor * max(size of hexes at v). Default 0.5 (paper). Must be >= 0.
+    double eps_factor = 0.5;
+    /// Face-connected core components with fewer hexes are removed. Default 8.
+    Index min_component_hexes = 8;
+    /// Safety cap on cleanup rounds (each round removes at least one hex). Default 10000.
+    int max_rounds = 10000;
+    /// Threads for the distance queries (<= 0: all hardware threads). Default 1.
+    int threads = 1;
+    /// Progress callback (stage name "buffer_zone").
+    Progress progress{};
+};
+
+struct BufferZoneReport {
+    Index input_hexes = 0;
+    Index removed_near = 0;          ///< rule 1: outside or closer than eps_s
+    Index removed_weak = 0;          ///< rule 2: attached by <= 1 face
+    Index removed_non_manifold = 0;  ///< rule 3
+    Index removed_small = 0;         ///< rule 4: tiny components
+    int rounds = 0;                  ///< cleanup rounds run
+    Index components = 0;            ///< face-connected components of the core
+    Index core_hexes = 0;
+    Index boundary_quads = 0;
+};
+
+struct BufferZoneResult {
+    HexMesh core;
+    std::vector<Index> hex_origin;    ///< core hex -> input hex
+    std::vector<Index> point_origin;  ///< core point -> input point
+    BufferZoneReport report;
+};
+
+namespace detail {
+
+struct BoundaryFace {
+    Index hex;
+    int face;
+};
+
+/// Boundary faces of the kept set, in (hex, face) order.
+inline std::vector<BoundaryFace> kept_boundary(const HexMesh& m, const std::vector<Index>& nb, const std::vector<std::uint8_t>& keep) {
+    std::vector<BoundaryFace> r;
+    for (Index h = 0; h < m.num_hexes(); ++h) {
+        if (!keep[h]) continue;
+        for (int f = 0; f < 6; ++f) {
+            const Index g = nb[6 * h + f];
+            if (g == invalid_index || !keep[g]) r.push_back({h, f});
+        }
+    }
+    return r;
+}
+
+/// Groups `kept` hexes (ascending ids) through faces that contain all of `verts`; marks for deletion
+/// all but the largest group (or all when there is one group).
+inline void resolve_pinch(const HexMesh& m, const std::vector<Index>& nb, const std::vector<Index>& kept,
+                          std::span<const Index> verts, std::vector<std::uint8_t>& kill, SmallUnionFind& uf) {
+    const int n = static_cast<int>(kept.size());
+    if (n == 0) return;
+    uf.reset(n);
+    for (int i = 0; i < n; ++i) {
+        const Index h = kept[i];
+        for (int f = 0; f < 6; ++f) {
+            const Quad q = m.face(h, f);
+            bool has_all = true;
+            for (Index v : verts) has_all = has_all && std::find(q.begin(), q.end(), v) != q.end();
+            if (!has_all) continue;
+            const Index g = nb[6 * h + f];
+            if (g == invalid_index) continue;
+            auto it = std::lower_bound(kept.begin(), kept.end(), g);
+            if (it != kept.end() && *it == g) uf.unite(i, static_cast<int>(it - kept.begin()));
+        }
+    }
+    std::vector<int> size(n, 0);
+    for (int i = 0; i < n; ++i) ++size[uf.find(i)];
+    int best = -1, groups = 0;
+    for (int i = 0; i < n; ++i)
+        if (size[i] > 0) {
+            ++groups;
+            if (best < 0 || size[i] > size[best]) best = i;
+        }
+    for (int i = 0; i < n; ++i)
+        if (groups == 1 || uf.find(i) != best) kill[kept[i]] = 1;
+}
+
+}  // namespace detail
+
+/// Buffer-zone clearance of a conforming hex mesh against a surface (see the header comment).
+template <class Surface>
+BufferZoneResult clear_buffer_zone(const HexMesh& mesh, const Surface& surface, const BufferZoneOptions& opt = {}) {
+    using namespace detail;
+    if (!(opt.eps_factor >= 0)) throw Error("buffer zone: eps_factor must be >= 0");
+    BufferZoneResult res;
+    auto& rep = res.report;
+    const Index nh = mesh.num_hexes();
+    const std::size_t np = mesh.points.size();
+    rep.input_hexes = nh;
+    opt.progress.report("buffer_zone", 0.0);
+
+    const VertexHexes vh = vertex_hexes(mesh);
+    const std::vector<Index> nb = face_neighbors(mesh, vh, opt.threads);
+    std::vector<double> size(nh);
+    parallel_for(nh, opt.threads, [&](std::size_t h) { size[h] = hex_size(mesh, static_cast<Index>(h)); });
+
+    // rule 1: distances of the vertices
+    std::vector<double> dist(np);
+    signed_distances(surface, std::span<const Point>(mesh.points), std::span<double>(dist), opt.threads);
+    opt.progress.report("buffer_zone", 0.5);
+    std::vector<std::uint8_t> near(np, 0);
+    parallel_for(np, opt.threads, [&](std::size_t v) {
+        double s = 0;
+        for (Index h : vh.of(static_cast<Index>(v))) s = std::max(s, size[h]);
+        near[v] = !(dist[v] < -opt.eps_factor * s);  // NaN counts as near
+    });
+    std::vector<std::uint8_t> keep(nh, 0);
+    std::vector<Index> need_centre;
+    for (Index h = 0; h < nh; ++h) {
+        bool ok = true, certified = false;
+        const Point c = hex_centroid(mesh, h);
+        for (Index v : mesh.hexes[h]) {
+            ok = ok && !near[v];
+            // the ball of radius |d(v)| around an inside vertex is inside: it certifies the centroid
+            certified = certified || (-dist[v] > (mesh.points[v] - c).norm());
+        }
+        keep[h] = ok;
+        if (ok && !certified) need_centre.push_back(h);
+    }
+    if (!need_centre.empty()) {
+        std::vector<Point> cs(need_centre.size());
+        for (std::size_t i = 0; i < cs.size(); ++i) cs[i] = hex_centroid(mesh, need_centre[i]);
+        std::vector<double> dc(cs.size());
+        signed_distances(surface, std::span<const Point>(cs), std::span<double>(dc), opt.threads);
+        for (std::size_t i = 0; i < cs.size(); ++i)
+            if (!(dc[i] < 0)) keep[need_centre[i]] = 0;
+    }
+    for (Index h = 0; h < nh; ++h) rep.removed_near += !keep[h];
+
+    // rules 2-4, repeated
+    std::vector<std::uint8_t> kill(nh, 0);
+    std::vector<Index> kept_here;
+    SmallUnionFind uf;
+    std::vector<std::uint64_t> edge_keys;
+    std::vector<std::pair<Index, Index>> vq;  // (vertex, boundary quad)
+    std::vector<std::uint8_t> bad_vertex(np, 0);
+    for (;;) {
+        if (++rep.rounds > opt.max_rounds) throw Error("buffer zone: cleanup did not converge");
+        opt.progress.report("buffer_zone", 0.5 + 0.5 * (1.0 - 1.0 / (1 + rep.rounds)));
+        // rule 2
+        Index weak = 0;
+        for (Index h = 0; h < nh; ++h) {
+            if (!keep[h]) continue;
+            int k = 0;
+            for (int f = 0; f < 6; ++f) {
+                const Index g = nb[6 * h + f];
+                k += (g != invalid_index && keep[g]);
+            }
+            if (k <= 1) kill[h] = 1;
+        }
+        for (Index h = 0; h < nh; ++h)
+            if (kill[h]) {
+                keep[h] = 0;
+                kill[h] = 0;
+                ++weak;
+            }
+        rep.removed_weak += weak;
+        if (weak) continue;
+
+        // rule 3
+        const auto bf = kept_boundary(mesh, nb, keep);
+        edge_keys.clear();
+        vq.clear();
+        for (std::size_t i = 0; i < bf.size(); ++i) {
+            const Quad q = mesh.face(bf[i].hex, bf[i].face);
+            for (int k = 0; k < 4; ++k) {
+                const std::uint32_t a = static_cast<std::uint32_t>(q[k]), b = static_cast<std::uint32_t>(q[(k + 1) % 4]);
+                edge_keys.push_back((std::uint64_t(std::min(a, b)) << 32) | std::max(a, b));
+                vq.emplace_back(q[k], static_cast<Index>(i));
+            }
+        }
+        std::sort(edge_keys.begin(), edge_keys.end());
+        std::sort(vq.begin(), vq.end());
+        bool changed = false;
+        Index pinched = 0;
+        for (std::size_t i = 0; i < edge_keys.size();) {
+            std::size_t j = i;
+            while (j < edge_keys.size() && edge_keys[j] == edge_keys[i]) ++j;
+            if (j - i > 2) {
+                const Index e[2] = {static_cast<Index>(edge_keys[i] >> 32), static_cast<Index>(edge_keys[i] & 0xffffffffu)};
+                bad_vertex[e[0]] = bad_vertex[e[1]] = 1;  // handled by the edge, not again by the vertex
+                kept_here.clear();
+                for (Index h : vh.of(e[0]))
+                    if (keep[h] && hex_has(mesh.hexes[h], e[1])) kept_here.push_back(h);
+                resolve_pinch(mesh, nb, kept_here, std::span<const Index>(e, 2), kill, uf);
+                ++pinched;
+            }
+            i = j;
+        }
+        for (std::size_t i = 0; i < vq.size();) {
+            std::size_t j = i;
+            const Index v = vq[i].first;
+            while (j < vq.size() && vq[j].first == v) ++j;
+            if (!bad_vertex[v] && j - i > 1) {
+                // fans: quads at v linked when they share an edge (v, w)
+                const int n = static_cast<int>(j - i);
+                uf.reset(n);
+                std::vector<std::array<Index, 2>> w(n);
+                for (int a = 0; a < n; ++a) {
+                    const BoundaryFace& b = bf[vq[i + a].second];
+                    const Quad q = mesh.face(b.hex, b.face);
+                    const int k = static_cast<int>(std::find(q.begin(), q.end(), v) - q.begin());
+                    w[a] = {q[(k + 1) % 4], q[(k + 3) % 4]};
+                }
+                for (int a = 0; a < n; ++a)
+                    for (int b = a + 1; b < n; ++b)
+                        if (w[a][0] == w[b][0] || w[a][0] == w[b][1] || w[a][1] == w[b][0] || w[a][1] == w[b][1]) uf.unite(a, b);
+                int fans = 0;
+                for (int a = 0; a < n; ++a) fans += uf.find(a) == a;
+                if (fans > 1) {
+                    kept_here.clear();
+                    for (Index h : vh.of(v))
+                        if (keep[h]) kept_here.push_back(h);
+                    const Index vv[1] = {v};
+                    resolve_pinch(mesh, nb, kept_here, std::span<const Index>(vv, 1), kill, uf);
+                    ++pinched;
+                }
+            }
+            i = j;
+        }
+        for (const auto& [v, q] : vq) bad_vertex[v] = 0;
+        for (Index h = 0; h < nh; ++h)
+            if (kill[h]) {
+                keep[h] = 0;
+                kill[h] = 0;
+                ++rep.removed_non_manifold;
+                changed = true;
+            }
+        HEXGEN_ASSERT(changed || pinched == 0, "a non-manifold configuration was found but nothing was deleted");
+        if (changed) continue;
+
+        // rule 4: components
+        std::vector<Index> comp(nh, invalid_index), stack;
+        Index ncomp = 0, small = 0;
+        for (Index s = 0; s < nh; ++s) {
+            if (!keep[s] || comp[s] != invalid_index) continue;
+            std::vector<Index> members;
+            stack.assign(1, s);
+            comp[s] = ncomp;
+            while (!stack.empty()) {
+                const Index h = stack.back();
+                stack.pop_back();
+                members.push_back(h);
+                for (int f = 0; f < 6; ++f) {
+                    const Index g = nb[6 * h + f];
+                    if (g != invalid_index && keep[g] && comp[g] == invalid_index) {
+                        comp[g] = ncomp;
+                        stack.push_back(g);
+                    }
+                }
+            }
+            ++ncomp;
+            if (static_cast<Index>(members.size()) < opt.min_component_hexes) {
+                for (Index h : members) keep[h] = 0;
+                small += static_cast<Index>(members.size());
+                --ncomp;
+            }
+        }
+        rep.removed_small += small;
+        rep.components = ncomp;
+        if (small) continue;
+        break;
+    }
+
+    // compact
+    std::vector<Index> new_point(np, invalid_index), new_hex(nh, invalid_index);
+    HexMesh& core = res.core;
+    for (Index h = 0; h < nh; ++h) {
+        if (!keep[h]) continue;
+        new_hex[h] = static_cast<Index>(res.hex_origin.size());
+        res.hex_origin.push_back(h);
+        Hex H = mesh.hexes[h];
+        for (Index& v : H) {
+            if (new_point[v] == invalid_index) {
+                new_point[v] = static_cast<Index>(res.point_origin.size());
+                res.point_origin.push_back(v);
+                core.points.push_back(mesh.points[v]);
+            }
+            v = new_point[v];
+        }
+        core.hexes.push_back(H);
+    }
+    for (const auto& [name, values] : mesh.cell_attributes) {
+        if (values.size() != mesh.hexes.size()) continue;
+        auto& out = core.cell_attributes[name];
+        out.reserve(res.hex_origin.size());
+        for (Index h : res.hex_origin) out.push_back(values[h]);
+    }
+    for (const auto& b : kept_boundary(mesh, nb, keep))
+        core.boundary.push_back({core.face(new_hex[b.hex], b.face), new_hex[b.hex], static_cast<std::int8_t>(b.face), 0});
+    rep.core_hexes = core.num_hexes();
+    rep.boundary_quads = static_cast<Index>(core.boundary.size());
+    opt.progress.report("buffer_zone", 1.0);
+    return res;
+}
+
+HEXGEN_NAMESPACE_END

@@ -1,0 +1,109 @@
+// hexgen/boundary/detail/hex_adjacency.hpp (private)
+// Adjacency of a conforming HexMesh used by the boundary stages:
+//   VertexHexes      CSR list of the hexes around each vertex (offset[v] .. offset[v+1] in hexes)
+//   face_neighbors   for hex h and local face f, the other hex sharing that face (or invalid_index)
+//   surface-distance helpers that work with any "surface" type offering signed_distance(p) and
+//   closest_point(p).point (SurfaceIndex, or an analytic stand-in in tests); a batch
+//   signed_distances(span<const Point>, span<double>, threads) is used when present.
+#pragma once
+#include <algorithm>
+#include <span>
+#include <vector>
+
+#include "../../core/hex_mesh.hpp"
+#include "../../core/parallel.hpp"
+
+HEXGEN_NAMESPACE_BEGIN
+namespace detail {
+
+struct VertexHexes {
+    std::vector<Index> offset;  ///< num_points + 1 entries
+    std::vector<Index> hexes;   ///< hex ids, ascending per vertex
+    std::span<const Index> of(Index v) const {
+        return {hexes.data() + offset[v], static_cast<std::size_t>(offset[v + 1] - offset[v])};
+    }
+};
+
+inline VertexHexes vertex_hexes(const HexMesh& m) {
+    VertexHexes r;
+    r.offset.assign(m.points.size() + 1, 0);
+    for (const Hex& h : m.hexes)
+        for (Index v : h) ++r.offset[v + 1];
+    for (std::size_t i = 1; i < r.offset.size(); ++i) r.offset[i] += r.offset[i - 1];
+    r.hexes.resize(r.offset.back());
+    std::vector<Index> fill(r.offset.begin(), r.offset.end() - 1);
+    for (Index h = 0; h < m.num_hexes(); ++h)
+        for (Index v : m.hexes[h]) r.hexes[fill[v]++] = h;
+    return r;
+}
+
+inline bool hex_has(const Hex& h, Index v) { return std::find(h.begin(), h.end(), v) != h.end(); }
+
+/// nb[6*h+f]: the hex other than h containing the 4 corners of face f of h, or invalid_index.
+inline std::vector<Index> face_neighbors(const HexMesh& m, const VertexHexes& vh, int threads) {
+    std::vector<Index> nb(m.hexes.size() * 6, invalid_index);
+    parallel_for(m.hexes.size(), threads, [&](std::size_t hi) {
+        const Index h = static_cast<Index>(hi);
+        for (int f = 0; f < 6; ++f) {
+            const Quad q = m.face(h, f);
+            for (Index g : vh.of(q[0])) {
+                if (g == h) continue;
+                const Hex& G = m.hexes[g];
+                if (hex_has(G, q[1]) && hex_has(G, q[2]) && hex_has(G, q[3])) {
+                    nb[6 * hi + f] = g;
+                    break;
+                }
+            }
+        }
+    });
+    return nb;
+}
+
+template <class S>
+concept HasBatchSignedDistance = requires(const S& s, std::span<const Point> p, std::span<double> d) {
+    s.signed_distances(p, d, 1);
+};
+
+/// Signed distances (negative inside) of many points, in parallel.
+template <class Surface>
+void signed_distances(const Surface& s, std::span<const Point> p, std::span<double> d, int threads) {
+    if constexpr (HasBatchSignedDistance<Surface>) {
+        s.signed_distances(p, d, threads);
+    } else {
+        parallel_for(p.size(), threads, [&](std::size_t i) { d[i] = s.signed_distance(p[i]); }, 256);
+    }
+}
+
+inline Point hex_centroid(const HexMesh& m, Index h) {
+    Point c = Point::Zero();
+    for (Index v : m.hexes[h]) c += m.points[v];
+    return c / 8.0;
+}
+
+/// Mean edge length of hex h (its "size").
+inline double hex_size(const HexMesh& m, Index h) {
+    double s = 0;
+    for (const auto& e : hex_topology::edges) s += (m.points[m.hexes[h][e[0]]] - m.points[m.hexes[h][e[1]]]).norm();
+    return s / 12.0;
+}
+
+/// Tiny union-find on a fixed small set.
+struct SmallUnionFind {
+    std::vector<int> p;
+    void reset(int n) {
+        p.resize(n);
+        for (int i = 0; i < n; ++i) p[i] = i;
+    }
+    int find(int a) {
+        while (p[a] != a) a = p[a] = p[p[a]];
+        return a;
+    }
+    void unite(int a, int b) {
+        a = find(a);
+        b = find(b);
+        if (a != b) p[std::max(a, b)] = std::min(a, b);
+    }
+};
+
+}  // namespace detail
+HEXGEN_NAMESPACE_END

@@ -1,0 +1,173 @@
+#include <doctest/doctest.h>
+
+#include <hexgen/boundary/buffer_layer.hpp>
+#include <hexgen/boundary/buffer_zone.hpp>
+#include <hexgen/boundary/surface_topology.hpp>
+
+#include "analytic_surfaces.hpp"
+#include "test_support.hpp"
+
+using namespace hexgen;
+using namespace hexgen_test;
+
+namespace {
+/// Inside = the vertex belongs to one of the listed integer boxes of cells (distance +-1 on the unit grid).
+struct CellBoxes {
+    std::vector<std::array<int, 6>> boxes;  // cell ranges [x0,x1) [y0,y1) [z0,z1)
+    double signed_distance(const Point& p) const {
+        for (const auto& b : boxes)
+            if (p.x() >= b[0] - 1e-9 && p.x() <= b[1] + 1e-9 && p.y() >= b[2] - 1e-9 && p.y() <= b[3] + 1e-9 &&
+                p.z() >= b[4] - 1e-9 && p.z() <= b[5] + 1e-9)
+                return -1.0;
+        return 1.0;
+    }
+};
+
+void check_core_is_manifold(const BufferZoneResult& z) {
+    HexMesh c = z.core;
+    compute_boundary(c);
+    CHECK(c.boundary.size() == z.core.boundary.size());
+    const SurfaceTopology t = boundary_topology(z.core);
+    CHECK(t.closed);
+    CHECK(t.manifold);
+}
+}  // namespace
+
+TEST_CASE("buffer zone of a sphere: vertices keep eps from the surface, boundary is a closed sphere") {
+    const Sphere s{{0.03, -0.02, 0.01}, 1.0};
+    const double h = 0.1;
+    HexMesh grid = grid_around(1.2, 1.2, 1.2, h);
+    grid.cell_attributes["level"].assign(grid.hexes.size(), 3);
+    const BufferZoneResult z = clear_buffer_zone(grid, s, {.threads = 2});
+    REQUIRE(z.core.num_hexes() > 0);
+    CHECK(z.report.core_hexes == z.core.num_hexes());
+    CHECK(z.report.input_hexes == grid.num_hexes());
+    CHECK(z.report.removed_near + z.report.removed_weak + z.report.removed_non_manifold + z.report.removed_small ==
+          grid.num_hexes() - z.core.num_hexes());
+    for (const Point& p : z.core.points) CHECK(s.signed_distance(p) < -0.5 * h + 1e-12);
+    // nothing that could have been kept is missing: a hex whose vertices are all deeper than 1.5 h stays
+    Index deep = 0;
+    for (Index hx = 0; hx < grid.num_hexes(); ++hx) {
+        bool d = true;
+        for (Index v : grid.hexes[hx]) d = d && s.signed_distance(grid.points[v]) < -1.5 * h;
+        deep += d;
+    }
+    CHECK(z.core.num_hexes() >= deep);
+    check_core_is_manifold(z);
+    const SurfaceTopology t = boundary_topology(z.core);
+    CHECK(t.components == 1);
+    CHECK(t.euler_total() == 2);
+    CHECK(z.report.components == 1);
+    CHECK(z.core.cell_attributes.at("level").size() == z.core.hexes.size());
+    // origin maps are consistent
+    for (Index i = 0; i < z.core.num_points(); ++i) CHECK(z.core.points[i] == grid.points[z.point_origin[i]]);
+}
+
+TEST_CASE("buffer zone keeps the genus of a torus and both components of two spheres") {
+    SUBCASE("torus") {
+        const Torus t{1.0, 0.45};
+        const BufferZoneResult z = clear_buffer_zone(grid_around(1.5, 1.5, 0.5, 0.08), t);
+        check_core_is_manifold(z);
+        const SurfaceTopology top = boundary_topology(z.core);
+        CHECK(top.components == 1);
+        CHECK(top.euler_total() == 0);
+    }
+    SUBCASE("two spheres") {
+        const TwoSpheres t;
+        const BufferZoneResult z = clear_buffer_zone(grid_around(2.1, 0.9, 0.9, 0.1), t);
+        check_core_is_manifold(z);
+        const SurfaceTopology top = boundary_topology(z.core);
+        CHECK(top.components == 2);
+        CHECK(top.euler == std::vector<std::int64_t>{2, 2});
+        CHECK(z.report.components == 2);
+    }
+}
+
+TEST_CASE("buffer zone removes an edge pinch, a vertex pinch and a dangling hex") {
+    const HexMesh grid = uniform_grid(Point(0, 0, 0), 1.0, {6, 6, 4});
+    SUBCASE("two blocks touching along an edge") {
+        const CellBoxes in{{{0, 2, 0, 2, 0, 2}, {2, 4, 2, 4, 0, 2}}};
+        const BufferZoneResult z = clear_buffer_zone(grid, in, {.eps_factor = 0.0, .min_component_hexes = 1});
+        check_core_is_manifold(z);
+        CHECK(z.report.removed_non_manifold == 2);
+        CHECK(z.core.num_hexes() == 14);
+        CHECK(z.report.components == 2);
+    }
+    SUBCASE("two blocks touching at a corner") {
+        const CellBoxes in{{{0, 2, 0, 2, 0, 2}, {2, 4, 2, 4, 2, 4}}};
+        const BufferZoneResult z = clear_buffer_zone(grid, in, {.eps_factor = 0.0, .min_component_hexes = 1});
+        check_core_is_manifold(z);
+        CHECK(z.report.removed_non_manifold == 1);
+        CHECK(z.core.num_hexes() == 15);
+    }
+    SUBCASE("a hex sticking out by one face, and a tiny component") {
+        const CellBoxes in{{{0, 3, 0, 3, 0, 3}, {3, 4, 1, 2, 1, 2}, {5, 6, 0, 2, 0, 1}}};
+        const BufferZoneResult z = clear_buffer_zone(grid, in, {.eps_factor = 0.0});
+        check_core_is_manifold(z);
+        CHECK(z.report.removed_weak == 3);  // the bump and the two-hex bar
+        CHECK(z.core.num_hexes() == 27);
+    }
+}
+
+TEST_CASE("buffer zone is deterministic across thread counts") {
+    const Torus t{1.0, 0.4};
+    const HexMesh g = grid_around(1.5, 1.5, 0.5, 0.1);
+    const BufferZoneResult a = clear_buffer_zone(g, t, {.threads = 1});
+    const BufferZoneResult b = clear_buffer_zone(g, t, {.threads = 2});
+    CHECK(a.hex_origin == b.hex_origin);
+    CHECK(a.core.boundary.size() == b.core.boundary.size());
+}
+
+TEST_CASE("buffer layers project onto the sphere with positive hexes (1 and 2 layers)") {
+    const Sphere s{{0, 0, 0}, 1.0};
+    const BufferZoneResult z = clear_buffer_zone(grid_around(1.2, 1.2, 1.2, 0.125), s);
+    for (int layers : {1, 2}) {
+        CAPTURE(layers);
+        const BufferLayerResult r = add_buffer_layers(z.core, s, {.layers = layers, .threads = 2});
+        const HexMesh& m = r.mesh;
+        CHECK(m.num_hexes() == z.core.num_hexes() + layers * static_cast<Index>(z.core.boundary.size()));
+        CHECK(r.report.buffer_hexes == layers * static_cast<Index>(z.core.boundary.size()));
+        CHECK(r.report.folded == 0);
+        double vol = 0, minsj = 1;
+        for (Index h = 0; h < m.num_hexes(); ++h) {
+            vol += hex_volume(m.corners(h));
+            minsj = std::min(minsj, scaled_jacobian(m.corners(h)));
+        }
+        CHECK(minsj > 0.0);
+        CHECK(vol == doctest::Approx(4.0 / 3.0 * M_PI).epsilon(0.03));
+        // output boundary = projected quads, outward, closed, on the sphere
+        HexMesh c = m;
+        compute_boundary(c);
+        CHECK(c.boundary.size() == m.boundary.size());
+        const SurfaceTopology t = boundary_topology(m);
+        CHECK(t.manifold);
+        CHECK(t.euler_total() == 2);
+        Index on = 0;
+        for (const auto& q : m.boundary)
+            for (Index v : q.nodes) on += std::abs(m.points[v].norm() - 1.0) < 1e-9;
+        CHECK(on >= static_cast<Index>(4 * m.boundary.size() * 9 / 10));
+        for (const auto& q : m.boundary) {
+            const Point& a = m.points[q.nodes[0]];
+            Vec3 n = (m.points[q.nodes[2]] - a).cross(m.points[q.nodes[3]] - m.points[q.nodes[1]]);
+            CHECK(n.dot(a) > 0);
+        }
+        CHECK(m.cell_attributes.at("region").size() == m.hexes.size());
+    }
+}
+
+TEST_CASE("surface_topology counts components, Euler characteristic and defects") {
+    // a closed octahedron and an open single triangle
+    SurfaceMesh s;
+    s.points = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}, {5, 0, 0}, {6, 0, 0}, {5, 1, 0}};
+    s.triangles = {{0, 2, 4}, {2, 1, 4}, {1, 3, 4}, {3, 0, 4}, {2, 0, 5}, {1, 2, 5}, {3, 1, 5}, {0, 3, 5}};
+    SurfaceTopology t = surface_topology(s);
+    CHECK(t.components == 1);
+    CHECK(t.euler_total() == 2);
+    CHECK(t.manifold);
+    s.triangles.push_back({6, 7, 8});
+    t = surface_topology(s);
+    CHECK(t.components == 2);
+    CHECK(t.boundary_edges == 3);
+    CHECK_FALSE(t.closed);
+    CHECK(t.euler == std::vector<std::int64_t>{2, 1});
+}
