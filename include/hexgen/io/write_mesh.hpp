@@ -48,7 +48,7 @@ struct WriteOptions {
 /// Throws hexgen::Error on an unknown extension, invalid mesh data or an I/O failure; the target is then
 /// left as it was.
 inline void write_mesh(const HexMesh& mesh, const std::filesystem::path& path, const WriteOptions& options = {}) {
-    const std::string ext = detail::lower_extension(path);
+    const std::string ext = detail::mesh_io::lower_extension(path);
     enum class Fmt { vtu, vtk, msh, medit, inp } fmt;
     if (ext == ".vtu")
         fmt = Fmt::vtu;
@@ -65,7 +65,7 @@ inline void write_mesh(const HexMesh& mesh, const std::filesystem::path& path, c
     if (fmt == Fmt::msh && options.msh_version != 41 && options.msh_version != 22)
         throw Error("WriteOptions::msh_version must be 41 or 22, not " + std::to_string(options.msh_version), {path.string()});
 
-    detail::validate_for_writing(mesh, path);
+    detail::mesh_io::validate_for_writing(mesh, path);
 
     const HexMesh* src = &mesh;
     HexMesh resolved;  // for .inp: boundary quads need their hex and face
@@ -74,7 +74,7 @@ inline void write_mesh(const HexMesh& mesh, const std::filesystem::path& path, c
         for (const BoundaryQuad& b : mesh.boundary) need = need || b.hex == invalid_index || b.face < 0;
         if (need) {
             resolved.boundary = mesh.boundary;
-            if (detail::resolve_boundary_faces(mesh.hexes, resolved.boundary) != 0) {
+            if (detail::mesh_io::resolve_boundary_faces(mesh.hexes, resolved.boundary) != 0) {
                 for (std::size_t q = 0; q < resolved.boundary.size(); ++q)
                     if (resolved.boundary[q].hex == invalid_index || resolved.boundary[q].face < 0)
                         throw Error("boundary quad is not a face of any hex (Abaqus surfaces need element faces)",
@@ -88,27 +88,27 @@ inline void write_mesh(const HexMesh& mesh, const std::filesystem::path& path, c
     }
 
     std::vector<double> sj;
-    std::vector<detail::CellArray> cells;
+    std::vector<detail::mesh_io::CellArray> cells;
     if (fmt == Fmt::vtu || fmt == Fmt::vtk) {
         for (const auto& [name, values] : mesh.cell_attributes) cells.push_back({name, values.data(), nullptr, true});
         if (options.scaled_jacobian && !mesh.cell_attributes.count("scaled_jacobian")) {
-            sj = detail::scaled_jacobians(mesh, options.threads);
+            sj = detail::mesh_io::scaled_jacobians(mesh, options.threads);
             cells.push_back({"scaled_jacobian", nullptr, sj.data(), false});
         }
     }
 
-    detail::AtomicFile file(path);
+    detail::mesh_io::AtomicFile file(path);
     switch (fmt) {
-        case Fmt::vtu: detail::write_vtu(*src, cells, options.ascii, file); break;
-        case Fmt::vtk: detail::write_vtk_legacy(*src, cells, options.ascii, file); break;
+        case Fmt::vtu: detail::mesh_io::write_vtu(*src, cells, options.ascii, file); break;
+        case Fmt::vtk: detail::mesh_io::write_vtk_legacy(*src, cells, options.ascii, file); break;
         case Fmt::msh:
             if (options.msh_version == 22)
-                detail::write_msh22(*src, options.ascii, file);
+                detail::mesh_io::write_msh22(*src, options.ascii, file);
             else
-                detail::write_msh41(*src, options.ascii, file);
+                detail::mesh_io::write_msh41(*src, options.ascii, file);
             break;
-        case Fmt::medit: detail::write_medit(*src, file); break;
-        case Fmt::inp: detail::write_inp(*src, file); break;
+        case Fmt::medit: detail::mesh_io::write_medit(*src, file); break;
+        case Fmt::inp: detail::mesh_io::write_inp(*src, file); break;
     }
     file.commit();
 }

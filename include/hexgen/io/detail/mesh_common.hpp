@@ -23,7 +23,7 @@
 #include "../../quality/scaled_jacobian.hpp"
 
 HEXGEN_NAMESPACE_BEGIN
-namespace detail {
+namespace detail::mesh_io {
 
 /// One per-hex array to write: either Int32 or Float64.
 struct CellArray {
@@ -169,5 +169,5 @@ inline ValueGroups boundary_tag_groups(const std::vector<BoundaryQuad>& quads) {
 /// True when the host is little-endian (binary formats are written in host order where they allow it).
 inline constexpr bool host_little_endian = std::endian::native == std::endian::little;
 
-}  // namespace detail
+}  // namespace detail::mesh_io
 HEXGEN_NAMESPACE_END

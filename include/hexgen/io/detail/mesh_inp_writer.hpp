@@ -18,7 +18,7 @@
 #include "mesh_output.hpp"
 
 HEXGEN_NAMESPACE_BEGIN
-namespace detail {
+namespace detail::mesh_io {
 
 /// Attributes with more distinct values than this get no per-value element sets in .inp files.
 inline constexpr std::size_t max_inp_sets = 1000;
@@ -90,5 +90,5 @@ inline void write_inp(const HexMesh& m, AtomicFile& file) {
     out.flush();
 }
 
-}  // namespace detail
+}  // namespace detail::mesh_io
 HEXGEN_NAMESPACE_END

@@ -8,7 +8,7 @@
 #include "mesh_output.hpp"
 
 HEXGEN_NAMESPACE_BEGIN
-namespace detail {
+namespace detail::mesh_io {
 
 inline void write_medit(const HexMesh& m, AtomicFile& file) {
     OutBuffer out(file);
@@ -37,5 +37,5 @@ inline void write_medit(const HexMesh& m, AtomicFile& file) {
     out.flush();
 }
 
-}  // namespace detail
+}  // namespace detail::mesh_io
 HEXGEN_NAMESPACE_END

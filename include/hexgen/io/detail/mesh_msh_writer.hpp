@@ -21,7 +21,7 @@
 #include "mesh_output.hpp"
 
 HEXGEN_NAMESPACE_BEGIN
-namespace detail {
+namespace detail::mesh_io {
 
 struct MshGroups {
     ValueGroups regions;              ///< hexes per volume entity (entity tag = index + 1)
@@ -274,5 +274,5 @@ inline void write_msh22(const HexMesh& m, bool ascii, AtomicFile& file) {
     out.flush();
 }
 
-}  // namespace detail
+}  // namespace detail::mesh_io
 HEXGEN_NAMESPACE_END

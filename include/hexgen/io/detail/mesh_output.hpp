@@ -24,7 +24,7 @@
 #include "../../core/error.hpp"
 
 HEXGEN_NAMESPACE_BEGIN
-namespace detail {
+namespace detail::mesh_io {
 
 /// Byte-swaps a trivially copyable scalar.
 template <class T>
@@ -170,5 +170,5 @@ inline std::string lower_extension(const std::filesystem::path& p) {
     return e;
 }
 
-}  // namespace detail
+}  // namespace detail::mesh_io
 HEXGEN_NAMESPACE_END

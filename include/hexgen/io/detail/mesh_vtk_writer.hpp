@@ -14,7 +14,7 @@
 #include "mesh_output.hpp"
 
 HEXGEN_NAMESPACE_BEGIN
-namespace detail {
+namespace detail::mesh_io {
 
 inline std::string legacy_vtk_name(const std::string& s) {
     std::string r = s;
@@ -87,5 +87,5 @@ inline void write_vtk_legacy(const HexMesh& m, const std::vector<CellArray>& cel
     out.flush();
 }
 
-}  // namespace detail
+}  // namespace detail::mesh_io
 HEXGEN_NAMESPACE_END

@@ -19,7 +19,7 @@
 #include "mesh_output.hpp"
 
 HEXGEN_NAMESPACE_BEGIN
-namespace detail {
+namespace detail::mesh_io {
 
 inline std::string xml_escape(std::string_view s) {
     std::string r;
@@ -153,5 +153,5 @@ inline void write_vtu(const HexMesh& m, const std::vector<CellArray>& cells, boo
     out.flush();
 }
 
-}  // namespace detail
+}  // namespace detail::mesh_io
 HEXGEN_NAMESPACE_END

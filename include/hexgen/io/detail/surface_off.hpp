@@ -26,8 +26,13 @@ inline SurfaceMesh parse_off(std::string_view bytes, std::string_view name) {
     if (s.eof()) s.fail("no OFF header (the file holds only comments or white space)");
     bool homogeneous = false;
     std::int64_t dim = 3;
+    // the keyword is optional: a file may start with the counts (but "4OFF" starts with a digit too)
+    std::size_t tok_len = 0;
+    while (tok_len < s.remaining() && !TextScanner::is_space(s.position()[tok_len])) ++tok_len;
+    const std::string_view first(s.position(), tok_len);
+    const bool has_keyword = first.size() >= 3 && first.substr(first.size() - 3) == "OFF";
     const char c0 = s.peek();
-    if (!(c0 >= '0' && c0 <= '9')) {
+    if (has_keyword || !((c0 >= '0' && c0 <= '9') || c0 == '+')) {
         const std::string_view kw = s.token();
         std::string_view k = kw;
         auto strip = [&](std::string_view pre) {
@@ -51,17 +56,19 @@ inline SurfaceMesh parse_off(std::string_view bytes, std::string_view name) {
         }
     }
     const std::int64_t nv = s.read_int("the vertex count", true, '#');
+    const std::int64_t count_line = s.line();
     const std::int64_t nf = s.read_int("the face count", true, '#');
     // the edge count is optional and ignored: the next line may already be a vertex
     s.skip_blanks();
     if (s.peek() != '\n' && s.peek() != '#' && !s.eof()) (void)s.read_int("the edge count");
     s.next_line();
-    if (nv < 0 || nf < 0) s.fail("negative vertex or face count in the OFF header");
-    if (nv > max_index_count || nf > max_index_count) s.fail("vertex or face count too large for hexgen::Index");
+    if (nv < 0 || nf < 0) fail_at_line(name, count_line, "negative vertex or face count in the OFF header");
+    if (nv > max_index_count || nf > max_index_count)
+        fail_at_line(name, count_line, "vertex or face count too large for hexgen::Index");
     // every vertex takes at least 6 bytes ("0 0 0\n"), every face at least 8 ("3 0 1 2\n")
     const std::uint64_t min_bytes = 6 * std::uint64_t(nv) + 8 * std::uint64_t(nf);
     if (min_bytes > s.remaining() + 1)
-        s.fail("header declares " + std::to_string(nv) + " vertices and " + std::to_string(nf) +
+        fail_at_line(name, count_line, "header declares " + std::to_string(nv) + " vertices and " + std::to_string(nf) +
                " faces, which cannot fit in the remaining " + std::to_string(s.remaining()) + " bytes");
     SurfaceMesh m;
     m.points.reserve(static_cast<std::size_t>(nv));

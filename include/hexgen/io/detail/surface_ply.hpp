@@ -21,7 +21,7 @@
 HEXGEN_NAMESPACE_BEGIN
 namespace detail {
 
-enum class PlyType : std::uint8_t { none, i8, u8, i16, u16, i32, u32, f32, f64 };
+enum class PlyType : std::uint8_t { none, i8, u8, i16, u16, i32, u32, f32, f64, i64, u64 };
 
 inline PlyType ply_type(std::string_view t) {
     if (t == "char" || t == "int8") return PlyType::i8;
@@ -32,6 +32,8 @@ inline PlyType ply_type(std::string_view t) {
     if (t == "uint" || t == "uint32") return PlyType::u32;
     if (t == "float" || t == "float32") return PlyType::f32;
     if (t == "double" || t == "float64") return PlyType::f64;
+    if (t == "int64") return PlyType::i64;  // not in the original spec, written by some tools
+    if (t == "uint64") return PlyType::u64;
     return PlyType::none;
 }
 inline std::size_t ply_size(PlyType t) {
@@ -43,7 +45,9 @@ inline std::size_t ply_size(PlyType t) {
         case PlyType::i32:
         case PlyType::u32:
         case PlyType::f32: return 4;
-        case PlyType::f64: return 8;
+        case PlyType::f64:
+        case PlyType::i64:
+        case PlyType::u64: return 8;
         default: return 0;
     }
 }
@@ -114,7 +118,7 @@ inline PlyHeader parse_ply_header(std::string_view bytes, std::string_view name)
             e.name = std::string(s.token());
             if (e.name.empty()) s.fail("element without a name");
             e.header_line = s.line();
-            std::int64_t n;
+            std::int64_t n = 0;
             if (!s.parse_int(n) || n < 0) s.fail("element '" + e.name + "' has no valid count" + s.describe_here());
             e.count = n;
             h.elements.push_back(std::move(e));
@@ -123,13 +127,13 @@ inline PlyHeader parse_ply_header(std::string_view bytes, std::string_view name)
             PlyProperty p;
             std::string_view t = s.token();
             if (t == "list") {
-                p.count_type = ply_type(s.token());
+                const std::string_view ct = s.token();
+                p.count_type = ply_type(ct);
                 if (p.count_type == PlyType::none || ply_is_float(p.count_type))
-                    s.fail("list count type must be an integer type");
-                p.type = ply_type(s.token());
-            } else {
-                p.type = ply_type(t);
+                    s.fail("list count type must be an integer type (found '" + std::string(ct.substr(0, 24)) + "')");
+                t = s.token();
             }
+            p.type = ply_type(t);
             if (p.type == PlyType::none) s.fail("unknown property type '" + std::string(t.substr(0, 24)) + "'");
             p.name = std::string(s.token());
             if (p.name.empty()) s.fail("property without a name");
@@ -165,6 +169,8 @@ inline double ply_get_double(ByteReader& r, PlyType t) {
         case PlyType::u32: return r.get<std::uint32_t>();
         case PlyType::f32: return r.get<float>();
         case PlyType::f64: return r.get<double>();
+        case PlyType::i64: return static_cast<double>(r.get<std::int64_t>());
+        case PlyType::u64: return static_cast<double>(r.get<std::uint64_t>());
         default: return 0.0;
     }
 }
@@ -177,6 +183,12 @@ inline bool ply_get_int(ByteReader& r, PlyType t, std::int64_t& out) {
         case PlyType::u16: out = r.get<std::uint16_t>(); return true;
         case PlyType::i32: out = r.get<std::int32_t>(); return true;
         case PlyType::u32: out = r.get<std::uint32_t>(); return true;
+        case PlyType::i64: out = r.get<std::int64_t>(); return true;
+        case PlyType::u64: {
+            const std::uint64_t u = r.get<std::uint64_t>();
+            out = u > static_cast<std::uint64_t>(INT64_MAX) ? -2 : static_cast<std::int64_t>(u);  // -2: out of range
+            return true;
+        }
         default: {
             const double d = ply_get_double(r, t);
             if (!(d >= -9.0e15 && d <= 9.0e15) || d != static_cast<double>(static_cast<std::int64_t>(d))) return false;
@@ -309,7 +321,7 @@ inline SurfaceMesh parse_ply(std::string_view bytes, std::string_view name) {
                     s.skip_space();
                     if (s.eof()) fail_here("unexpected end of data in element '" + e.name + "'", i);
                     if (p.is_list()) {
-                        std::int64_t n;
+                        std::int64_t n = 0;
                         if (!s.parse_int(n) || n < 0)
                             fail_here("expected a list count for '" + p.name + "'" + s.describe_here(), i);
                         if (static_cast<std::uint64_t>(n) * 2 > s.remaining() + 1)
@@ -373,7 +385,7 @@ inline SurfaceMesh parse_ply(std::string_view bytes, std::string_view name) {
                     if (p.is_list()) {
                         if (r.remaining() < ply_size(p.count_type)) r.need(ply_size(p.count_type), "a list count", i);
                         const std::size_t at = r.offset();
-                        std::int64_t n;
+                        std::int64_t n = 0;
                         (void)ply_get_int(r, p.count_type, n);
                         if (n < 0) fail_at_byte(name, at, "negative list count for '" + p.name + "'", i);
                         const std::size_t isz = ply_size(p.type);
