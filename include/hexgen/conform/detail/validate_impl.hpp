@@ -454,21 +454,34 @@ inline std::string to_text(const MeshValidity& v) {
     o += "hexes: " + n(v.inverted_hexes) + " inverted" + ex(v.example_inverted_hexes) + ", " + n(v.degenerate_hexes) +
          " degenerate" + ex(v.example_degenerate_hexes) + ", " + n(v.duplicate_hexes) + " duplicate" +
          ex(v.example_duplicate_hexes) + "\n";
-    if (v.ok()) {
-        o += "valid\n";
-    } else {
-        std::string why;
-        auto add = [&](bool bad, const char* what) {
-            if (bad) why += (why.empty() ? "" : ", ") + std::string(what);
-        };
-        add(v.num_hexes == 0, "no hexes");
-        add(!v.conforming(), "not conforming");
-        add(!v.boundary_closed_manifold(), "boundary is not a closed manifold");
-        add(v.inverted_hexes > 0, "inverted hexes");
-        add(v.degenerate_hexes > 0, "degenerate hexes");
-        o += "INVALID: " + why + "\n";
-    }
+    if (v.ok()) o += "valid\n";
+    else o += "INVALID: " + validity_problems(v) + "\n";
     return o;
+}
+
+inline std::string validity_problems(const MeshValidity& v) {
+    if (v.ok()) return {};
+    std::string why;
+    auto add = [&](std::size_t count, const char* one, const char* many) {
+        if (count == 0) return;
+        if (!why.empty()) why += ", ";
+        why += std::to_string(count);
+        why += ' ';
+        why += count == 1 ? one : many;
+    };
+    if (v.num_hexes == 0) why = "no hexes";
+    add(v.overshared_faces, "face shared by 3+ hexes", "faces shared by 3+ hexes");
+    add(v.misoriented_interior_faces, "misoriented interior face", "misoriented interior faces");
+    add(v.hanging_nodes, "hanging node", "hanging nodes");
+    add(v.coincident_vertices, "coincident vertex", "coincident vertices");
+    add(v.duplicate_hexes, "duplicate hex", "duplicate hexes");
+    add(v.open_boundary_edges, "open boundary edge", "open boundary edges");
+    add(v.nonmanifold_boundary_edges, "non-manifold boundary edge", "non-manifold boundary edges");
+    add(v.inconsistent_boundary_edges, "inconsistently oriented boundary edge", "inconsistently oriented boundary edges");
+    add(v.nonmanifold_boundary_vertices, "non-manifold boundary vertex", "non-manifold boundary vertices");
+    add(v.inverted_hexes, "inverted hex", "inverted hexes");
+    add(v.degenerate_hexes, "degenerate hex", "degenerate hexes");
+    return why;
 }
 
 HEXGEN_NAMESPACE_END

@@ -1,0 +1,82 @@
+// hexgen/conform/conform.hpp
+// The common interface of the conform stage: a strongly balanced tree in, a conforming all-hex mesh out.
+//
+//   template <class ConformPolicy, class TreeT>
+//   ConformResult conform(TreeT& tree, const ConformOptions& options);
+//
+// TreeT is any tree with the hand-over members agreed with the tree stage:
+//   LeafMesh leaf_mesh() const;  void split_leaves(std::span<const std::int32_t> handles);
+//   void balance();  (strong, vertex balance by default)   std::size_t num_leaves() const;
+// ConformPolicy is a type with
+//   template <class TreeT> static HexMesh run(TreeT& tree, const ConformOptions&, ConformReport&);
+// that may refine the tree further (the propagation it needs, counted in the report) and returns the mesh.
+// Models: TwoRefinement (two_refinement.hpp: pillowing + 2-refinement templates); a 3-refinement baseline
+// fits the same interface.
+// Output guarantee of every policy: no hanging node, every interior face shared by exactly two hexes, the
+// boundary a closed 2-manifold, every hex positive at all corners, the hexes fill the leaves' volume; the
+// mesh carries the cell attribute "level" (the tree level the hex comes from; template hexes carry the
+// coarse level of their interface), "transition" (1 for template hexes) and boundary quads.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "../core/hex_mesh.hpp"
+#include "transition_analysis.hpp"
+
+HEXGEN_NAMESPACE_BEGIN
+
+/// Options of the conform stage (all policies; a policy ignores what it does not use).
+struct ConformOptions {
+    int threads = 1;                 ///< threads for parallel loops (<= 0: all hardware threads)
+    int max_iterations = 100;        ///< cap on refine/re-balance rounds before giving up (throws)
+    double pillow_distance = 0.5;    ///< pillow copy offset, as a fraction of the coarse edge (note: 1/2)
+    bool tuned_template = true;      ///< 2-refinement: use the tuned interior node positions of the template
+    int smoothing_sweeps = 0;        ///< local optimisation sweeps of the template's new nodes (0 = off)
+    bool compute_quality = true;     ///< fill min / mean scaled Jacobian in the report
+};
+
+/// What the stage did.
+struct ConformReport {
+    std::string policy;                      ///< policy name
+    std::int64_t requested_splits = 0;       ///< leaves the caller asked to split (refine-once entry point)
+    std::int64_t pairing_splits = 0;         ///< leaves split by the sibling (pairing) rule
+    std::int64_t non_manifold_splits = 0;    ///< leaves split to make non-manifold / twisted nodes pillowable
+    std::int64_t balance_splits = 0;         ///< leaves split by re-balancing
+    int iterations = 0;                      ///< refine / re-balance rounds
+    std::int64_t leaves = 0;                 ///< leaves of the final tree
+    std::int64_t transition_faces = 0;
+    std::int64_t transition_nodes = 0;
+    std::int64_t non_manifold_nodes = 0;     ///< in the final tree (all pillowable)
+    std::int64_t pillow_nodes = 0;           ///< coarse-side copies made by the pillow
+    std::int64_t template_hexes = 0;
+    std::int64_t hexes_out = 0;
+    std::int64_t vertices_out = 0;
+    std::vector<InterfaceSummary> interfaces;  ///< final per-level counts
+    double time_prepare_s = 0;               ///< pairing + non-manifold fix-ups + re-balancing (tree work)
+    double time_analysis_s = 0;              ///< transition analysis of the final tree
+    double time_pillow_s = 0;
+    double time_templates_s = 0;
+    double time_quality_s = 0;
+    double time_total_s = 0;
+    double min_scaled_jacobian = 0;          ///< before any smoothing by later stages
+    double mean_scaled_jacobian = 0;
+    std::int64_t inverted_hexes = 0;         ///< scaled Jacobian <= 0 (must be 0)
+
+    std::int64_t propagated_splits() const { return pairing_splits + non_manifold_splits + balance_splits; }
+};
+
+struct ConformResult {
+    HexMesh mesh;
+    ConformReport report;
+};
+
+/// Runs a conform policy on a tree (see the header comment for the requirements).
+template <class ConformPolicy, class TreeT>
+ConformResult conform(TreeT& tree, const ConformOptions& options = {}) {
+    ConformResult r;
+    r.mesh = ConformPolicy::run(tree, options, r.report);
+    return r;
+}
+
+HEXGEN_NAMESPACE_END

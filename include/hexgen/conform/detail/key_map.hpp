@@ -1,0 +1,93 @@
+// hexgen/conform/detail/key_map.hpp  (private)
+// FlatKeyMap: an open-addressing hash map from a small trivially-copyable key (exact integer grid keys,
+// id pairs) to a 32-bit value, for the conform stage's hot loops (no node allocation, linear probing,
+// power-of-two capacity, no erase). Inputs: Key with operator== and a hash functor; output: find / insert.
+#pragma once
+#include <cstdint>
+#include <cstring>
+#include <vector>
+
+#include "../../core/config.hpp"
+#include "../../core/types.hpp"
+
+HEXGEN_NAMESPACE_BEGIN
+namespace detail {
+
+inline std::uint64_t mix64(std::uint64_t x) {
+    x ^= x >> 33;
+    x *= 0xff51afd7ed558ccdULL;
+    x ^= x >> 33;
+    x *= 0xc4ceb9fe1a85ec53ULL;
+    x ^= x >> 33;
+    return x;
+}
+
+/// Hash of any key made of 64-bit words (GridKey, arrays of ids widened to 64 bit).
+template <class Key>
+struct WordHash {
+    std::uint64_t operator()(const Key& k) const {
+        static_assert(sizeof(Key) % 4 == 0, "key must be made of 32/64-bit words");
+        std::uint64_t h = 0x9e3779b97f4a7c15ULL;
+        const unsigned char* p = reinterpret_cast<const unsigned char*>(&k);
+        for (std::size_t i = 0; i + 4 <= sizeof(Key); i += 4) {
+            std::uint32_t w;
+            std::memcpy(&w, p + i, 4);
+            h = mix64(h ^ w);
+        }
+        return h;
+    }
+};
+
+template <class Key, class Hash = WordHash<Key>>
+class FlatKeyMap {
+public:
+    explicit FlatKeyMap(std::size_t expected = 16) { rehash(expected * 2 + 16); }
+
+    /// Value stored for k, or invalid_index.
+    Index find(const Key& k) const {
+        std::size_t i = Hash{}(k) & mask_;
+        while (true) {
+            const Index v = vals_[i];
+            if (v == invalid_index) return invalid_index;
+            if (keys_[i] == k) return v;
+            i = (i + 1) & mask_;
+        }
+    }
+    /// Inserts (k, v) if k is absent; returns the stored value (the old one if k was present).
+    Index insert(const Key& k, Index v) {
+        if ((size_ + 1) * 2 > vals_.size()) rehash(vals_.size() * 2);
+        std::size_t i = Hash{}(k) & mask_;
+        while (true) {
+            if (vals_[i] == invalid_index) {
+                keys_[i] = k;
+                vals_[i] = v;
+                ++size_;
+                return v;
+            }
+            if (keys_[i] == k) return vals_[i];
+            i = (i + 1) & mask_;
+        }
+    }
+    std::size_t size() const { return size_; }
+
+private:
+    void rehash(std::size_t want) {
+        std::size_t cap = 16;
+        while (cap < want) cap <<= 1;
+        std::vector<Key> ok = std::move(keys_);
+        std::vector<Index> ov = std::move(vals_);
+        keys_.assign(cap, Key{});
+        vals_.assign(cap, invalid_index);
+        mask_ = cap - 1;
+        size_ = 0;
+        for (std::size_t i = 0; i < ov.size(); ++i)
+            if (ov[i] != invalid_index) insert(ok[i], ov[i]);
+    }
+    std::vector<Key> keys_;
+    std::vector<Index> vals_;
+    std::size_t mask_ = 0;
+    std::size_t size_ = 0;
+};
+
+}  // namespace detail
+HEXGEN_NAMESPACE_END

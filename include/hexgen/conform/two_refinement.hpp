@@ -1,0 +1,318 @@
+// hexgen/conform/two_refinement.hpp
+// TwoRefinement: the conform policy of Zhang, Liang, Xu (paper §2.2, §3) for octrees: pairing (sibling
+// rule), non-manifold fix-ups by extra refinement, coarse-side pillowing and the 2-refinement template.
+//
+//   ConformResult conform_two_refinement(TreeT& tree, const ConformOptions& = {});
+//   ConformResult conform_two_refinement(TreeT& tree, std::span<const std::int32_t> refine_once,
+//                                        const ConformOptions& = {});   // split these leaf handles first
+//   ConformResult conform<TwoRefinement>(tree, options);                // the common interface (conform.hpp)
+//   HexMesh build_two_refinement_mesh(const LeafMesh&, const ConformOptions&, ConformReport&);
+//
+// Steps of run(): balance; then repeat { sibling rule -> split + balance; transition analysis -> split the
+// smallest set of coarse cells (with siblings) that makes every transition node pillowable + balance } to a
+// fixed point; then build: pillow (pillow.hpp), and replace every pillow hex by the 7-hex quarter template
+// (two_refinement_template.hpp), mirrored so that its macro-face corner and pair direction agree with its
+// 2x2 group. New nodes sit at (1-Z) B(X,Y) + Z T(X,Y), B the piecewise-bilinear map of the 3x3 fine nodes,
+// T the bilinear map of the 4 copies (note §3.3); nodes shared by neighbouring templates are keyed
+// topologically (the copy at a pillow edge, the two copies of a pillow side face, a slot) so both sides use
+// one node. Octree (CubeCell) leaves only; the RD tree is not handled yet (throws).
+#pragma once
+#include <chrono>
+#include <span>
+#include <vector>
+
+#include "../quality/scaled_jacobian.hpp"
+#include "conform.hpp"
+#include "pairing.hpp"
+#include "pillow.hpp"
+#include "two_refinement_template.hpp"
+
+HEXGEN_NAMESPACE_BEGIN
+
+namespace detail {
+
+struct SideKey {
+    Index a = 0, b = 0, slot = 0, pad = 0;
+    bool operator==(const SideKey& o) const { return a == o.a && b == o.b && slot == o.slot; }
+};
+
+inline double seconds_since(std::chrono::steady_clock::time_point t0) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+inline Point lerp(const Point& a, const Point& b, double t) { return a + t * (b - a); }
+
+/// Determinant sign of the permutation (u, w, k) of (0, 1, 2).
+constexpr int axis_perm_sign(int u, int w, int k) { return ((u + 1) % 3 == w && (w + 1) % 3 == k) ? 1 : -1; }
+
+/// Local optimisation of free nodes: each sweep moves every free node to the best of a few trial points
+/// (towards the centroid of its hexes' corners, shrinking steps) that raises the min scaled Jacobian of its
+/// incident hexes. Deterministic (serial, fixed order).
+inline void optimise_free_nodes(HexMesh& mesh, const std::vector<Index>& free_nodes, int sweeps) {
+    if (sweeps <= 0 || free_nodes.empty()) return;
+    std::vector<Index> start(mesh.points.size() + 1, 0);
+    for (const Hex& h : mesh.hexes)
+        for (Index v : h) ++start[v + 1];
+    for (std::size_t i = 0; i + 1 < start.size(); ++i) start[i + 1] += start[i];
+    std::vector<Index> inc(start.back());
+    std::vector<Index> fill(start.begin(), start.end() - 1);
+    for (Index h = 0; h < mesh.num_hexes(); ++h)
+        for (Index v : mesh.hexes[h]) inc[fill[v]++] = h;
+    auto local_min = [&](Index v) {
+        double m = 1.0;
+        for (Index i = start[v]; i < start[v + 1]; ++i) m = std::min(m, scaled_jacobian(mesh.corners(inc[i])));
+        return m;
+    };
+    for (int s = 0; s < sweeps; ++s)
+        for (Index v : free_nodes) {
+            Point c = Point::Zero();
+            int cnt = 0;
+            for (Index i = start[v]; i < start[v + 1]; ++i)
+                for (Index u : mesh.hexes[inc[i]]) {
+                    c += mesh.points[u];
+                    ++cnt;
+                }
+            c /= cnt;
+            const Point p0 = mesh.points[v];
+            double best = local_min(v);
+            Point bestp = p0;
+            double len = (c - p0).norm();
+            if (len <= 0) continue;
+            const Vec3 dirs[7] = {(c - p0) / len, Vec3::UnitX(), -Vec3::UnitX(), Vec3::UnitY(), -Vec3::UnitY(), Vec3::UnitZ(), -Vec3::UnitZ()};
+            for (double step : {0.5, 0.25, 0.1}) {
+                for (const Vec3& d : dirs) {
+                    mesh.points[v] = bestp + step * len * d;
+                    const double q = local_min(v);
+                    if (q > best + 1e-12) {
+                        best = q;
+                        bestp = mesh.points[v];
+                    }
+                }
+                mesh.points[v] = bestp;
+            }
+        }
+}
+
+}  // namespace detail
+
+/// Pillow + templates on a leaf mesh that already satisfies the sibling rule and whose transition nodes are
+/// all pillowable (run() guarantees both). Fills the mesh part of the report.
+inline HexMesh build_two_refinement_mesh(const LeafMesh& lm, const detail::LeafIndex& ix, const TransitionAnalysis& A,
+                                         const ConformOptions& opt, ConformReport& rep) {
+    namespace T = two_refinement_template;
+    auto t0 = std::chrono::steady_clock::now();
+    PillowLayer P = pillow_coarse_side(lm, A, opt.pillow_distance, opt.threads);
+    rep.time_pillow_s += detail::seconds_since(t0);
+    t0 = std::chrono::steady_clock::now();
+
+    HexMesh mesh;
+    const Index nv = lm.num_vertices();
+    const Index ncopy = static_cast<Index>(P.copy_points.size());
+    mesh.points.reserve(nv + ncopy + A.faces.size() * 6);
+    mesh.points = lm.points;
+    mesh.points.insert(mesh.points.end(), P.copy_points.begin(), P.copy_points.end());
+    mesh.hexes = std::move(P.corners);
+    const Index nleaf = lm.num_leaves();
+    mesh.hexes.reserve(nleaf + A.faces.size() * T::num_hexes);
+    std::vector<std::int32_t> level(lm.level.begin(), lm.level.end());
+    level.reserve(mesh.hexes.capacity());
+    std::vector<std::int32_t> transition(nleaf, 0);
+    transition.reserve(mesh.hexes.capacity());
+
+    std::vector<Index> vertical(static_cast<std::size_t>(ncopy) * 2, invalid_index);
+    detail::FlatKeyMap<detail::SideKey> side(A.faces.size() * 3);
+    std::vector<Index> free_nodes;
+
+    for (const TransitionFace& t : A.faces) {
+        const Index c = t.leaf;
+        const int f = t.face;
+        const std::int64_t h = ix.cell_size(t.level);
+        const int k = detail::face_axis[f], s = detail::face_sign[f];
+        const int u = k == 0 ? 1 : 0, w = k == 2 ? 1 : 2;
+        const GridKey& m = lm.keys[lm.hexes[c][0]];
+        const bool lowU = ((m[u] - ix.lo[u]) / h) % 2 == 0, lowW = ((m[w] - ix.lo[w]) / h) % 2 == 0;
+        const int sX = lowU ? 1 : -1, sY = lowW ? 1 : -1;
+        const std::int64_t u0 = lowU ? m[u] : m[u] + h, w0 = lowW ? m[w] : m[w] + h;
+        const std::int64_t plane = m[k] + (s > 0 ? h : 0);
+        Index fine[3][3], copy[2][2];
+        for (int a = 0; a < 3; ++a)
+            for (int b = 0; b < 3; ++b) {
+                GridKey q{};
+                q[k] = plane;
+                q[u] = u0 + sX * a * h / 2;
+                q[w] = w0 + sY * b * h / 2;
+                fine[a][b] = ix.vertex_at(q);
+                HEXGEN_ASSERT(fine[a][b] != invalid_index, "fine node of a transition face exists");
+                if (a % 2 == 0 && b % 2 == 0) {
+                    int loc[3];
+                    for (int e = 0; e < 3; ++e) loc[e] = static_cast<int>((q[e] - m[e]) / h);
+                    copy[a / 2][b / 2] = mesh.hexes[c][detail::corner_index(loc[0], loc[1], loc[2])];
+                    HEXGEN_ASSERT(copy[a / 2][b / 2] >= nv, "transition face corner has a pillow copy");
+                }
+            }
+        const bool flip = sX * sY * (-s) * detail::axis_perm_sign(u, w, k) < 0;
+        auto position = [&](const std::array<double, 3>& r) {
+            const double fx = 2 * r[0], fy = 2 * r[1];
+            const int i0 = fx >= 1 ? 1 : 0, j0 = fy >= 1 ? 1 : 0;
+            const double tx = fx - i0, ty = fy - j0;
+            const auto& p = mesh.points;
+            const Point B = detail::lerp(detail::lerp(p[fine[i0][j0]], p[fine[i0 + 1][j0]], tx),
+                                         detail::lerp(p[fine[i0][j0 + 1]], p[fine[i0 + 1][j0 + 1]], tx), ty);
+            const Point Tt = detail::lerp(detail::lerp(p[copy[0][0]], p[copy[1][0]], r[0]),
+                                          detail::lerp(p[copy[0][1]], p[copy[1][1]], r[0]), r[1]);
+            return detail::lerp(B, Tt, r[2]);
+        };
+        auto fresh = [&](const std::array<double, 3>& r) {
+            const Index id = static_cast<Index>(mesh.points.size());
+            mesh.points.push_back(position(r));
+            free_nodes.push_back(id);
+            return id;
+        };
+        static constexpr int edge_ends[4][2][2] = {{{0, 0}, {1, 0}}, {{1, 0}, {1, 1}}, {{0, 1}, {1, 1}}, {{0, 0}, {0, 1}}};
+        Index id[T::num_nodes];
+        for (int i = 0; i < T::num_nodes; ++i) {
+            const TemplateNode& n = T::nodes[i];
+            const auto& r = opt.tuned_template ? n.tuned : n.canonical;
+            switch (n.kind) {
+                case TemplateNodeKind::Fine: id[i] = fine[n.a][n.b]; break;
+                case TemplateNodeKind::Copy: id[i] = copy[n.a][n.b]; break;
+                case TemplateNodeKind::Vertical: {
+                    Index& slot = vertical[static_cast<std::size_t>(copy[n.a][n.b] - nv) * 2 + n.slot];
+                    if (slot == invalid_index) slot = fresh(r);
+                    id[i] = slot;
+                    break;
+                }
+                case TemplateNodeKind::Side: {
+                    const auto& e = edge_ends[n.edge];
+                    Index ca = copy[e[0][0]][e[0][1]], cb = copy[e[1][0]][e[1][1]];
+                    if (ca > cb) std::swap(ca, cb);
+                    const detail::SideKey key{ca, cb, n.slot, 0};
+                    Index got = side.find(key);
+                    if (got == invalid_index) got = side.insert(key, fresh(r));
+                    id[i] = got;
+                    break;
+                }
+                case TemplateNodeKind::Interior: id[i] = fresh(r); break;
+            }
+        }
+        for (const auto& hx : T::hexes) {
+            Hex out;
+            for (int j = 0; j < 8; ++j) out[j] = id[hx[flip ? (j + 4) % 8 : j]];
+            mesh.hexes.push_back(out);
+            level.push_back(t.level);
+            transition.push_back(1);
+        }
+    }
+    rep.template_hexes = static_cast<std::int64_t>(A.faces.size()) * T::num_hexes;
+    detail::optimise_free_nodes(mesh, free_nodes, opt.smoothing_sweeps);
+    mesh.cell_attributes["level"] = std::move(level);
+    mesh.cell_attributes["transition"] = std::move(transition);
+    compute_boundary(mesh);
+    rep.time_templates_s += detail::seconds_since(t0);
+
+    rep.pillow_nodes = ncopy;
+    rep.hexes_out = mesh.num_hexes();
+    rep.vertices_out = mesh.num_points();
+    rep.transition_faces = static_cast<std::int64_t>(A.faces.size());
+    rep.transition_nodes = static_cast<std::int64_t>(A.nodes.size());
+    rep.non_manifold_nodes = 0;
+    for (const auto& s : A.interfaces) rep.non_manifold_nodes += s.non_manifold_nodes;
+    rep.interfaces = A.interfaces;
+    if (opt.compute_quality) {
+        t0 = std::chrono::steady_clock::now();
+        std::vector<double> sj(mesh.hexes.size());
+        parallel_for(sj.size(), opt.threads, [&](std::size_t i) { sj[i] = scaled_jacobian(mesh.corners(static_cast<Index>(i))); });
+        double mn = 1.0, sum = 0.0;
+        std::int64_t bad = 0;
+        for (double q : sj) {
+            mn = std::min(mn, q);
+            sum += q;
+            bad += q <= 0.0;
+        }
+        rep.min_scaled_jacobian = sj.empty() ? 0.0 : mn;
+        rep.mean_scaled_jacobian = sj.empty() ? 0.0 : sum / static_cast<double>(sj.size());
+        rep.inverted_hexes = bad;
+        rep.time_quality_s += detail::seconds_since(t0);
+    }
+    return mesh;
+}
+
+/// Convenience overload: analysis included (the leaf mesh must already be pairable and pillowable).
+inline HexMesh build_two_refinement_mesh(const LeafMesh& lm, const ConformOptions& opt, ConformReport& rep) {
+    const detail::LeafIndex ix(lm);
+    const TransitionAnalysis A = analyze_transitions(lm, ix, opt.threads);
+    for (const auto& s : A.interfaces)
+        if (s.unpillowable_nodes) throw Error("conform: leaf mesh has unpillowable transition nodes; use conform_two_refinement(tree)");
+    return build_two_refinement_mesh(lm, ix, A, opt, rep);
+}
+
+/// The pillow + 2-refinement templates policy.
+struct TwoRefinement {
+    static constexpr const char* name = "two_refinement";
+
+    template <class TreeT>
+    static HexMesh run(TreeT& tree, const ConformOptions& opt, ConformReport& rep) {
+        const auto t_all = std::chrono::steady_clock::now();
+        rep.policy = name;
+        auto t0 = std::chrono::steady_clock::now();
+        auto balance = [&] {
+            const auto before = static_cast<std::int64_t>(tree.num_leaves());
+            tree.balance();
+            rep.balance_splits += (static_cast<std::int64_t>(tree.num_leaves()) - before) / 7;
+        };
+        auto split = [&](const LeafMesh& lm, const std::vector<Index>& cells, std::int64_t& counter) {
+            std::vector<std::int32_t> handles;
+            handles.reserve(cells.size());
+            for (Index c : cells) handles.push_back(lm.leaf[c]);
+            tree.split_leaves(std::span<const std::int32_t>(handles));
+            counter += static_cast<std::int64_t>(cells.size());
+        };
+        balance();
+        for (int it = 0;; ++it) {
+            if (it >= opt.max_iterations)
+                throw Error("conform_two_refinement: no fixed point of pairing / pillowability after " + std::to_string(it) + " rounds");
+            LeafMesh lm = tree.leaf_mesh();
+            const detail::LeafIndex ix(lm);
+            const detail::SiblingGroups groups(lm, ix);
+            std::vector<Index> s = sibling_rule_splits(lm, groups);
+            if (!s.empty()) {
+                split(lm, s, rep.pairing_splits);
+                balance();
+                ++rep.iterations;
+                continue;
+            }
+            const auto ta = std::chrono::steady_clock::now();
+            TransitionAnalysis A = analyze_transitions(lm, ix, opt.threads);
+            rep.time_analysis_s += detail::seconds_since(ta);
+            std::vector<Index> n = unpillowable_node_splits(lm, ix, groups, A);
+            if (!n.empty()) {
+                split(lm, n, rep.non_manifold_splits);
+                balance();
+                ++rep.iterations;
+                continue;
+            }
+            rep.time_prepare_s = detail::seconds_since(t0) - rep.time_analysis_s;
+            rep.leaves = lm.num_leaves();
+            HexMesh mesh = build_two_refinement_mesh(lm, ix, A, opt, rep);
+            rep.time_total_s = detail::seconds_since(t_all);
+            return mesh;
+        }
+    }
+};
+
+/// Conforming all-hex mesh of an octree by pillowing + 2-refinement templates (refines the tree as needed).
+template <class TreeT>
+ConformResult conform_two_refinement(TreeT& tree, const ConformOptions& options = {}) {
+    return conform<TwoRefinement>(tree, options);
+}
+
+/// Splits the given leaf handles once (e.g. the eyes and nose of a uniform tree), then conforms.
+template <class TreeT>
+ConformResult conform_two_refinement(TreeT& tree, std::span<const std::int32_t> refine_once, const ConformOptions& options = {}) {
+    tree.split_leaves(refine_once);
+    ConformResult r = conform<TwoRefinement>(tree, options);
+    r.report.requested_splits = static_cast<std::int64_t>(refine_once.size());
+    return r;
+}
+
+HEXGEN_NAMESPACE_END
