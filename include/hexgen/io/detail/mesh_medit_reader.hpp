@@ -2,7 +2,7 @@
 // MEDIT ASCII (.mesh) reader.
 //
 // Input: the file's bytes ("MeshVersionFormatted 1|2", "Dimension 3", sections, "End"; '#' comments).
-// Output: a HexMesh with the Vertices, the Hexahedra (reference -> "region" attribute, left out when every
+// Output: a HexMesh with the Vertices, the Hexahedra (repeated sections are appended) (reference -> "region" attribute, left out when every
 // reference is 0), the Quadrilaterals as boundary quads (reference -> tag); Edges, Triangles, Tetrahedra,
 // Prisms, Pyramids are counted as skipped; the other known sections (Corners, Ridges, Required*,
 // Normals, Tangents, ...) are skipped. An unknown keyword or Dimension 2 is an Error.
@@ -54,8 +54,10 @@ inline HexMesh read_medit(const std::vector<char>& bytes, const std::string& fil
             if (d != 3) cur.fail("Dimension " + std::to_string(d) + " is not supported (3D meshes only)", at);
         } else if (kw == "vertices") {
             const auto n = count(8, "vertex");
-            mesh.points.resize(static_cast<std::size_t>(n));
-            for (auto& p : mesh.points) {
+            const std::size_t first = mesh.points.size();
+            mesh.points.resize(first + static_cast<std::size_t>(n));
+            for (std::size_t i = first; i < mesh.points.size(); ++i) {
+                Point& p = mesh.points[i];
                 p.x() = cur.real("a coordinate");
                 p.y() = cur.real("a coordinate");
                 p.z() = cur.real("a coordinate");
@@ -63,10 +65,11 @@ inline HexMesh read_medit(const std::vector<char>& bytes, const std::string& fil
             }
         } else if (kw == "hexahedra") {
             const auto n = count(18, "hexahedron");
-            mesh.hexes.resize(static_cast<std::size_t>(n));
-            region.resize(static_cast<std::size_t>(n));
+            const std::int64_t first = mesh.num_hexes();
+            mesh.hexes.resize(static_cast<std::size_t>(first + n));
+            region.resize(static_cast<std::size_t>(first + n));
             const std::int64_t np = mesh.num_points();
-            for (std::int64_t h = 0; h < n; ++h) {
+            for (std::int64_t h = first; h < first + n; ++h) {
                 for (int k = 0; k < 8; ++k) {
                     const char* vat = (cur.skip_space(), cur.pos());
                     const auto v = cur.integer<std::int64_t>("a vertex index");
@@ -79,9 +82,10 @@ inline HexMesh read_medit(const std::vector<char>& bytes, const std::string& fil
             }
         } else if (kw == "quadrilaterals") {
             const auto n = count(10, "quadrilateral");
-            mesh.boundary.resize(static_cast<std::size_t>(n));
+            const std::int64_t first = static_cast<std::int64_t>(mesh.boundary.size());
+            mesh.boundary.resize(static_cast<std::size_t>(first + n));
             const std::int64_t np = mesh.num_points();
-            for (std::int64_t q = 0; q < n; ++q) {
+            for (std::int64_t q = first; q < first + n; ++q) {
                 for (int k = 0; k < 4; ++k) {
                     const char* vat = (cur.skip_space(), cur.pos());
                     const auto v = cur.integer<std::int64_t>("a vertex index");
