@@ -1,0 +1,52 @@
+// hexgen/pipeline/options.hpp
+// MeshOptions: everything the one-call mesher hexgen::mesh(surface, options) can be told, with defaults
+// chosen so that a typical model gives 1e4 - 1e5 hexes in about a second.
+//
+// Sizes: the finest cell edge is size_abs (world units) when > 0, else size x the surface's bounding-box
+// diagonal; max_level >= 0 overrides both (the finest level of the tree). Cells near the surface are
+// refined to the finest level where the surface error function asks for it (error_tol), and at least to
+// one level coarser everywhere along the surface; the interior coarsens by 2:1 steps.
+#pragma once
+#include <cstddef>
+#include <string>
+
+#include "../core/progress.hpp"
+
+HEXGEN_NAMESPACE_BEGIN
+
+enum class TreeKind { octree, rd };
+enum class ConformKind { two, three };
+/// The last stage to run: tree (leaves, non-conforming), conform (conforming hex mesh of the whole tree),
+/// core (after buffer-zone clearance), final (projected buffer layers and smoothing).
+enum class MeshStage { tree, conform, core, final };
+
+inline const char* to_string(TreeKind k) { return k == TreeKind::octree ? "octree" : "rd"; }
+inline const char* to_string(ConformKind k) { return k == ConformKind::two ? "two" : "three"; }
+inline const char* to_string(MeshStage s) {
+    switch (s) {
+        case MeshStage::tree: return "tree";
+        case MeshStage::conform: return "conform";
+        case MeshStage::core: return "core";
+        default: return "final";
+    }
+}
+
+struct MeshOptions {
+    TreeKind tree = TreeKind::octree;       ///< octree (CubeCell) or rhombic-dodecahedral tree. Default octree.
+    ConformKind conform = ConformKind::two; ///< hanging-node removal: 2-refinement or 3-refinement. Default two.
+    int min_level = 2;        ///< every cell is refined at least to this level. Default 2.
+    int max_level = -1;       ///< finest level; -1: derived from size / size_abs. Default -1.
+    double error_tol = 0.01;  ///< surface error function tolerance (x cell size) for the finest level. Default 0.01.
+    double size = 0.02;       ///< finest edge relative to the bounding-box diagonal. Default 0.02.
+    double size_abs = 0.0;    ///< finest edge in world units (> 0 overrides size). Default 0 (off).
+    int buffer_layers = 1;    ///< 1 or 2 hex layers between the core and the surface. Default 1.
+    bool smoothing = true;    ///< run the quality stage (untangle, geometric flow, optimisation). Default on.
+    bool fidelity = true;     ///< measure Hausdorff distance and volume difference for the report. Default on.
+    bool validate = true;     ///< run validate_mesh on the result for the report. Default on.
+    int threads = 0;          ///< worker threads (<= 0: all hardware threads). Default 0.
+    std::size_t max_cells = 20'000'000;  ///< cell budget of the tree; exceeding it is an error. Default 2e7.
+    Progress progress{};      ///< progress / cancel callback (stage names "index", "tree", ...). Default none.
+    MeshStage stop_after = MeshStage::final;  ///< last stage to run. Default final.
+};
+
+HEXGEN_NAMESPACE_END

@@ -1,0 +1,380 @@
+// hexgen/pipeline/report.hpp
+// MeshReport: what the pipeline did and how good the result is, and the fidelity measurement.
+//
+//   FidelityReport measure_fidelity(mesh, input_index, options)
+//       two-sided Hausdorff distance between the mesh boundary quads and the input surface: the boundary
+//       quads are sampled on a bilinear grid and measured against the input's SurfaceIndex; the input
+//       triangles are sampled on a barycentric grid and measured against a SurfaceIndex built on the
+//       triangulated boundary. Also the mean distance (over both sample sets) and the relative volume
+//       difference |V_mesh - V_surface| / V_surface (V_surface from the repaired, outward input).
+//       Distances are reported absolute and relative to the input's bounding-box diagonal.
+//   std::string to_json(const MeshReport&)       the whole report as one JSON object
+//   std::string summary_text(const MeshReport&)  a few lines for a terminal
+#pragma once
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "../boundary/buffer_layer.hpp"
+#include "../boundary/buffer_zone.hpp"
+#include "../boundary/surface_topology.hpp"
+#include "../conform/validate.hpp"
+#include "../core/hex_mesh.hpp"
+#include "../geometry/surface_diagnostics.hpp"
+#include "../geometry/surface_index.hpp"
+#include "../quality/quality_summary.hpp"
+#include "options.hpp"
+
+HEXGEN_NAMESPACE_BEGIN
+
+struct StageReport {
+    std::string name;         ///< "index", "tree", "conform", "core", "buffer", "smooth"
+    double seconds = 0.0;     ///< wall time
+    std::size_t cells = 0;    ///< tree leaves (tree stage) or hexes in, where meaningful
+    std::size_t hexes = 0;    ///< hexes of the mesh after the stage
+    bool ok = true;
+    std::string message;      ///< why it failed, or a note
+};
+
+struct FidelityReport {
+    bool computed = false;
+    double hausdorff = 0.0;                 ///< max of the two one-sided distances (world units)
+    double mesh_to_surface = 0.0;           ///< max over boundary-quad samples of the distance to the input
+    double surface_to_mesh = 0.0;           ///< max over input samples of the distance to the boundary
+    double mean_distance = 0.0;             ///< mean over all samples of both directions
+    double hausdorff_relative = 0.0;        ///< hausdorff / diagonal
+    double mean_distance_relative = 0.0;    ///< mean_distance / diagonal
+    double mesh_volume = 0.0;               ///< sum of hex volumes
+    double surface_volume = 0.0;            ///< volume enclosed by the repaired input
+    double relative_volume_difference = 0.0;///< |mesh - surface| / |surface|
+    std::size_t samples = 0;
+};
+
+struct FidelityOptions {
+    double spacing = 0.0;  ///< sample spacing (world); 0: diagonal / 500. Default 0.
+    int max_per_edge = 8;  ///< at most this many samples along a face edge. Default 8.
+    int threads = 0;       ///< worker threads (<= 0: all). Default 0.
+};
+
+struct MeshReport {
+    bool ok = false;                    ///< the requested stages all succeeded
+    std::string message;                ///< failure reason (empty when ok)
+    std::vector<std::string> warnings;  ///< input defects, repairs, quality notes
+    std::string input_name;             ///< file name or "builtin"
+    MeshOptions options;
+    int finest_level = 0;               ///< finest tree level used
+    double finest_size = 0.0;           ///< world edge of a finest cell
+    SurfaceDiagnostics input;           ///< diagnostics of the input surface
+    SurfaceReport repairs;              ///< what SurfaceIndex repaired
+    SurfaceTopology input_topology;     ///< components / Euler characteristics of the input
+    std::vector<StageReport> stages;
+    BufferZoneReport buffer_zone;
+    BufferLayerReport buffer_layer;
+    bool smoothing_ran = false;
+    std::string smoothing_status;       ///< ImproveStatus as text
+    QualitySummary quality;
+    FidelityReport fidelity;
+    SurfaceTopology output_topology;    ///< of the mesh boundary
+    bool topology_matches = false;      ///< same number of components and the same Euler characteristics
+    bool validated = false;
+    bool valid = false;                 ///< validate_mesh(...).ok()
+    bool conforming = false;            ///< validate_mesh(...).conforming()
+    std::size_t hexes = 0, points = 0;
+    double seconds = 0.0;               ///< total wall time
+};
+
+namespace detail {
+inline double tet_split_volume(const std::array<Point, 8>& P) {
+    static constexpr int t[6][4] = {{0, 1, 2, 6}, {0, 2, 3, 6}, {0, 3, 7, 6}, {0, 7, 4, 6}, {0, 4, 5, 6}, {0, 5, 1, 6}};
+    double v = 0;
+    for (const auto& q : t) v += (P[q[1]] - P[q[0]]).dot((P[q[2]] - P[q[0]]).cross(P[q[3]] - P[q[0]])) / 6.0;
+    return v;
+}
+}  // namespace detail
+
+/// Two-sided Hausdorff distance, mean distance and volume difference (see the header comment).
+inline FidelityReport measure_fidelity(const HexMesh& mesh, const SurfaceIndex& input, const FidelityOptions& opt = {}) {
+    FidelityReport r;
+    if (mesh.hexes.empty()) return r;
+    HexMesh tmp;
+    const HexMesh* mp = &mesh;
+    if (mesh.boundary.empty()) {
+        tmp = mesh;
+        compute_boundary(tmp);
+        mp = &tmp;
+    }
+    const HexMesh& M = *mp;
+    const double diag = std::max(input.diagonal(), 1e-300);
+    const double spacing = opt.spacing > 0 ? opt.spacing : diag / 500.0;
+    const int maxk = std::max(1, opt.max_per_edge);
+
+    // mesh -> surface
+    std::vector<Point> samples;
+    for (const auto& q : M.boundary) {
+        const Point& a = M.points[q.nodes[0]];
+        const Point& b = M.points[q.nodes[1]];
+        const Point& c = M.points[q.nodes[2]];
+        const Point& d = M.points[q.nodes[3]];
+        const double e = std::max({(b - a).norm(), (c - b).norm(), (d - c).norm(), (a - d).norm()});
+        const int k = std::clamp(static_cast<int>(std::ceil(e / spacing)), 1, maxk);
+        for (int i = 0; i <= k; ++i)
+            for (int j = 0; j <= k; ++j) {
+                const double s = double(i) / k, t = double(j) / k;
+                samples.push_back((1 - s) * (1 - t) * a + s * (1 - t) * b + s * t * c + (1 - s) * t * d);
+            }
+    }
+    std::vector<ClosestPoint> cp(samples.size());
+    input.closest_points(samples, cp, opt.threads);
+    double sum = 0;
+    for (const auto& c : cp) {
+        r.mesh_to_surface = std::max(r.mesh_to_surface, c.distance);
+        sum += c.distance;
+    }
+    std::size_t n = samples.size();
+
+    // surface -> mesh
+    SurfaceMesh bs;
+    bs.points = M.points;
+    for (const auto& q : M.boundary) {
+        bs.triangles.push_back({q.nodes[0], q.nodes[1], q.nodes[2]});
+        bs.triangles.push_back({q.nodes[0], q.nodes[2], q.nodes[3]});
+    }
+    const SurfaceIndex bidx(bs, {.repair_orientation = false, .threads = opt.threads});
+    const SurfaceMesh& S = input.surface();
+    samples.clear();
+    double vol = 0;
+    for (Index t = 0; t < S.num_triangles(); ++t) {
+        if (!input.uses_triangle(t)) continue;
+        const Point& a = S.points[S.triangles[t][0]];
+        const Point& b = S.points[S.triangles[t][1]];
+        const Point& c = S.points[S.triangles[t][2]];
+        vol += a.dot(b.cross(c)) / 6.0;
+        const double e = std::max({(b - a).norm(), (c - b).norm(), (a - c).norm()});
+        const int k = std::clamp(static_cast<int>(std::ceil(e / spacing)), 1, maxk);
+        for (int i = 0; i <= k; ++i)
+            for (int j = 0; i + j <= k; ++j) {
+                const double s = double(i) / k, u = double(j) / k;
+                samples.push_back(a + s * (b - a) + u * (c - a));
+            }
+    }
+    cp.assign(samples.size(), ClosestPoint{});
+    bidx.closest_points(samples, cp, opt.threads);
+    for (const auto& c : cp) {
+        r.surface_to_mesh = std::max(r.surface_to_mesh, c.distance);
+        sum += c.distance;
+    }
+    n += samples.size();
+    r.samples = n;
+    r.hausdorff = std::max(r.mesh_to_surface, r.surface_to_mesh);
+    r.mean_distance = n ? sum / n : 0.0;
+    r.hausdorff_relative = r.hausdorff / diag;
+    r.mean_distance_relative = r.mean_distance / diag;
+    double mv = 0;
+    for (Index h = 0; h < M.num_hexes(); ++h) mv += detail::tet_split_volume(M.corners(h));
+    r.mesh_volume = mv;
+    r.surface_volume = vol;
+    r.relative_volume_difference = std::abs(vol) > 0 ? std::abs(mv - vol) / std::abs(vol) : 0.0;
+    r.computed = true;
+    return r;
+}
+
+namespace detail {
+struct JsonOut {
+    std::string s;
+    bool first = true;
+    void key(const char* k) {
+        if (!first) s += ",";
+        first = false;
+        s += "\"";
+        s += k;
+        s += "\":";
+    }
+    void num(const char* k, double v) {
+        key(k);
+        s += json_number(v);
+    }
+    void integer(const char* k, long long v) {
+        key(k);
+        s += std::to_string(v);
+    }
+    void boolean(const char* k, bool v) {
+        key(k);
+        s += v ? "true" : "false";
+    }
+    void str(const char* k, const std::string& v) {
+        key(k);
+        s += json_string(v);
+    }
+    void raw(const char* k, const std::string& v) {
+        key(k);
+        s += v;
+    }
+};
+
+inline std::string topology_json(const SurfaceTopology& t) {
+    JsonOut o;
+    o.s = "{";
+    o.integer("components", t.components);
+    std::string e = "[";
+    for (std::size_t i = 0; i < t.euler.size(); ++i) e += (i ? "," : "") + std::to_string(t.euler[i]);
+    o.raw("euler_characteristics", e + "]");
+    o.boolean("closed", t.closed);
+    o.boolean("manifold", t.manifold);
+    o.integer("boundary_edges", t.boundary_edges);
+    o.integer("non_manifold_edges", t.non_manifold_edges);
+    o.integer("non_manifold_vertices", t.non_manifold_vertices);
+    return o.s + "}";
+}
+}  // namespace detail
+
+inline std::string to_json(const MeshReport& r) {
+    using detail::JsonOut;
+    JsonOut o;
+    o.s = "{";
+    o.str("hexgen_version", HEXGEN_VERSION_STRING);
+    o.str("input", r.input_name);
+    o.boolean("ok", r.ok);
+    o.str("message", r.message);
+    {
+        std::string w = "[";
+        for (std::size_t i = 0; i < r.warnings.size(); ++i) w += (i ? "," : "") + detail::json_string(r.warnings[i]);
+        o.raw("warnings", w + "]");
+    }
+    {
+        JsonOut p;
+        p.s = "{";
+        const MeshOptions& m = r.options;
+        p.str("tree", to_string(m.tree));
+        p.str("conform", to_string(m.conform));
+        p.integer("min_level", m.min_level);
+        p.integer("max_level", m.max_level);
+        p.num("error_tol", m.error_tol);
+        p.num("size", m.size);
+        p.num("size_abs", m.size_abs);
+        p.integer("buffer_layers", m.buffer_layers);
+        p.boolean("smoothing", m.smoothing);
+        p.integer("threads", m.threads);
+        p.integer("max_cells", static_cast<long long>(m.max_cells));
+        p.str("stop_after", to_string(m.stop_after));
+        p.integer("finest_level", r.finest_level);
+        p.num("finest_size", r.finest_size);
+        o.raw("options", p.s + "}");
+    }
+    o.raw("input_diagnostics", to_json(r.input));
+    {
+        JsonOut p;
+        p.s = "{";
+        const SurfaceReport& s = r.repairs;
+        p.integer("triangles", s.triangles);
+        p.integer("used_triangles", s.used_triangles);
+        p.integer("degenerate_triangles", s.degenerate_triangles);
+        p.integer("duplicate_triangles", s.duplicate_triangles);
+        p.boolean("orientation_repaired", s.orientation_repaired);
+        p.integer("components_flipped", s.components_flipped);
+        p.integer("triangles_flipped", s.triangles_flipped);
+        p.integer("boundary_edges", s.boundary_edges);
+        p.integer("non_manifold_edges", s.non_manifold_edges);
+        p.integer("orientation_conflicts", s.orientation_conflicts);
+        o.raw("repairs", p.s + "}");
+    }
+    o.raw("input_topology", detail::topology_json(r.input_topology));
+    {
+        std::string st = "[";
+        for (std::size_t i = 0; i < r.stages.size(); ++i) {
+            const StageReport& s = r.stages[i];
+            JsonOut p;
+            p.s = "{";
+            p.str("name", s.name);
+            p.num("seconds", s.seconds);
+            p.integer("cells", static_cast<long long>(s.cells));
+            p.integer("hexes", static_cast<long long>(s.hexes));
+            p.boolean("ok", s.ok);
+            p.str("message", s.message);
+            st += (i ? "," : "") + p.s + "}";
+        }
+        o.raw("stages", st + "]");
+    }
+    {
+        JsonOut p;
+        p.s = "{";
+        const BufferZoneReport& z = r.buffer_zone;
+        p.integer("input_hexes", z.input_hexes);
+        p.integer("removed_near", z.removed_near);
+        p.integer("removed_weak", z.removed_weak);
+        p.integer("removed_non_manifold", z.removed_non_manifold);
+        p.integer("removed_small", z.removed_small);
+        p.integer("rounds", z.rounds);
+        p.integer("components", z.components);
+        p.integer("core_hexes", z.core_hexes);
+        p.integer("boundary_quads", z.boundary_quads);
+        o.raw("buffer_zone", p.s + "}");
+    }
+    {
+        JsonOut p;
+        p.s = "{";
+        const BufferLayerReport& b = r.buffer_layer;
+        p.integer("boundary_vertices", b.boundary_vertices);
+        p.integer("normal_guided", b.normal_guided);
+        p.integer("blended", b.blended);
+        p.integer("folded", b.folded);
+        p.integer("buffer_hexes", b.buffer_hexes);
+        p.num("min_buffer_scaled_jacobian", b.min_buffer_scaled_jacobian);
+        p.num("max_projection_distance", b.max_projection_distance);
+        o.raw("buffer_layer", p.s + "}");
+    }
+    o.boolean("smoothing_ran", r.smoothing_ran);
+    o.str("smoothing_status", r.smoothing_status);
+    o.raw("quality", to_json(r.quality));
+    {
+        JsonOut p;
+        p.s = "{";
+        const FidelityReport& f = r.fidelity;
+        p.boolean("computed", f.computed);
+        p.num("hausdorff", f.hausdorff);
+        p.num("hausdorff_relative", f.hausdorff_relative);
+        p.num("mesh_to_surface", f.mesh_to_surface);
+        p.num("surface_to_mesh", f.surface_to_mesh);
+        p.num("mean_distance", f.mean_distance);
+        p.num("mean_distance_relative", f.mean_distance_relative);
+        p.num("mesh_volume", f.mesh_volume);
+        p.num("surface_volume", f.surface_volume);
+        p.num("relative_volume_difference", f.relative_volume_difference);
+        p.integer("samples", static_cast<long long>(f.samples));
+        o.raw("fidelity", p.s + "}");
+    }
+    o.raw("output_topology", detail::topology_json(r.output_topology));
+    o.boolean("topology_matches", r.topology_matches);
+    o.boolean("validated", r.validated);
+    o.boolean("valid", r.valid);
+    o.boolean("conforming", r.conforming);
+    o.integer("hexes", static_cast<long long>(r.hexes));
+    o.integer("points", static_cast<long long>(r.points));
+    o.num("seconds", r.seconds);
+    return o.s + "}\n";
+}
+
+/// A few lines for the terminal.
+inline std::string summary_text(const MeshReport& r) {
+    std::string s;
+    auto fmt = [](double x, int d = 4) { return detail::general_number(x, d); };
+    s += "hexgen: " + r.input_name + ": " + (r.ok ? "ok" : "FAILED: " + r.message) + ", " + std::to_string(r.hexes) +
+         " hexes, " + fmt(r.seconds, 3) + " s\n";
+    for (const auto& st : r.stages)
+        s += "  " + st.name + ": " + fmt(st.seconds, 3) + " s, " + std::to_string(st.hexes) + " hexes" +
+             (st.cells ? ", " + std::to_string(st.cells) + " cells" : std::string()) + (st.ok ? "" : " FAILED " + st.message) + "\n";
+    if (r.quality.count)
+        s += "  scaled Jacobian: min " + fmt(r.quality.min) + ", mean " + fmt(r.quality.mean) + ", < 0: " +
+             std::to_string(r.quality.below_0) + ", < 0.2: " + std::to_string(r.quality.below_0_2) + "\n";
+    if (r.fidelity.computed)
+        s += "  Hausdorff " + fmt(100 * r.fidelity.hausdorff_relative, 3) + "% of diagonal, mean " +
+             fmt(100 * r.fidelity.mean_distance_relative, 3) + "%, volume difference " +
+             fmt(100 * r.fidelity.relative_volume_difference, 3) + "%\n";
+    if (r.output_topology.components)
+        s += "  boundary: " + std::to_string(r.output_topology.components) + " components, chi " +
+             std::to_string(r.output_topology.euler_total()) + " (input " + std::to_string(r.input_topology.components) +
+             ", chi " + std::to_string(r.input_topology.euler_total()) + ")" + (r.topology_matches ? "" : " MISMATCH") + "\n";
+    for (const auto& w : r.warnings) s += "  warning: " + w + "\n";
+    return s;
+}
+
+HEXGEN_NAMESPACE_END

@@ -1,0 +1,102 @@
+#include <doctest/doctest.h>
+
+#include <hexgen/io/read_surface.hpp>
+#include <hexgen/pipeline/builtin_surface.hpp>
+#include <hexgen/pipeline/mesh.hpp>
+#include <hexgen/pipeline/picture.hpp>
+
+#include "test_support.hpp"
+
+using namespace hexgen;
+
+namespace {
+double signed_volume(const SurfaceMesh& s) {
+    double v = 0;
+    for (const Tri& t : s.triangles) v += s.points[t[0]].dot(s.points[t[1]].cross(s.points[t[2]])) / 6.0;
+    return v;
+}
+}  // namespace
+
+TEST_CASE("builtin surfaces are closed, outward and have the expected genus") {
+    for (auto shape : {BuiltinShape::bumpy_torus, BuiltinShape::blob, BuiltinShape::sphere}) {
+        const SurfaceMesh s = builtin_surface({.shape = shape, .resolution = 16});
+        const SurfaceTopology t = surface_topology(s);
+        CHECK(t.manifold);
+        CHECK(t.components == 1);
+        CHECK(t.euler_total() == (shape == BuiltinShape::bumpy_torus ? 0 : 2));
+        CHECK(signed_volume(s) > 0);
+    }
+    CHECK_THROWS_AS(builtin_surface({.resolution = 1}), Error);
+}
+
+TEST_CASE("mesh() on the builtin torus: valid, conforming, same topology, close to the surface") {
+    const SurfaceMesh s = builtin_surface({.resolution = 32});
+    MeshOptions o;
+    o.size = 0.03;
+    o.threads = 2;
+    const MeshResult r = mesh(s, o);
+    const MeshReport& rep = r.report;
+    INFO(summary_text(rep));
+    CHECK(rep.ok);
+    CHECK(r.mesh.num_hexes() > 1000);
+    CHECK(rep.valid);
+    CHECK(rep.conforming);
+    CHECK(rep.topology_matches);
+    CHECK(rep.output_topology.euler_total() == 0);
+    CHECK(rep.fidelity.computed);
+    CHECK(rep.fidelity.hausdorff_relative < 0.01);
+    CHECK(rep.fidelity.relative_volume_difference < 0.05);
+    CHECK(rep.quality.below_0 == 0);
+    CHECK(rep.stages.size() >= 6);
+    const std::string js = to_json(rep);
+    CHECK(js.find("\"hausdorff_relative\"") != std::string::npos);
+    CHECK(js.find("\"stages\"") != std::string::npos);
+}
+
+TEST_CASE("stop_after gives the intermediate meshes") {
+    const SurfaceMesh s = builtin_surface({.shape = BuiltinShape::sphere, .resolution = 12});
+    MeshOptions o;
+    o.size = 0.06;
+    o.threads = 2;
+    std::size_t prev = 0;
+    for (MeshStage st : {MeshStage::tree, MeshStage::conform, MeshStage::core}) {
+        o.stop_after = st;
+        const MeshResult r = mesh(s, o);
+        CAPTURE(to_string(st));
+        CHECK(r.report.ok);
+        CHECK(r.mesh.num_hexes() > 0);
+        if (st == MeshStage::core) CHECK(r.mesh.num_hexes() < prev);
+        prev = r.mesh.hexes.size();
+    }
+}
+
+TEST_CASE("a surface thinner than the cells is a clear error") {
+    SurfaceMesh s = builtin_surface({.shape = BuiltinShape::sphere, .resolution = 8});
+    for (auto& p : s.points) p.z() *= 1e-3;  // a flat pancake
+    MeshOptions o;
+    o.size = 0.1;
+    o.threads = 2;
+    const MeshResult r = try_mesh(s, o);
+    CHECK_FALSE(r.report.ok);
+    CHECK(r.report.message.find("inside") != std::string::npos);
+    CHECK(r.mesh.hexes.empty());
+    CHECK_THROWS_AS(mesh(s, o), Error);
+}
+
+TEST_CASE("picture: an SVG with one polygon per cut hex and the histogram") {
+    const SurfaceMesh s = builtin_surface({.shape = BuiltinShape::sphere, .resolution = 12});
+    MeshOptions o;
+    o.size = 0.08;
+    o.threads = 2;
+    const MeshResult r = mesh(s, o);
+    const std::string svg = picture_svg(r.mesh, {.axis = 2});
+    CHECK(svg.rfind("<?xml", 0) == 0);
+    CHECK(svg.find("</svg>") != std::string::npos);
+    std::size_t polys = 0;
+    for (std::size_t p = svg.find("<polygon"); p != std::string::npos; p = svg.find("<polygon", p + 1)) ++polys;
+    CHECK(polys > 20);
+    const auto path = hexgen_test::tmp_file("section.svg");
+    write_picture(r.mesh, path, {.axis = 0});
+    CHECK(std::filesystem::file_size(path) > 1000);
+    CHECK_FALSE(std::filesystem::exists(path.string() + ".tmp"));
+}
