@@ -163,6 +163,14 @@ public:
                 }
         }
     }
+    /// Splits the leaf containing the key cell [k, k+1)^3 until it has the given level.
+    void refine_point_to(const hexgen::GridKey& k, int level) {
+        while (true) {
+            const std::int32_t c = leaf_at_doubled({2 * k[0] + 1, 2 * k[1] + 1, 2 * k[2] + 1});
+            if (c < 0 || cells[c].level >= level) return;
+            split(c);
+        }
+    }
     void refine_all_to(int level) { refine_box_to({0, 0, 0}, {n_[0] * size(0), n_[1] * size(0), n_[2] * size(0)}, level); }
     std::array<double, 3> extent() const {
         return {double(n_[0]), double(n_[1]), double(n_[2])};

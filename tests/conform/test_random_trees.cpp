@@ -1,0 +1,107 @@
+// Random balanced trees (fixed seeds), several roots (odd root grids too), up to 4 levels: the conform
+// output must be valid by both the local exact check and conform/validate.hpp.
+#include <doctest/doctest.h>
+
+#include <random>
+
+#include <hexgen/conform/two_refinement.hpp>
+#include <hexgen/conform/validate.hpp>
+
+#include "grid_forest.hpp"
+#include "mesh_check.hpp"
+#include "test_support.hpp"
+
+using namespace hexgen;
+using hexgen_test::GridForest;
+
+namespace {
+
+/// Random refinement: `rounds` rounds, each splitting every leaf below max level with probability p.
+GridForest random_forest(std::uint32_t seed, int nx, int ny, int nz, int max_level, int rounds, double p) {
+    GridForest g(nx, ny, nz, max_level);
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> U(0, 1);
+    for (int r = 0; r < rounds; ++r) {
+        std::vector<std::int32_t> pick;
+        for (std::size_t i = 0; i < g.cells.size(); ++i)
+            if (g.cells[i].leaf && g.cells[i].level < max_level && U(rng) < p) pick.push_back(static_cast<std::int32_t>(i));
+        g.split_leaves(pick);
+    }
+    return g;
+}
+
+}  // namespace
+
+TEST_CASE("random multi-level trees: valid, conforming, positive, exact volume") {
+    int runs = 0, ok = 0;
+    double worst = 1;
+    long propagated = 0, fixes = 0;
+    for (std::uint32_t seed = 1; seed <= 40; ++seed) {
+        const int nx = 1 + seed % 3, ny = 1 + (seed / 3) % 2, nz = 1 + (seed / 7) % 2;
+        GridForest g = random_forest(seed, nx, ny, nz, 4, 3, seed % 2 ? 0.25 : 0.12);
+        ConformOptions opt;
+        opt.threads = 2;
+        ConformResult r = conform_two_refinement(g, opt);
+        const auto e = g.extent();
+        const auto c = hexgen_test::check_box_mesh(r.mesh, Point::Zero(), Point(e[0], e[1], e[2]));
+        ++runs;
+        if (c.ok) ++ok;
+        else MESSAGE("seed " << seed << ": " << c.problem);
+        CHECK(g.is_balanced());
+        CHECK(r.report.inverted_hexes == 0);
+        CHECK(r.report.hexes_out == r.mesh.num_hexes());
+        CHECK(r.report.hexes_out == r.report.leaves + r.report.template_hexes);
+        CHECK(r.mesh.cell_attributes.at("level").size() == r.mesh.hexes.size());
+        if (seed % 8 == 1) {
+            const MeshValidity v = validate_mesh(r.mesh);
+            CHECK(v.ok());
+            CHECK(v.volumes_match());
+            CHECK(v.components.size() == 1);
+        }
+        worst = std::min(worst, c.min_sj);
+        propagated += r.report.propagated_splits();
+        fixes += r.report.non_manifold_splits;
+    }
+    CHECK(ok == runs);
+    MESSAGE(runs << " random trees: worst min SJ " << worst << ", propagated splits " << propagated
+                 << " (non-manifold " << fixes << ")");
+    CHECK(worst > 0.1);
+}
+
+TEST_CASE("refine-once entry point and report") {
+    GridForest g(2, 2, 2, 3);
+    g.refine_all_to(1);
+    // one leaf: the sibling rule refines its 7 siblings (one root), the rest is balance / fix-up
+    const auto leaves = g.leaves_in({0, 0, 0}, {4, 4, 4});
+    REQUIRE(leaves.size() == 1);
+    ConformResult r = conform_two_refinement(g, std::span<const std::int32_t>(leaves));
+    CHECK(r.report.requested_splits == 1);
+    CHECK(r.report.pairing_splits == 7);
+    CHECK(r.report.policy == "two_refinement");
+    CHECK(r.report.transition_faces > 0);
+    CHECK(r.report.pillow_nodes > 0);
+    CHECK(r.report.min_scaled_jacobian > 0.1);
+    const auto e = g.extent();
+    const auto c = hexgen_test::check_box_mesh(r.mesh, Point::Zero(), Point(e[0], e[1], e[2]));
+    CHECK_MESSAGE(c.ok, c.problem);
+    CHECK(r.mesh.boundary.size() > 0);
+}
+
+TEST_CASE("unbalanced or unpaired input is repaired, a uniform tree passes through unchanged") {
+    GridForest u(3, 1, 2, 2);
+    u.refine_all_to(2);
+    ConformResult r = conform_two_refinement(u);
+    CHECK(r.mesh.num_hexes() == 6 * 64);
+    CHECK(r.report.propagated_splits() == 0);
+    CHECK(r.report.transition_faces == 0);
+    CHECK(r.report.min_scaled_jacobian == doctest::Approx(1.0));
+
+    GridForest g(1, 1, 1, 5);
+    g.refine_point_to({13, 7, 21}, 5);  // one cell down to level 5: needs balance and pairing
+    CHECK(!g.is_balanced());
+    ConformResult s = conform_two_refinement(g);
+    CHECK(s.report.balance_splits > 0);
+    CHECK(g.is_balanced());
+    const auto c = hexgen_test::check_box_mesh(s.mesh, Point::Zero(), Point(1, 1, 1));
+    CHECK_MESSAGE(c.ok, c.problem);
+}
