@@ -35,15 +35,28 @@ public:
         if (options.root_edge < 0 || options.max_roots < 1) throw Error("CubeCell: root_edge must be >= 0 and max_roots >= 1");
         const double diag = std::max(box.diagonal(), 1e-300);
         Eigen::Vector3d ext0 = box.hi - box.lo;
-        // fixed point: the margin includes one finest cell, whose size depends on the edge
-        double edge = options.root_edge;
-        Eigen::Vector3d ext = ext0;
-        for (int iter = 0; iter < 6; ++iter) {
+        // the margin includes one finest cell, whose size depends on the edge: the edge is a fixed point
+        // e >= g(e) of g(e) = edge_for(box grown by margin(e)); iterating g from a feasible e stays feasible.
+        auto grown = [&](double e) {
             double m = options.margin * diag;
-            if (options.finest_level > 0 && edge > 0) m += edge / std::ldexp(1.0, options.finest_level);
-            ext = ext0 + Eigen::Vector3d::Constant(2 * m);
-            if (options.root_edge <= 0) edge = std::max(edge, edge_for(ext, options.max_roots));
+            if (options.finest_level > 0) m += e / std::ldexp(1.0, options.finest_level);
+            return Eigen::Vector3d(ext0 + Eigen::Vector3d::Constant(2 * m));
+        };
+        double edge = options.root_edge;
+        if (edge <= 0) {
+            auto g = [&](double e) { return edge_for(grown(e), options.max_roots); };
+            edge = g(0);
+            if (options.finest_level > 0) {
+                double e = edge / std::max(0.05, 1.0 - 4.0 / std::ldexp(1.0, options.finest_level));
+                if (e >= g(e)) {
+                    for (int iter = 0; iter < 40; ++iter) e = g(e);
+                    edge = e;
+                } else {
+                    for (int iter = 0; iter < 40; ++iter) edge = std::max(edge, g(edge));
+                }
+            }
         }
+        const Eigen::Vector3d ext = grown(edge);
         for (int d = 0; d < 3; ++d) n_[d] = std::max<std::int64_t>(1, static_cast<std::int64_t>(std::ceil(ext[d] / edge - 1e-9)));
         if (n_[0] * n_[1] * n_[2] > 50'000'000) throw Error("CubeCell: too many root cubes (root_edge too small)");
         unit_ = edge;
