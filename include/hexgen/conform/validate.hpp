@@ -4,6 +4,7 @@
 //   validate_mesh(mesh, options) -> MeshValidity      everything below, counted (with a few example ids)
 //   is_conforming(mesh, threads)                      MeshValidity::conforming() of validate_mesh
 //   to_json(validity), to_text(validity)              machine and human reports
+//   validity_problems(validity)                       one line saying why ok() is false (empty when ok)
 //
 // What is checked (faces are matched exactly by their 4 corner indices as a set):
 //   - faces used by one hex (boundary quads), by exactly two (interior), by more than two (overshared),
@@ -129,6 +130,10 @@ inline std::string to_json(const MeshValidity& v);
 
 /// A human report, one finding per line, ending with "valid" or "INVALID: <reasons>".
 inline std::string to_text(const MeshValidity& v);
+
+/// Why ok() is false, as a comma-separated list with counts ("3 hanging nodes, 1 inverted hex"); empty
+/// when ok().
+inline std::string validity_problems(const MeshValidity& v);
 
 HEXGEN_NAMESPACE_END
 
