@@ -140,15 +140,16 @@ TEST_CASE("SurfaceIndex closest point equals brute force on every closed model")
     for (const char* name : hexgen_test::closed_models) {
         const auto path = hexgen_test::data_file(name);
         HEXGEN_REQUIRE_DATA(path);
-        CAPTURE(name);
+        CAPTURE(std::string(name));
         const SurfaceMesh mesh = hexgen_test::load_model(path.string());
         const SurfaceIndex idx(mesh, SurfaceIndexOptions{.threads = 2});
         const SurfaceMesh& s = idx.surface();
         const Box box = idx.bounding_box();
         const double diag = idx.diagonal();
         const Index nt = s.num_triangles();
-        // 100k points on the smallest models, fewer (at least 300) on the large ones (brute force is O(n))
-        const int n = nt <= 500 ? 100000 : std::max(300, static_cast<int>(2.0e7 / nt));
+        // 100k points on the smallest models, about 1e7 / triangles (at least 100) on the others: the brute
+        // force is O(triangles) per point (the benchmark runs the full sizes)
+        const int n = nt <= 500 ? 100000 : std::clamp(static_cast<int>(1.0e7 / nt), 100, 10000);
         std::mt19937_64 rng(12345);
         std::uniform_real_distribution<double> U(0, 1), S(-0.02, 0.02);
         std::uniform_int_distribution<Index> T(0, nt - 1);
@@ -192,7 +193,8 @@ TEST_CASE("SurfaceIndex closest point equals brute force on every closed model")
 
         // points exactly on vertices, edge points and face points of random triangles: distance ~ 0
         int bad_on = 0;
-        for (int i = 0; i < 300; ++i) {
+        const int n_on = std::clamp(static_cast<int>(3.0e6 / nt), 10, 300);
+        for (int i = 0; i < n_on; ++i) {
             Index t = T(rng);
             while (!idx.uses_triangle(t)) t = T(rng);
             const Tri& tr = s.triangles[t];

@@ -7,8 +7,9 @@
 // as unused, repairs the orientation (orientation_repair.hpp) and builds
 //   - a BVH over the used triangles (detail/triangle_bvh.hpp) for exact closest points,
 //   - per-node dipole + second-order moments for the fast winding number (detail/fast_winding.hpp),
-//   - a nanoflann kd-tree over the vertices of used triangles: the nearest vertex's triangle gives the
-//     closest-point search its starting upper bound.
+//   - a nanoflann kd-tree over the vertices of used triangles (built on first use): nearest_vertex(), and,
+//     when SurfaceIndexOptions::seed_with_nearest_vertex is set, the starting bound of closest-point searches.
+// Batch calls visit large inputs in Morton order and start each search from the previous answer.
 // Output of the queries:
 //   closest_point       exact point, triangle id (of surface()), barycentrics, feature, distance
 //   winding_number      fast hierarchical approximation (beta = SurfaceIndexOptions::winding_beta;
@@ -23,6 +24,7 @@
 #include <cmath>
 #include <cstdint>
 #include <memory>
+#include <mutex>
 #include <nanoflann.hpp>
 #include <span>
 #include <string>
@@ -45,13 +47,18 @@ struct SurfaceIndexOptions {
     double winding_beta = 2.0;       ///< far-field acceptance: a BVH node is expanded when |q - centre| > beta * radius
                                      ///< (<= 0: exact winding number everywhere; larger: slower, more accurate)
     int threads = 0;                 ///< threads for the build and for batch calls given threads = 0 (<= 0: all)
+    bool seed_with_nearest_vertex = false; ///< start each closest-point search from the nearest vertex's triangle
+                                     ///< (nanoflann kd-tree); off by default: measured slower than the BVH's own
+                                     ///< nearest-child-first descent (see bench/surface_index.cpp)
 };
 
 namespace detail {
 /// Point cloud of surface vertices for nanoflann, with one used triangle (leaf order) per vertex.
 struct VertexSeeds {
+    std::once_flag once;  ///< the kd-tree is built on first use (or in the constructor when seeding is on)
     std::vector<Point> points;
-    std::vector<std::int32_t> leaf_triangle;
+    std::vector<std::int32_t> leaf_triangle;  ///< a used triangle of the vertex, in BVH leaf order
+    std::vector<Index> vertex;                ///< cloud point -> surface vertex id
     std::size_t kdtree_get_point_count() const { return points.size(); }
     double kdtree_get_pt(std::size_t i, std::size_t d) const { return points[i][static_cast<int>(d)]; }
     template <class BBox>
@@ -142,24 +149,40 @@ public:
     /// Batch closest points (out.size() == in.size()); threads = 0 uses options().threads.
     void closest_points(std::span<const Point> in, std::span<ClosestPoint> out, int threads = 0) const {
         if (in.size() != out.size()) throw Error("SurfaceIndex::closest_points: input and output sizes differ");
-        parallel_for(in.size(), threads != 0 ? threads : options_.threads, [&](std::size_t i) { out[i] = closest_point(in[i]); }, 256);
+        coherent_batch(in, threads, [&](std::size_t i, std::int32_t prev) {
+            const std::int32_t leaf = closest_leaf(in[i], std::numeric_limits<double>::infinity(), prev);
+            out[i] = result_of(in[i], leaf);
+            return leaf;
+        });
     }
     /// Batch signed distances (out.size() == in.size()); threads = 0 uses options().threads.
     void signed_distances(std::span<const Point> in, std::span<double> out, int threads = 0) const {
         if (in.size() != out.size()) throw Error("SurfaceIndex::signed_distances: input and output sizes differ");
-        parallel_for(in.size(), threads != 0 ? threads : options_.threads, [&](std::size_t i) { out[i] = signed_distance(in[i]); }, 256);
+        coherent_batch(in, threads, [&](std::size_t i, std::int32_t prev) {
+            const std::int32_t leaf = closest_leaf(in[i], std::numeric_limits<double>::infinity(), prev);
+            const double d = result_of(in[i], leaf).distance;
+            out[i] = inside(in[i]) ? -d : d;
+            return leaf;
+        });
     }
     /// Batch winding numbers (out.size() == in.size()); threads = 0 uses options().threads.
     void winding_numbers(std::span<const Point> in, std::span<double> out, int threads = 0) const {
         if (in.size() != out.size()) throw Error("SurfaceIndex::winding_numbers: input and output sizes differ");
-        parallel_for(in.size(), threads != 0 ? threads : options_.threads, [&](std::size_t i) { out[i] = winding_number(in[i]); }, 256);
+        coherent_batch(in, threads, [&](std::size_t i, std::int32_t) {
+            out[i] = winding_number(in[i]);
+            return std::int32_t{-1};
+        });
     }
 
     /// Unit normal of triangle t, outward after repair (zero for a degenerate triangle).
     const Eigen::Vector3d& triangle_normal(Index t) const { return normals_[check_triangle(t)]; }
 
-    /// Use the nearest-vertex seed (nanoflann) for closest-point searches (on by default; for measurements).
-    void set_vertex_seeding(bool on) { seeding_ = on; }
+    /// Nearest vertex of a used triangle (nanoflann kd-tree over those vertices, built on first call;
+    /// thread-safe). Ties keep the one nanoflann finds first.
+    Index nearest_vertex(const Point& p) const {
+        const detail::VertexSeeds& s = seeds();
+        return s.vertex[seed_of(s, p)];
+    }
 
 private:
     Index check_triangle(Index t) const {
@@ -169,21 +192,38 @@ private:
         return t;
     }
 
-    ClosestPoint closest_within(const Point& p, double bound2) const {
+    const detail::VertexSeeds& seeds() const {
+        std::call_once(seeds_->once, [this] {
+            detail::VertexSeeds& s = *seeds_;
+            s.tree = std::make_unique<detail::VertexSeeds::Tree>(3, s, nanoflann::KDTreeSingleIndexAdaptorParams(16));
+        });
+        return *seeds_;
+    }
+    static std::uint32_t seed_of(const detail::VertexSeeds& s, const Point& p) {
+        std::uint32_t v = 0;
+        double dv2 = 0;
+        nanoflann::KNNResultSet<double, std::uint32_t> rs(1);
+        rs.init(&v, &dv2);
+        s.tree->findNeighbors(rs, p.data(), nanoflann::SearchParams());
+        return v;
+    }
+
+    /// Leaf-ordered triangle closest to p among those closer than sqrt(bound2), or -1. The result is the
+    /// minimum of (squared distance, leaf index), so it does not depend on the seed: `seed` (a leaf index or -1)
+    /// only gives the search its first upper bound.
+    std::int32_t closest_leaf(const Point& p, double bound2, std::int32_t seed) const {
         std::int32_t best = -1;
         double best2 = bound2;
-        if (seeding_ && seeds_) {
-            std::uint32_t v = 0;
-            double dv2 = 0;
-            nanoflann::KNNResultSet<double, std::uint32_t> rs(1);
-            rs.init(&v, &dv2);
-            seeds_->tree->findNeighbors(rs, p.data(), nanoflann::SearchParams());
-            const std::int32_t j = seeds_->leaf_triangle[v];
-            const auto& c = bvh_.corners[j];
+        if (seed < 0 && options_.seed_with_nearest_vertex) {
+            const detail::VertexSeeds& s = seeds();
+            seed = s.leaf_triangle[seed_of(s, p)];
+        }
+        if (seed >= 0) {
+            const auto& c = bvh_.corners[seed];
             const double d2 = detail::triangle_distance2(p, c[0], c[1], c[2]);
             if (d2 < best2) {
                 best2 = d2;
-                best = j;
+                best = seed;
             }
         }
         struct Entry {
@@ -194,16 +234,18 @@ private:
         int top = 0;
         const detail::BvhNode* nodes = bvh_.nodes.data();
         const double r2 = nodes[0].distance2(p);
-        if (r2 < best2) stack[top++] = {0, r2};
+        if (r2 <= best2) stack[top++] = {0, r2};
         while (top > 0) {
             const Entry e = stack[--top];
-            if (e.d2 >= best2) continue;
+            if (e.d2 > best2) continue;
             const detail::BvhNode& nd = nodes[e.node];
             if (nd.leaf()) {
                 for (std::int32_t j = nd.index; j < nd.index + nd.count; ++j) {
                     const auto& c = bvh_.corners[j];
+                    const double h = plane_[j].dot(p - c[0]);  // distance to the plane: a lower bound
+                    if (h * h > best2 * (1 + 1e-12)) continue;
                     const double d2 = detail::triangle_distance2(p, c[0], c[1], c[2]);
-                    if (d2 < best2) {
+                    if (d2 < best2 || (d2 == best2 && j < best)) {
                         best2 = d2;
                         best = j;
                     }
@@ -213,18 +255,61 @@ private:
             const std::int32_t a = nd.index, b = nd.index + 1;
             const double da = nodes[a].distance2(p), db = nodes[b].distance2(p);
             if (da <= db) {
-                if (db < best2) stack[top++] = {b, db};
-                if (da < best2) stack[top++] = {a, da};
+                if (db <= best2) stack[top++] = {b, db};
+                if (da <= best2) stack[top++] = {a, da};
             } else {
-                if (da < best2) stack[top++] = {a, da};
-                if (db < best2) stack[top++] = {b, db};
+                if (da <= best2) stack[top++] = {a, da};
+                if (db <= best2) stack[top++] = {b, db};
             }
         }
-        if (best < 0) return ClosestPoint{};
-        const auto& c = bvh_.corners[best];
+        return best;
+    }
+
+    ClosestPoint result_of(const Point& p, std::int32_t leaf) const {
+        if (leaf < 0) return ClosestPoint{};
+        const auto& c = bvh_.corners[leaf];
         ClosestPoint r = closest_point_on_triangle(p, c[0], c[1], c[2]);
-        r.triangle = bvh_.order[best];
+        r.triangle = bvh_.order[leaf];
         return r;
+    }
+
+    ClosestPoint closest_within(const Point& p, double bound2) const {
+        return result_of(p, closest_leaf(p, bound2, -1));
+    }
+
+    /// Runs body(i, previous_leaf) for every point, visiting large batches in Morton order of the points so that
+    /// consecutive queries are close (cache reuse, and the previous answer is a tight starting bound).
+    /// body returns the leaf it found (or -1).
+    template <class Body>
+    void coherent_batch(std::span<const Point> in, int threads, Body&& body) const {
+        const std::size_t n = in.size();
+        const int t = threads != 0 ? threads : options_.threads;
+        if (n < 4096) {
+            parallel_blocks(n, t, [&](std::size_t lo, std::size_t hi, int) {
+                std::int32_t prev = -1;
+                for (std::size_t i = lo; i < hi; ++i) prev = body(i, prev);
+            }, 256);
+            return;
+        }
+        std::vector<std::uint64_t> key(n);
+        const Point lo = box_.lo;
+        const Vec3 ext = (box_.hi - box_.lo).cwiseMax(Vec3::Constant(1e-300));
+        parallel_for(n, t, [&](std::size_t i) {
+            std::uint64_t code = 0;
+            std::uint32_t c[3];
+            for (int k = 0; k < 3; ++k) {
+                const double r = (in[i][k] - lo[k]) / ext[k];
+                c[k] = static_cast<std::uint32_t>(std::clamp(r, 0.0, 1.0) * 1023.0);
+            }
+            for (int b = 9; b >= 0; --b)
+                code = (code << 3) | (((c[0] >> b) & 1u) << 2) | (((c[1] >> b) & 1u) << 1) | ((c[2] >> b) & 1u);
+            key[i] = (code << 32) | static_cast<std::uint64_t>(i);
+        });
+        std::sort(key.begin(), key.end());
+        parallel_blocks(n, t, [&](std::size_t b, std::size_t e, int) {
+            std::int32_t prev = -1;
+            for (std::size_t k = b; k < e; ++k) prev = body(static_cast<std::size_t>(key[k] & 0xffffffffu), prev);
+        }, 256);
     }
 
     void build() {
@@ -289,10 +374,12 @@ private:
         ids.reserve(static_cast<std::size_t>(report_.used_triangles));
         for (Index t = 0; t < nt; ++t)
             if (used_[t]) ids.push_back(t);
-        bvh_.build(surface_.points, surface_.triangles, ids);
+        bvh_.build(surface_.points, surface_.triangles, ids, options_.threads);
+        plane_.resize(bvh_.corners.size());
+        for (std::size_t j = 0; j < bvh_.corners.size(); ++j) plane_[j] = normals_[bvh_.order[j]];
         winding_ = detail::build_winding_nodes(bvh_);
 
-        // nearest-vertex seeds
+        // nearest-vertex cloud (its kd-tree is built on first use)
         auto seeds = std::make_shared<detail::VertexSeeds>();
         std::vector<std::int32_t> first(static_cast<std::size_t>(nv), -1);
         for (std::size_t j = 0; j < bvh_.order.size(); ++j)
@@ -302,10 +389,10 @@ private:
             if (first[v] >= 0) {
                 seeds->points.push_back(surface_.points[v]);
                 seeds->leaf_triangle.push_back(first[v]);
+                seeds->vertex.push_back(v);
             }
-        seeds->tree = std::make_unique<detail::VertexSeeds::Tree>(3, *seeds,
-                                                                  nanoflann::KDTreeSingleIndexAdaptorParams(16));
         seeds_ = std::move(seeds);
+        if (options_.seed_with_nearest_vertex) this->seeds();
     }
 
     SurfaceMesh surface_;
@@ -316,8 +403,8 @@ private:
     std::vector<Vec3> normals_;
     detail::TriangleBvh bvh_;
     std::vector<detail::WindingNode> winding_;
-    std::shared_ptr<const detail::VertexSeeds> seeds_;
-    bool seeding_ = true;
+    std::vector<Vec3> plane_;  ///< unit normals in BVH leaf order
+    std::shared_ptr<detail::VertexSeeds> seeds_;
 };
 
 HEXGEN_NAMESPACE_END

@@ -23,59 +23,71 @@ HEXGEN_NAMESPACE_BEGIN
 namespace detail {
 
 struct WindingNode {
-    Point center;
-    double radius;
-    Vec3 normal;
-    double area;
-    Eigen::Matrix3d second;  ///< C_ij
+    Point center;     ///< p
+    double radius2;   ///< radius^2
+    Vec3 normal;      ///< N
+    double area;      ///< A
+    double sym[6];    ///< symmetric part of C: xx, yy, zz, xy, xz, yz (only it enters the expansion)
 };
 
 /// Node moments, bottom up (children have larger indices than parents).
 inline std::vector<WindingNode> build_winding_nodes(const TriangleBvh& bvh) {
-    std::vector<WindingNode> w(bvh.nodes.size());
-    for (std::size_t i = bvh.nodes.size(); i-- > 0;) {
+    const std::size_t nn = bvh.nodes.size();
+    std::vector<WindingNode> w(nn);
+    std::vector<Eigen::Matrix3d> second(nn);
+    std::vector<double> radius(nn);
+    for (std::size_t i = nn; i-- > 0;) {
         const BvhNode& nd = bvh.nodes[i];
         WindingNode& o = w[i];
+        Eigen::Matrix3d& C = second[i];
         o.normal.setZero();
-        o.second.setZero();
+        C.setZero();
         o.area = 0;
-        o.radius = 0;
+        double r = 0;
         if (nd.leaf()) {
             Point acc = Point::Zero();
-            for (std::int32_t j = nd.index; j < nd.index + nd.count; ++j) {
-                const auto& c = bvh.corners[j];
-                const Vec3 an = 0.5 * (c[1] - c[0]).cross(c[2] - c[0]);
-                const double a = an.norm();
-                o.normal += an;
+            Vec3 an[8];
+            Point cen[8];
+            HEXGEN_ASSERT(nd.count <= 8, "BVH leaves hold at most 8 triangles");
+            for (std::int32_t j = 0; j < nd.count; ++j) {
+                const auto& c = bvh.corners[nd.index + j];
+                an[j] = 0.5 * (c[1] - c[0]).cross(c[2] - c[0]);
+                cen[j] = (c[0] + c[1] + c[2]) / 3.0;
+                const double a = an[j].norm();
+                o.normal += an[j];
                 o.area += a;
-                acc += a * (c[0] + c[1] + c[2]) / 3.0;
+                acc += a * cen[j];
             }
             o.center = o.area > 0 ? Point(acc / o.area) : bvh.corners[nd.index][0];
-            for (std::int32_t j = nd.index; j < nd.index + nd.count; ++j) {
-                const auto& c = bvh.corners[j];
-                const Vec3 an = 0.5 * (c[1] - c[0]).cross(c[2] - c[0]);
-                o.second += an * ((c[0] + c[1] + c[2]) / 3.0 - o.center).transpose();
-                for (int k = 0; k < 3; ++k) o.radius = std::max(o.radius, (c[k] - o.center).norm());
+            for (std::int32_t j = 0; j < nd.count; ++j) {
+                const auto& c = bvh.corners[nd.index + j];
+                C += an[j] * (cen[j] - o.center).transpose();
+                for (int k = 0; k < 3; ++k) r = std::max(r, (c[k] - o.center).squaredNorm());
             }
+            r = std::sqrt(r);
         } else {
-            const WindingNode& l = w[nd.index];
-            const WindingNode& r = w[nd.index + 1];
-            o.area = l.area + r.area;
-            o.center = o.area > 0 ? Point((l.area * l.center + r.area * r.center) / o.area) : l.center;
-            o.normal = l.normal + r.normal;
-            o.second = l.second + l.normal * (l.center - o.center).transpose() + r.second +
-                       r.normal * (r.center - o.center).transpose();
-            const double by_children =
-                std::max(l.radius + (l.center - o.center).norm(), r.radius + (r.center - o.center).norm());
-            double by_box = 0;
-            for (int cx = 0; cx < 2; ++cx)
-                for (int cy = 0; cy < 2; ++cy)
-                    for (int cz = 0; cz < 2; ++cz) {
-                        const Point q(cx ? nd.hi[0] : nd.lo[0], cy ? nd.hi[1] : nd.lo[1], cz ? nd.hi[2] : nd.lo[2]);
-                        by_box = std::max(by_box, (q - o.center).norm());
-                    }
-            o.radius = std::min(by_children, by_box);
+            const WindingNode& L = w[nd.index];
+            const WindingNode& R = w[nd.index + 1];
+            o.area = L.area + R.area;
+            o.center = o.area > 0 ? Point((L.area * L.center + R.area * R.center) / o.area) : L.center;
+            o.normal = L.normal + R.normal;
+            C = second[nd.index] + L.normal * (L.center - o.center).transpose() + second[nd.index + 1] +
+                R.normal * (R.center - o.center).transpose();
+            const double by_children = std::max(radius[nd.index] + (L.center - o.center).norm(),
+                                                radius[nd.index + 1] + (R.center - o.center).norm());
+            Vec3 far;
+            for (int k = 0; k < 3; ++k)
+                far[k] = std::max(o.center[k] - static_cast<double>(nd.lo[k]), static_cast<double>(nd.hi[k]) - o.center[k]);
+            r = std::min(by_children, far.norm());
         }
+        radius[i] = r;
+        o.radius2 = r * r;
+        o.sym[0] = C(0, 0);
+        o.sym[1] = C(1, 1);
+        o.sym[2] = C(2, 2);
+        o.sym[3] = 0.5 * (C(0, 1) + C(1, 0));
+        o.sym[4] = 0.5 * (C(0, 2) + C(2, 0));
+        o.sym[5] = 0.5 * (C(1, 2) + C(2, 1));
     }
     return w;
 }
@@ -94,11 +106,13 @@ inline double fast_winding_number(const TriangleBvh& bvh, const std::vector<Wind
         const WindingNode& w = wn[i];
         const Vec3 r = w.center - q;
         const double d2 = r.squaredNorm();
-        if (d2 > beta2 * w.radius * w.radius) {
-            const double inv = 1.0 / std::sqrt(d2);
-            const double inv3 = inv * inv * inv;
-            omega += w.normal.dot(r) * inv3 + w.second.trace() * inv3 -
-                     3.0 * r.dot(w.second * r) * inv3 * inv * inv;
+        if (d2 > beta2 * w.radius2) {
+            const double inv2 = 1.0 / d2;
+            const double inv3 = inv2 * std::sqrt(inv2);
+            const double* c = w.sym;
+            const double rcr = c[0] * r[0] * r[0] + c[1] * r[1] * r[1] + c[2] * r[2] * r[2] +
+                               2.0 * (c[3] * r[0] * r[1] + c[4] * r[0] * r[2] + c[5] * r[1] * r[2]);
+            omega += (w.normal.dot(r) + (c[0] + c[1] + c[2]) - 3.0 * rcr * inv2) * inv3;
             continue;
         }
         const BvhNode& nd = bvh.nodes[i];

@@ -1,0 +1,153 @@
+// SurfaceIndex speed: index build, batch closest points and signed distances (2 threads) for query points
+// within 2% of the diagonal from the surface, and brute force (one thread, a few points) for scale.
+//   ./bench/bench_surface_index --benchmark_counters_tabular=true
+// Targets: closest point >= 2,000,000 queries/s on 2 threads; signed distance (fast winding number)
+// >= 300,000 queries/s; building the index for igea.ply (268k triangles) < 0.3 s.
+#include <benchmark/benchmark.h>
+
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <random>
+#include <string>
+
+#include "../tests/geometry/model_loader.hpp"
+#include "hexgen/geometry/surface_index.hpp"
+
+using namespace hexgen;
+
+namespace {
+
+const SurfaceMesh* model(const std::string& name) {
+    static std::map<std::string, std::unique_ptr<SurfaceMesh>> cache;
+    auto it = cache.find(name);
+    if (it != cache.end()) return it->second.get();
+    const std::filesystem::path p = std::filesystem::path(HEXGEN_DATA_DIR) / name;
+    std::unique_ptr<SurfaceMesh> m;
+    if (std::filesystem::exists(p)) m = std::make_unique<SurfaceMesh>(hexgen_test::load_model(p.string()));
+    return (cache[name] = std::move(m)).get();
+}
+
+const SurfaceIndex* index_of(const std::string& name, bool seeded = false) {
+    static std::map<std::string, std::unique_ptr<SurfaceIndex>> cache;
+    const std::string key = name + (seeded ? "+seed" : "");
+    auto it = cache.find(key);
+    if (it != cache.end()) return it->second.get();
+    const SurfaceMesh* m = model(name);
+    std::unique_ptr<SurfaceIndex> idx;
+    if (m) idx = std::make_unique<SurfaceIndex>(*m, SurfaceIndexOptions{.threads = 2, .seed_with_nearest_vertex = seeded});
+    return (cache[key] = std::move(idx)).get();
+}
+
+/// Points within 2% of the diagonal from the surface: random surface points moved by up to 2% in a random
+/// direction.
+std::vector<Point> near_points(const SurfaceIndex& idx, std::size_t n) {
+    std::mt19937_64 rng(99);
+    std::uniform_real_distribution<double> U(0, 1), S(-0.02, 0.02);
+    const SurfaceMesh& s = idx.surface();
+    std::uniform_int_distribution<Index> T(0, s.num_triangles() - 1);
+    std::vector<Point> pts(n);
+    for (auto& p : pts) {
+        const Tri& t = s.triangles[T(rng)];
+        double u = U(rng), v = U(rng);
+        if (u + v > 1) {
+            u = 1 - u;
+            v = 1 - v;
+        }
+        const Point q = s.points[t[0]] + u * (s.points[t[1]] - s.points[t[0]]) + v * (s.points[t[2]] - s.points[t[0]]);
+        p = q + S(rng) * idx.diagonal() * Vec3(U(rng) - 0.5, U(rng) - 0.5, U(rng) - 0.5).normalized();
+    }
+    return pts;
+}
+
+void BM_build(benchmark::State& st, const std::string& name) {
+    const SurfaceMesh* m = model(name);
+    if (!m) {
+        st.SkipWithError("data not found");
+        return;
+    }
+    for (auto _ : st) {
+        SurfaceIndex idx(*m, SurfaceIndexOptions{.threads = 2});
+        benchmark::DoNotOptimize(idx.diagonal());
+    }
+    st.SetItemsProcessed(st.iterations() * m->num_triangles());
+    st.counters["triangles"] = m->num_triangles();
+}
+
+void BM_closest_point(benchmark::State& st, const std::string& name, bool seeding) {
+    const SurfaceIndex* idx = index_of(name, seeding);
+    if (!idx) {
+        st.SkipWithError("data not found");
+        return;
+    }
+    const std::vector<Point> pts = near_points(*idx, 200000);
+    std::vector<ClosestPoint> out(pts.size());
+    for (auto _ : st) {
+        idx->closest_points(pts, out, 2);
+        benchmark::DoNotOptimize(out.data());
+    }
+    st.SetItemsProcessed(st.iterations() * static_cast<std::int64_t>(pts.size()));
+}
+
+void BM_signed_distance(benchmark::State& st, const std::string& name) {
+    const SurfaceIndex* idx = index_of(name);
+    if (!idx) {
+        st.SkipWithError("data not found");
+        return;
+    }
+    const std::vector<Point> pts = near_points(*idx, 50000);
+    std::vector<double> out(pts.size());
+    for (auto _ : st) {
+        idx->signed_distances(pts, out, 2);
+        benchmark::DoNotOptimize(out.data());
+    }
+    st.SetItemsProcessed(st.iterations() * static_cast<std::int64_t>(pts.size()));
+}
+
+void BM_winding_number(benchmark::State& st, const std::string& name) {
+    const SurfaceIndex* idx = index_of(name);
+    if (!idx) {
+        st.SkipWithError("data not found");
+        return;
+    }
+    const std::vector<Point> pts = near_points(*idx, 50000);
+    std::vector<double> out(pts.size());
+    for (auto _ : st) {
+        idx->winding_numbers(pts, out, 2);
+        benchmark::DoNotOptimize(out.data());
+    }
+    st.SetItemsProcessed(st.iterations() * static_cast<std::int64_t>(pts.size()));
+}
+
+void BM_brute_force(benchmark::State& st, const std::string& name) {
+    const SurfaceIndex* idx = index_of(name);
+    if (!idx) {
+        st.SkipWithError("data not found");
+        return;
+    }
+    const std::vector<Point> pts = near_points(*idx, 20);
+    const SurfaceMesh& s = idx->surface();
+    for (auto _ : st) {
+        for (const Point& p : pts) {
+            double best = std::numeric_limits<double>::infinity();
+            for (const Tri& t : s.triangles)
+                best = std::min(best, closest_point_on_triangle(p, s.points[t[0]], s.points[t[1]], s.points[t[2]]).distance);
+            benchmark::DoNotOptimize(best);
+        }
+    }
+    st.SetItemsProcessed(st.iterations() * static_cast<std::int64_t>(pts.size()));
+}
+
+const int registered = [] {
+    for (const std::string name : {"armadillo.obj", "igea.ply"}) {
+        benchmark::RegisterBenchmark(("BM_build/" + name).c_str(), BM_build, name)->Unit(benchmark::kMillisecond)->UseRealTime();
+        benchmark::RegisterBenchmark(("BM_closest_point/" + name).c_str(), BM_closest_point, name, false)->Unit(benchmark::kMillisecond)->UseRealTime();
+        benchmark::RegisterBenchmark(("BM_closest_point_vertex_seed/" + name).c_str(), BM_closest_point, name, true)->Unit(benchmark::kMillisecond)->UseRealTime();
+        benchmark::RegisterBenchmark(("BM_signed_distance/" + name).c_str(), BM_signed_distance, name)->Unit(benchmark::kMillisecond)->UseRealTime();
+        benchmark::RegisterBenchmark(("BM_winding_number/" + name).c_str(), BM_winding_number, name)->Unit(benchmark::kMillisecond)->UseRealTime();
+        benchmark::RegisterBenchmark(("BM_brute_force/" + name).c_str(), BM_brute_force, name)->Unit(benchmark::kMillisecond)->UseRealTime();
+    }
+    return 0;
+}();
+
+}  // namespace
