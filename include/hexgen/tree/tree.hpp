@@ -99,6 +99,12 @@ public:
 
     const Policy& policy() const { return policy_; }
     const TreeOptions& options() const { return options_; }
+    /// Changes TreeOptions::max_level (e.g. to refine further step by step); existing leaves are kept.
+    void set_max_level(int level) {
+        if (level < 0 || level > depth)
+            throw Error("max_level must be in [0, " + std::to_string(depth) + "], got " + std::to_string(level));
+        options_.max_level = level;
+    }
     std::size_t num_leaves() const { return cells_.size(); }
     std::size_t num_roots() const { return frames_.size(); }
     /// Deepest level present.
