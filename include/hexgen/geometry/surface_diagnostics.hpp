@@ -21,7 +21,8 @@
 //   self-intersecting pair: two triangles sharing no vertex index where an edge of one crosses the
 //   interior of the other (floating-point orientation tests with a long-double fallback near zero;
 //   coplanar and touching contacts are not counted, so the count is a lower bound).
-// Triangles with a repeated index are counted as degenerate and left out of the edge topology.
+// Triangles with a repeated index (degenerate), an index out of range or a non-finite corner are left out
+// of the edge topology, components and self-intersection search.
 #pragma once
 #include <algorithm>
 #include <array>
@@ -93,7 +94,8 @@ struct SurfaceDiagnostics {
     Index num_duplicate_points = 0;      ///< points whose position equals an earlier point's
     Index num_degenerate_triangles = 0;  ///< repeated index or exactly zero area
     Index num_duplicate_triangles = 0;   ///< same vertex set as an earlier triangle (any order)
-    Index num_invalid_indices = 0;       ///< triangle corners out of [0, num_points) (then no topology)
+    Index num_invalid_indices = 0;       ///< triangles with a corner out of [0, num_points) (left out)
+    Index num_nonfinite_points = 0;      ///< points with a NaN/Inf coordinate (their triangles are left out)
 
     Box bounding_box;                    ///< of the referenced points
     double bbox_diagonal = 0.0;
@@ -224,6 +226,7 @@ inline SelfIntersectionResult diag_self_intersections(const SurfaceMesh& m, cons
     }
     mean_extent /= static_cast<double>(tris.size());
     const Vec3 ext = (box.hi - box.lo).cwiseMax(Vec3::Constant(1e-300));
+    if (!ext.allFinite() || !std::isfinite(mean_extent)) return res;  // coordinates too large for a grid
     double h = std::max(mean_extent, 1e-300);
     // at most ~2 cells per triangle
     auto cells_for = [&](double hh) {
@@ -327,13 +330,22 @@ inline SurfaceDiagnostics diagnose_surface(const SurfaceMesh& m, const SurfaceDi
     d.num_triangles = static_cast<Index>(nt);
 
     // --- indices, degenerate triangles, referenced points
-    std::vector<char> skip(nt, 0), used(np, 0);
+    std::vector<char> skip(nt, 0), used(np, 0), finite(np, 1);
+    for (std::size_t v = 0; v < np; ++v)
+        if (!m.points[v].allFinite()) {
+            finite[v] = 0;
+            ++d.num_nonfinite_points;
+        }
     for (std::size_t t = 0; t < nt; ++t) {
         const Tri& tr = m.triangles[t];
         bool bad = false;
         for (Index v : tr) bad |= (v < 0 || static_cast<std::size_t>(v) >= np);
         if (bad) {
             ++d.num_invalid_indices;
+            skip[t] = 1;
+            continue;
+        }
+        if (!finite[tr[0]] || !finite[tr[1]] || !finite[tr[2]]) {
             skip[t] = 1;
             continue;
         }
@@ -350,15 +362,17 @@ inline SurfaceDiagnostics diagnose_surface(const SurfaceMesh& m, const SurfaceDi
     for (std::size_t v = 0; v < np; ++v)
         if (used[v]) {
             ++d.num_referenced_points;
-            d.bounding_box.extend(m.points[v]);
+            if (finite[v]) d.bounding_box.extend(m.points[v]);
         }
     d.num_unreferenced_points = d.num_points - d.num_referenced_points;
     d.bbox_diagonal = d.bounding_box.diagonal();
 
     // --- duplicate positions (over all points)
     {
-        std::vector<Index> order(np);
-        std::iota(order.begin(), order.end(), Index{0});
+        std::vector<Index> order;
+        order.reserve(np);
+        for (std::size_t v = 0; v < np; ++v)
+            if (finite[v]) order.push_back(static_cast<Index>(v));
         auto less = [&](Index a, Index b) {
             const Point &p = m.points[a], &q = m.points[b];
             if (p.x() != q.x()) return p.x() < q.x();
@@ -366,7 +380,7 @@ inline SurfaceDiagnostics diagnose_surface(const SurfaceMesh& m, const SurfaceDi
             return p.z() < q.z();
         };
         std::sort(order.begin(), order.end(), less);
-        for (std::size_t i = 1; i < np; ++i)
+        for (std::size_t i = 1; i < order.size(); ++i)
             if (!less(order[i - 1], order[i])) ++d.num_duplicate_points;
     }
 
@@ -593,6 +607,7 @@ inline std::string to_json(const SurfaceDiagnostics& d) {
     integer("num_degenerate_triangles", d.num_degenerate_triangles);
     integer("num_duplicate_triangles", d.num_duplicate_triangles);
     integer("num_invalid_indices", d.num_invalid_indices);
+    integer("num_nonfinite_points", d.num_nonfinite_points);
     json_key(o, "bounding_box", f);
     if (d.bounding_box.empty()) {
         o += "null";
@@ -670,6 +685,7 @@ inline std::string summary_text(const SurfaceDiagnostics& d) {
     if (d.num_degenerate_triangles) s += ", " + std::to_string(d.num_degenerate_triangles) + " degenerate triangles";
     if (d.num_duplicate_triangles) s += ", " + std::to_string(d.num_duplicate_triangles) + " duplicate triangles";
     if (d.num_invalid_indices) s += ", " + std::to_string(d.num_invalid_indices) + " triangles with invalid indices";
+    if (d.num_nonfinite_points) s += ", " + std::to_string(d.num_nonfinite_points) + " non-finite points";
     s += "; ";
     if (d.closed) s += "closed";
     else s += "open (" + std::to_string(d.num_boundary_edges) + " boundary edges in " +

@@ -1,0 +1,6 @@
+// libFuzzer target: the STL surface reader (see fuzz_surface.hpp).
+#include "fuzz_surface.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+    return hexgen_fuzz_surface(data, size, "stl");
+}
