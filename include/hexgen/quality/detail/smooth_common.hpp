@@ -1,0 +1,563 @@
+// hexgen/quality/detail/smooth_common.hpp (private)
+// Shared machinery of the quality-improvement stages (untangle, geometric flow, optimisation, improve):
+//
+//   SmoothTopology   vertex -> hex CSR, boundary flags, vertex -> boundary-quad CSR and a greedy vertex
+//                    colouring (two vertices of one hex never share a colour), built once per topology.
+//   hex_min_quality  the nine Verdict scaled-Jacobian samples of a hex, reduced to their minimum (and,
+//                    optionally, to a soft minimum); a degenerate hex counts as -1.
+//   LocalContext     evaluates a vertex at a trial position over its incident hexes only, and runs the
+//                    local "soft-min ascent" optimiser shared by untangling and optimisation-based smoothing.
+//   colour passes    run a per-vertex update colour by colour; within a colour vertices share no hex, so the
+//                    parallel update is race-free and the result does not depend on the thread count.
+//   Surface traits   a surface projector needs `closest_point(p)` returning something with `.point`; when it
+//                    also has `triangle_normal(cp.triangle)` that normal is the fallback tangent-plane normal.
+#pragma once
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+#include "../../core/error.hpp"
+#include "../../core/hex_mesh.hpp"
+#include "../../core/hex_topology.hpp"
+#include "../../core/parallel.hpp"
+#include "../scaled_jacobian.hpp"
+
+HEXGEN_NAMESPACE_BEGIN
+
+/// Quality of a mesh at one moment (scaled Jacobian, Verdict definition).
+struct QualityStats {
+    Index hexes = 0;          ///< number of hexes
+    double min = 0.0;         ///< minimum scaled Jacobian (0 for an empty mesh)
+    double mean = 0.0;        ///< mean scaled Jacobian
+    Index inverted = 0;       ///< hexes with scaled Jacobian <= 0 (a corner or centre Jacobian <= 0)
+    Index degenerate = 0;     ///< hexes with a zero-length edge or principal axis (also counted as inverted)
+    Index below_0_2 = 0;      ///< hexes with scaled Jacobian < 0.2
+    Index below_0_5 = 0;      ///< hexes with scaled Jacobian < 0.5
+};
+
+namespace detail {
+
+// ----------------------------------------------------------------------------------------------------------
+// per-hex quality
+
+/// Minimum of the nine normalised Jacobian samples of Verdict's scaled Jacobian; -1 when degenerate.
+/// `sink(q)` is called with each of the nine samples (for soft minima).
+template <class Sink>
+inline double hex_min_quality(const std::array<Point, 8>& P, Sink&& sink) {
+    double m = 1.0;
+    auto take = [&](const Vec3& a, const Vec3& b, const Vec3& c) {
+        const double la = a.squaredNorm(), lb = b.squaredNorm(), lc = c.squaredNorm();
+        double q;
+        if (la <= degenerate_length_sq || lb <= degenerate_length_sq || lc <= degenerate_length_sq) q = -1.0;
+        else q = a.dot(b.cross(c)) / std::sqrt(la * lb * lc);
+        sink(q);
+        m = std::min(m, q);
+    };
+    for (int c = 0; c < 8; ++c) {
+        const auto& n = hex_topology::corner_neighbors[c];
+        take(P[n[0]] - P[c], P[n[1]] - P[c], P[n[2]] - P[c]);
+    }
+    take((P[1] - P[0]) + (P[2] - P[3]) + (P[5] - P[4]) + (P[6] - P[7]),
+         (P[3] - P[0]) + (P[2] - P[1]) + (P[7] - P[4]) + (P[6] - P[5]),
+         (P[4] - P[0]) + (P[5] - P[1]) + (P[6] - P[2]) + (P[7] - P[3]));
+    return m;
+}
+inline double hex_min_quality(const std::array<Point, 8>& P) {
+    return hex_min_quality(P, [](double) {});
+}
+
+/// Minimum of the nine unnormalised Jacobian samples (corner determinants, centre determinant / 64) divided
+/// by `scale` (e.g. the cube of the local edge length). Each sample is an affine function of any one
+/// corner, so a soft minimum of them is concave in a vertex position: the untangling objective.
+template <class Sink>
+inline double hex_min_jacobian(const std::array<Point, 8>& P, double inv_scale, Sink&& sink) {
+    double m = std::numeric_limits<double>::infinity();
+    auto take = [&](double q) {
+        q *= inv_scale;
+        sink(q);
+        m = std::min(m, q);
+    };
+    for (int c = 0; c < 8; ++c) {
+        const auto& n = hex_topology::corner_neighbors[c];
+        take((P[n[0]] - P[c]).dot((P[n[1]] - P[c]).cross(P[n[2]] - P[c])));
+    }
+    const Vec3 x1 = (P[1] - P[0]) + (P[2] - P[3]) + (P[5] - P[4]) + (P[6] - P[7]);
+    const Vec3 x2 = (P[3] - P[0]) + (P[2] - P[1]) + (P[7] - P[4]) + (P[6] - P[5]);
+    const Vec3 x3 = (P[4] - P[0]) + (P[5] - P[1]) + (P[6] - P[2]) + (P[7] - P[3]);
+    take(x1.dot(x2.cross(x3)) / 64.0);
+    return m;
+}
+
+/// Scaled Jacobian of every hex (degenerate: -1), in parallel.
+inline void all_hex_quality(const HexMesh& m, std::vector<double>& q, int threads) {
+    q.resize(m.hexes.size());
+    parallel_for(m.hexes.size(), threads, [&](std::size_t h) { q[h] = hex_min_quality(m.corners(static_cast<Index>(h))); }, 4096);
+}
+
+/// Summary statistics of a per-hex quality vector (degenerate hexes carry -1 and are counted via jac).
+inline QualityStats stats_of(const HexMesh& m, int threads) {
+    QualityStats s;
+    s.hexes = m.num_hexes();
+    if (m.hexes.empty()) return s;
+    std::vector<HexJacobian> j(m.hexes.size());
+    parallel_for(m.hexes.size(), threads, [&](std::size_t h) { j[h] = hex_jacobian(m.corners(static_cast<Index>(h))); }, 4096);
+    double sum = 0.0, mn = std::numeric_limits<double>::infinity();
+    for (const HexJacobian& x : j) {
+        const double v = x.scaled_jacobian;
+        sum += v;
+        mn = std::min(mn, v);
+        if (x.degenerate) ++s.degenerate;
+        if (x.degenerate || v <= 0.0) ++s.inverted;
+        if (v < 0.2) ++s.below_0_2;
+        if (v < 0.5) ++s.below_0_5;
+    }
+    s.min = mn;
+    s.mean = sum / static_cast<double>(j.size());
+    return s;
+}
+
+// ----------------------------------------------------------------------------------------------------------
+// topology
+
+struct SmoothTopology {
+    std::vector<Index> v2h_offset, v2h;     ///< CSR: hexes incident to each vertex
+    std::vector<Index> v2q_offset, v2q;     ///< CSR: boundary quads (indices into mesh.boundary) at each vertex
+    std::vector<std::uint8_t> on_boundary;  ///< 1 for a vertex of a boundary quad
+    std::vector<std::int32_t> color;        ///< greedy colour, -1 for a vertex used by no hex
+    int num_colors = 0;
+
+    Index valence(Index v) const { return v2h_offset[v + 1] - v2h_offset[v]; }
+};
+
+/// Builds the topology of a mesh whose boundary quads are in mesh.boundary.
+inline SmoothTopology build_topology(const HexMesh& m) {
+    SmoothTopology t;
+    const Index n = m.num_points();
+    t.v2h_offset.assign(n + 1, 0);
+    for (const Hex& h : m.hexes)
+        for (Index v : h) {
+            if (v < 0 || v >= n) throw Error("hex corner index out of range", {"", -1, -1, v});
+            ++t.v2h_offset[v + 1];
+        }
+    for (Index v = 0; v < n; ++v) t.v2h_offset[v + 1] += t.v2h_offset[v];
+    t.v2h.resize(t.v2h_offset[n]);
+    {
+        std::vector<Index> fill(t.v2h_offset.begin(), t.v2h_offset.end() - 1);
+        for (Index h = 0; h < m.num_hexes(); ++h)
+            for (Index v : m.hexes[h]) t.v2h[fill[v]++] = h;
+    }
+    t.on_boundary.assign(n, 0);
+    t.v2q_offset.assign(n + 1, 0);
+    for (const BoundaryQuad& q : m.boundary)
+        for (Index v : q.nodes) {
+            if (v < 0 || v >= n) throw Error("boundary quad index out of range", {"", -1, -1, v});
+            ++t.v2q_offset[v + 1];
+            t.on_boundary[v] = 1;
+        }
+    for (Index v = 0; v < n; ++v) t.v2q_offset[v + 1] += t.v2q_offset[v];
+    t.v2q.resize(t.v2q_offset[n]);
+    {
+        std::vector<Index> fill(t.v2q_offset.begin(), t.v2q_offset.end() - 1);
+        for (Index q = 0; q < static_cast<Index>(m.boundary.size()); ++q)
+            for (Index v : m.boundary[q].nodes) t.v2q[fill[v]++] = q;
+    }
+    // greedy colouring in index order (deterministic)
+    t.color.assign(n, -1);
+    std::vector<Index> mark;
+    for (Index v = 0; v < n; ++v) {
+        if (t.v2h_offset[v] == t.v2h_offset[v + 1]) continue;
+        for (Index k = t.v2h_offset[v]; k < t.v2h_offset[v + 1]; ++k)
+            for (Index u : m.hexes[t.v2h[k]]) {
+                const int c = t.color[u];
+                if (c >= 0) {
+                    if (c >= static_cast<int>(mark.size())) mark.resize(c + 1, -1);
+                    mark[c] = v;
+                }
+            }
+        int c = 0;
+        while (c < static_cast<int>(mark.size()) && mark[c] == v) ++c;
+        t.color[v] = c;
+        t.num_colors = std::max(t.num_colors, c + 1);
+    }
+    return t;
+}
+
+/// Makes sure mesh.boundary is filled (computes it when empty and the mesh has hexes).
+inline void ensure_boundary(HexMesh& m) {
+    if (m.boundary.empty() && !m.hexes.empty()) compute_boundary(m);
+}
+
+// ----------------------------------------------------------------------------------------------------------
+// surfaces
+
+template <class Surface>
+inline Point surface_point(const Surface& s, const Point& p) {
+    return Point(s.closest_point(p).point);
+}
+
+/// Normal of the surface near p when the projector offers triangle_normal(triangle), else zero.
+template <class Surface>
+inline Vec3 surface_normal(const Surface& s, const Point& p) {
+    if constexpr (requires { s.triangle_normal(s.closest_point(p).triangle); }) {
+        const auto cp = s.closest_point(p);
+        if (cp.triangle < 0) return Vec3::Zero();
+        Vec3 n = s.triangle_normal(cp.triangle);
+        const double l = n.norm();
+        return l > 0 ? Vec3(n / l) : Vec3::Zero();
+    } else {
+        return Vec3::Zero();
+    }
+}
+
+/// A surface projector that leaves points where they are (no surface): boundary vertices stay fixed.
+struct NoSurface {
+    struct Hit {
+        Point point;
+        Index triangle = -1;
+    };
+    Hit closest_point(const Point& p) const { return {p, -1}; }
+};
+
+// ----------------------------------------------------------------------------------------------------------
+// deadline
+
+struct Deadline {
+    std::chrono::steady_clock::time_point end;
+    bool enabled = false;
+    static Deadline in_seconds(double s) {
+        Deadline d;
+        if (s > 0) {
+            d.enabled = true;
+            d.end = std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(s));
+        }
+        return d;
+    }
+    bool passed() const { return enabled && std::chrono::steady_clock::now() > end; }
+};
+
+// ----------------------------------------------------------------------------------------------------------
+// local evaluation and optimisation of one vertex
+
+struct LocalEval {
+    double min = 1.0;   ///< minimum scaled-Jacobian sample over the incident hexes
+    double soft = 1.0;  ///< soft minimum (log-sum-exp with the given temperature)
+    double mean = 1.0;  ///< mean scaled Jacobian of the incident hexes
+};
+
+/// How a vertex may move.
+enum class VertexMode : std::uint8_t {
+    fixed,        ///< does not move
+    free,         ///< moves in 3D
+    on_surface,   ///< boundary vertex: moves in its tangent plane and is re-projected
+    near_surface  ///< boundary vertex: moves in 3D, at most max_offset (x local edge length) off the surface
+};
+
+struct LocalOptParams {
+    double temperature = 40.0;   ///< soft-min sharpness (samples lie in [-1, 1])
+    int max_steps = 6;           ///< ascent steps per visit
+    int line_search = 6;         ///< step halvings per ascent step
+    double initial_step = 0.2;   ///< first trial step, times the local edge length
+    double max_offset = 0.2;     ///< near_surface: max distance off the surface, times the local edge length
+    double max_projection_jump = 0.5;  ///< on_surface: reject when projection moves the point by more (x edge length)
+    double max_deviation = std::numeric_limits<double>::infinity();  ///< on_surface: bound of surface_deviation()
+    double clip = 1.0;           ///< samples above this do not count in the soft minimum; a vertex whose
+                                 ///< local minimum reaches it stops (protects the mean of good hexes)
+    double mean_weight = 0.0;    ///< objective = soft minimum + mean_weight x mean scaled Jacobian of the hexes
+    bool untangle = false;       ///< objective on Jacobians / L^3 (concave per vertex) and steps accepted when the
+                                 ///< soft minimum rises; otherwise scaled Jacobians, accepted when the minimum rises
+};
+
+/// Largest surface_deviation over all boundary vertices (the one-sided Hausdorff estimate of the mesh).
+template <class Surface, class Ctx>
+inline double max_surface_deviation(const Ctx& ctx, const Surface& s, int threads) {
+    const Index n = ctx.m.num_points();
+    std::vector<double> d(n, 0.0);
+    parallel_for(static_cast<std::size_t>(n), threads, [&](std::size_t i) {
+        const Index v = static_cast<Index>(i);
+        if (ctx.t.on_boundary[v]) d[v] = ctx.surface_deviation(s, v, ctx.m.points[v]);
+    }, 256);
+    double mx = 0.0;
+    for (double x : d) mx = std::max(mx, x);
+    return mx;
+}
+
+struct LocalContext {
+    HexMesh& m;
+    const SmoothTopology& t;
+
+    /// Evaluates vertex v placed at x over its incident hexes.
+    /// Samples above `clip` count as `clip` in the soft minimum (not in min / mean). With jac_scale > 0 the
+    /// samples are the unnormalised Jacobians divided by jac_scale (untangling metric) instead of the scaled
+    /// Jacobian ones.
+    LocalEval eval(Index v, const Point& x, double temperature, double clip = 1.0, double jac_scale = 0.0) const {
+        double mn = std::numeric_limits<double>::infinity(), s = 0.0, sum = 0.0, truemin = std::numeric_limits<double>::infinity();
+        const double T = temperature;
+        for (Index k = t.v2h_offset[v]; k < t.v2h_offset[v + 1]; ++k) {
+            const Hex& h = m.hexes[t.v2h[k]];
+            std::array<Point, 8> P;
+            for (int i = 0; i < 8; ++i) P[i] = h[i] == v ? x : m.points[h[i]];
+            auto sink = [&](double q) {
+                q = std::min(q, clip);
+                if (q < mn) {
+                    s = (s == 0.0 ? 0.0 : s * std::exp(-T * (mn - q))) + 1.0;
+                    mn = q;
+                } else {
+                    s += std::exp(-T * (q - mn));
+                }
+            };
+            const double hq = jac_scale > 0 ? hex_min_jacobian(P, 1.0 / jac_scale, sink) : hex_min_quality(P, sink);
+            sum += hq;
+            truemin = std::min(truemin, hq);
+        }
+        LocalEval e;
+        if (s == 0.0) return e;
+        e.min = truemin;
+        e.soft = mn - std::log(s) / T;
+        e.mean = sum / static_cast<double>(t.valence(v));
+        return e;
+    }
+
+    /// Largest distance to the surface of the boundary quads at v (with v placed at x), sampled at the quad
+    /// centres and at the midpoints of the quad edges at v: a local one-sided Hausdorff estimate.
+    template <class Surface>
+    double surface_deviation(const Surface& s, Index v, const Point& x) const {
+        double d = 0.0;
+        for (Index k = t.v2q_offset[v]; k < t.v2q_offset[v + 1]; ++k) {
+            const Quad& q = m.boundary[t.v2q[k]].nodes;
+            std::array<Point, 4> P;
+            int at = 0;
+            for (int i = 0; i < 4; ++i) {
+                P[i] = q[i] == v ? x : m.points[q[i]];
+                if (q[i] == v) at = i;
+            }
+            const Point c = 0.25 * (P[0] + P[1] + P[2] + P[3]);
+            const Point e1 = 0.5 * (P[at] + P[(at + 1) % 4]);
+            d = std::max({d, (surface_point(s, c) - c).norm(), (surface_point(s, e1) - e1).norm()});
+        }
+        return d;
+    }
+    double local_min(Index v) const { return eval(v, m.points[v], 40.0).min; }
+
+    /// Mean length of the hex edges at v.
+    double edge_length(Index v) const {
+        double sum = 0.0;
+        int cnt = 0;
+        for (Index k = t.v2h_offset[v]; k < t.v2h_offset[v + 1]; ++k) {
+            const Hex& h = m.hexes[t.v2h[k]];
+            for (int c = 0; c < 8; ++c)
+                if (h[c] == v)
+                    for (int e : hex_topology::corner_neighbors[c]) {
+                        sum += (m.points[h[e]] - m.points[v]).norm();
+                        ++cnt;
+                    }
+        }
+        return cnt ? sum / cnt : 0.0;
+    }
+
+    /// Area-weighted outward normal of the boundary quads at v (unit, or zero).
+    Vec3 boundary_normal(Index v) const {
+        Vec3 n = Vec3::Zero();
+        for (Index k = t.v2q_offset[v]; k < t.v2q_offset[v + 1]; ++k) {
+            const Quad& q = m.boundary[t.v2q[k]].nodes;
+            n += (m.points[q[2]] - m.points[q[0]]).cross(m.points[q[3]] - m.points[q[1]]);
+        }
+        const double l = n.norm();
+        return l > 0 ? Vec3(n / l) : Vec3::Zero();
+    }
+
+    /// Places a trial point according to the mode; false when the position is not admissible.
+    template <class Surface>
+    bool place(const Surface& s, VertexMode mode, const Point& x, double L, const LocalOptParams& p, Point& out, Index v) const {
+        switch (mode) {
+            case VertexMode::fixed: return false;
+            case VertexMode::free: out = x; return true;
+            case VertexMode::on_surface: {
+                out = surface_point(s, x);
+                if ((out - x).norm() > p.max_projection_jump * L) return false;
+                return !(p.max_deviation < std::numeric_limits<double>::infinity()) || surface_deviation(s, v, out) <= p.max_deviation;
+                // (optimize_vertex raises max_deviation to the vertex's current deviation when that is larger)
+            }
+            case VertexMode::near_surface: {
+                out = x;
+                return (surface_point(s, x) - x).norm() <= p.max_offset * L;
+            }
+        }
+        return false;
+    }
+
+    /// Soft-min ascent of vertex v: numerical gradient of the soft minimum (in the tangent plane for
+    /// on_surface), backtracking line search, a step is taken only if the true minimum rises (or stays and
+    /// the soft minimum rises). Returns true when the vertex moved.
+    template <class Surface>
+    bool optimize_vertex(const Surface& s, Index v, VertexMode mode, const LocalOptParams& params) const {
+        if (mode == VertexMode::fixed) return false;
+        LocalOptParams p = params;
+        if (mode == VertexMode::on_surface && p.max_deviation < std::numeric_limits<double>::infinity())
+            p.max_deviation = std::max(p.max_deviation, surface_deviation(s, v, m.points[v]));
+        const double L = edge_length(v);
+        if (!(L > 0)) return false;
+        Point x = m.points[v];
+        const double js = p.untangle ? L * L * L : 0.0;
+        LocalEval cur = eval(v, x, p.temperature, p.clip, js);
+        if (cur.min >= p.clip) return false;
+        auto objective = [&](const LocalEval& e) { return e.soft + p.mean_weight * e.mean; };
+        Vec3 n = Vec3::Zero();
+        if (mode == VertexMode::on_surface) {
+            n = boundary_normal(v);
+            if (n.squaredNorm() == 0) n = surface_normal(s, x);
+            if (n.squaredNorm() == 0) return false;
+        }
+        const double h = 1e-4 * L;
+        double step = p.initial_step * L;
+        bool moved = false;
+        for (int it = 0; it < p.max_steps; ++it) {
+            Vec3 g;
+            for (int d = 0; d < 3; ++d) {
+                Point a = x, b = x;
+                a[d] += h;
+                b[d] -= h;
+                g[d] = (objective(eval(v, a, p.temperature, p.clip, js)) - objective(eval(v, b, p.temperature, p.clip, js))) / (2 * h);
+            }
+            if (mode == VertexMode::on_surface) g -= g.dot(n) * n;
+            const double gl = g.norm();
+            if (!(gl > 1e-12)) break;
+            const Vec3 dir = g / gl;
+            bool accepted = false;
+            double a = step;
+            for (int ls = 0; ls < p.line_search; ++ls, a *= 0.5) {
+                Point y;
+                if (!place(s, mode, x + a * dir, L, p, y, v)) continue;
+                const LocalEval e = eval(v, y, p.temperature, p.clip, js);
+                if (p.untangle ? e.soft > cur.soft + 1e-12
+                               : (e.min > cur.min + 1e-12 || (e.min >= cur.min && objective(e) > objective(cur) + 1e-12))) {
+                    x = y;
+                    cur = e;
+                    accepted = true;
+                    break;
+                }
+            }
+            if (!accepted) break;
+            moved = true;
+            if (cur.min >= p.clip) break;
+            step = std::min(2.0 * a, p.initial_step * L);
+            if (mode == VertexMode::on_surface) {
+                Vec3 nn = boundary_normal(v);
+                if (nn.squaredNorm() > 0) n = nn;
+            }
+        }
+        if (moved) m.points[v] = x;
+        return moved;
+    }
+};
+
+// ----------------------------------------------------------------------------------------------------------
+// colour-by-colour passes
+
+/// Sorts a vertex list (unique, ascending) into colour buckets: out_offset[c]..out_offset[c+1].
+inline void bucket_by_color(const SmoothTopology& t, const std::vector<Index>& verts, std::vector<Index>& out,
+                            std::vector<Index>& out_offset) {
+    out_offset.assign(t.num_colors + 1, 0);
+    for (Index v : verts) ++out_offset[t.color[v] + 1];
+    for (int c = 0; c < t.num_colors; ++c) out_offset[c + 1] += out_offset[c];
+    out.resize(verts.size());
+    std::vector<Index> fill(out_offset.begin(), out_offset.end() - 1);
+    for (Index v : verts) out[fill[t.color[v]]++] = v;
+}
+
+/// Runs body(v) -> bool (moved) for every listed vertex, colour by colour, in parallel inside a colour.
+/// moved[v] is set to 1 for vertices whose body returned true. Returns the number moved.
+template <class Body>
+inline Index color_pass(const SmoothTopology& t, const std::vector<Index>& verts, int threads,
+                        std::vector<std::uint8_t>& moved, Body&& body) {
+    std::vector<Index> order, off;
+    bucket_by_color(t, verts, order, off);
+    for (int c = 0; c < t.num_colors; ++c) {
+        const std::size_t lo = off[c], hi = off[c + 1];
+        parallel_for(hi - lo, threads, [&](std::size_t i) {
+            const Index v = order[lo + i];
+            if (body(v)) moved[v] = 1;
+        }, 64);
+    }
+    Index n = 0;
+    for (Index v : verts) n += moved[v];
+    return n;
+}
+
+/// Unique ascending list of the vertices of the given hexes.
+inline std::vector<Index> vertices_of_hexes(const HexMesh& m, const std::vector<Index>& hexes, std::vector<std::uint8_t>& mark) {
+    mark.assign(m.points.size(), 0);
+    std::vector<Index> out;
+    for (Index h : hexes)
+        for (Index v : m.hexes[h])
+            if (!mark[v]) {
+                mark[v] = 1;
+                out.push_back(v);
+            }
+    std::sort(out.begin(), out.end());
+    return out;
+}
+
+/// Adds the vertices of every hex incident to a listed vertex (one ring), result unique ascending.
+inline std::vector<Index> dilate(const HexMesh& m, const SmoothTopology& t, const std::vector<Index>& verts) {
+    std::vector<std::uint8_t> mark(m.points.size(), 0);
+    std::vector<Index> out;
+    for (Index v : verts)
+        for (Index k = t.v2h_offset[v]; k < t.v2h_offset[v + 1]; ++k)
+            for (Index u : m.hexes[t.v2h[k]])
+                if (!mark[u]) {
+                    mark[u] = 1;
+                    out.push_back(u);
+                }
+    std::sort(out.begin(), out.end());
+    return out;
+}
+
+/// Movement modes of the vertices: fixed when locked (or unused), on_surface on the boundary (fixed when no
+/// surface is given), free inside.
+inline std::vector<VertexMode> vertex_modes(const HexMesh& m, const SmoothTopology& t, const std::vector<std::uint8_t>& locked,
+                                            bool have_surface) {
+    std::vector<VertexMode> mode(m.points.size(), VertexMode::free);
+    for (Index v = 0; v < m.num_points(); ++v) {
+        if (t.valence(v) == 0 || (v < static_cast<Index>(locked.size()) && locked[v])) mode[v] = VertexMode::fixed;
+        else if (t.on_boundary[v]) mode[v] = have_surface ? VertexMode::on_surface : VertexMode::fixed;
+    }
+    return mode;
+}
+
+/// Boundary vertices on sharp features of the current boundary: an incident boundary quad's normal deviates
+/// from the vertex normal by more than angle_deg. Vertices of hexes with quality < min_quality are never
+/// marked (a badly projected quad makes a spurious turn, and such vertices must stay free to be repaired).
+/// angle_deg >= 180 marks nothing.
+inline std::vector<std::uint8_t> sharp_boundary_vertices(const HexMesh& m, const SmoothTopology& t, double angle_deg,
+                                                          const std::vector<double>& hexq, double min_quality = 0.2) {
+    std::vector<std::uint8_t> sharp(m.points.size(), 0);
+    if (angle_deg >= 180.0) return sharp;
+    const double cosmax = std::cos(angle_deg * 3.14159265358979323846 / 180.0);
+    LocalContext ctx{const_cast<HexMesh&>(m), t};
+    for (Index v = 0; v < m.num_points(); ++v) {
+        if (!t.on_boundary[v]) continue;
+        bool bad = false;
+        for (Index k = t.v2h_offset[v]; k < t.v2h_offset[v + 1]; ++k)
+            if (hexq[t.v2h[k]] < min_quality) bad = true;
+        if (bad) continue;
+        const Vec3 n = ctx.boundary_normal(v);
+        if (n.squaredNorm() == 0) continue;
+        for (Index k = t.v2q_offset[v]; k < t.v2q_offset[v + 1]; ++k) {
+            const Quad& q = m.boundary[t.v2q[k]].nodes;
+            Vec3 qn = (m.points[q[2]] - m.points[q[0]]).cross(m.points[q[3]] - m.points[q[1]]);
+            const double l = qn.norm();
+            if (l > 0 && qn.dot(n) / l < cosmax) {
+                sharp[v] = 1;
+                break;
+            }
+        }
+    }
+    return sharp;
+}
+
+}  // namespace detail
+HEXGEN_NAMESPACE_END

@@ -1,0 +1,165 @@
+// hexgen/quality/geometric_flow.hpp
+// Geometric flow: a few sweeps of volume-weighted Laplacian smoothing that never lowers the local minimum
+// scaled Jacobian (Zhang, Bajaj et al. style "geometric flow" for hex meshes).
+//
+//   template <class Surface>
+//   GeometricFlowReport geometric_flow(HexMesh& mesh, const Surface& surface, const GeometricFlowOptions& = {});
+//
+// Input: a hex mesh (mesh.boundary computed when empty) and a surface projector (`closest_point(p).point`).
+// Output: mesh.points changed in place.
+// Each sweep moves the *active* vertices (those of hexes with scaled Jacobian below active_below, dilated
+// by active_rings rings) colour by colour:
+//   interior vertex x -> sum_h V_h c_h / sum_h V_h   (c_h, V_h: centroid and volume of the incident hexes)
+//   boundary vertex x -> sum_q A_q c_q / sum_q A_q   (incident boundary quads), tangential part only, then
+//                        re-projected onto the surface.
+// The move is scaled by `relaxation`; if it would lower the minimum scaled Jacobian of the incident hexes
+// below their current minimum (or, with require_mean_gain, their mean; or push the boundary further than
+// max_deviation from the surface), it is halved (up to 3 times) and otherwise refused. Deterministic on any
+// thread count (colour-by-colour updates); stops after `iterations` sweeps or when nothing moves.
+#pragma once
+#include <limits>
+#include <type_traits>
+#include <vector>
+
+#include "detail/smooth_common.hpp"
+
+HEXGEN_NAMESPACE_BEGIN
+
+struct GeometricFlowOptions {
+    int iterations = 8;               ///< sweeps (iteration budget)
+    double relaxation = 0.8;          ///< fraction of the Laplacian move taken at first
+    double active_below = 0.95;       ///< hexes with scaled Jacobian below this make their vertices active
+    int active_rings = 1;             ///< rings of neighbours added to the active set
+    bool move_boundary = true;        ///< false: boundary vertices stay where they are
+    double min_move = 1e-4;           ///< a move shorter than this x local edge length counts as converged
+    bool require_mean_gain = true;    ///< also refuse moves that lower the mean scaled Jacobian of the incident hexes
+    double max_deviation = std::numeric_limits<double>::infinity();  ///< boundary moves may not take the local
+                                      ///< surface deviation (quad centres / edge midpoints to surface) above this
+    int threads = 0;                  ///< worker threads (<= 0: all hardware threads); results do not depend on it
+    double max_seconds = 60.0;        ///< safety-net time budget (<= 0: none)
+    std::vector<std::uint8_t> locked; ///< per vertex, 1 = never move
+};
+
+struct GeometricFlowReport {
+    Index active_vertices = 0;     ///< vertices considered
+    Index vertices_moved = 0;      ///< distinct vertices moved at least once
+    Index moves = 0;               ///< accepted moves over all sweeps
+    Index refused = 0;             ///< moves refused because they lowered the local minimum
+    int iterations = 0;            ///< sweeps run
+    bool time_budget_hit = false;  ///< stopped by max_seconds
+};
+
+template <class Surface>
+GeometricFlowReport geometric_flow(HexMesh& mesh, const Surface& surface, const GeometricFlowOptions& opt = {}) {
+    GeometricFlowReport r;
+    detail::ensure_boundary(mesh);
+    const detail::SmoothTopology t = detail::build_topology(mesh);
+    detail::LocalContext ctx{mesh, t};
+    const detail::Deadline deadline = detail::Deadline::in_seconds(opt.max_seconds);
+    constexpr bool has_surface = !std::is_same_v<Surface, detail::NoSurface>;
+    std::vector<detail::VertexMode> mode = detail::vertex_modes(mesh, t, opt.locked, has_surface && opt.move_boundary);
+
+    std::vector<double> q;
+    detail::all_hex_quality(mesh, q, opt.threads);
+    std::vector<Index> bad;
+    for (Index h = 0; h < mesh.num_hexes(); ++h)
+        if (q[h] < opt.active_below) bad.push_back(h);
+    std::vector<std::uint8_t> mark;
+    std::vector<Index> active = detail::vertices_of_hexes(mesh, bad, mark);
+    for (int k = 0; k < opt.active_rings; ++k) active = detail::dilate(mesh, t, active);
+    {
+        std::vector<Index> keep;
+        for (Index v : active)
+            if (mode[v] != detail::VertexMode::fixed) keep.push_back(v);
+        active.swap(keep);
+    }
+    r.active_vertices = static_cast<Index>(active.size());
+    std::vector<std::uint8_t> ever(mesh.points.size(), 0), refused(mesh.points.size(), 0);
+
+    auto move = [&](Index v) -> bool {
+        const Point x = mesh.points[v];
+        const double L = ctx.edge_length(v);
+        if (!(L > 0)) return false;
+        Vec3 d;
+        Vec3 n = Vec3::Zero();
+        const bool bnd = mode[v] == detail::VertexMode::on_surface;
+        if (bnd) {
+            Point c = Point::Zero();
+            double w = 0.0;
+            for (Index k = t.v2q_offset[v]; k < t.v2q_offset[v + 1]; ++k) {
+                const Quad& qd = mesh.boundary[t.v2q[k]].nodes;
+                const Point& a = mesh.points[qd[0]];
+                const Point& b = mesh.points[qd[1]];
+                const Point& cc = mesh.points[qd[2]];
+                const Point& e = mesh.points[qd[3]];
+                const double area = 0.5 * (cc - a).cross(e - b).norm() + 1e-30;
+                c += area * 0.25 * (a + b + cc + e);
+                w += area;
+            }
+            if (!(w > 0)) return false;
+            n = ctx.boundary_normal(v);
+            if (n.squaredNorm() == 0) n = detail::surface_normal(surface, x);
+            if (n.squaredNorm() == 0) return false;
+            d = c / w - x;
+            d -= d.dot(n) * n;
+        } else {
+            Point c = Point::Zero();
+            double w = 0.0;
+            for (Index k = t.v2h_offset[v]; k < t.v2h_offset[v + 1]; ++k) {
+                const auto P = mesh.corners(t.v2h[k]);
+                Point cen = Point::Zero();
+                for (const Point& p : P) cen += p;
+                cen *= 0.125;
+                const Vec3 x1 = (P[1] - P[0]) + (P[2] - P[3]) + (P[5] - P[4]) + (P[6] - P[7]);
+                const Vec3 x2 = (P[3] - P[0]) + (P[2] - P[1]) + (P[7] - P[4]) + (P[6] - P[5]);
+                const Vec3 x3 = (P[4] - P[0]) + (P[5] - P[1]) + (P[6] - P[2]) + (P[7] - P[3]);
+                const double vol = std::max(x1.dot(x2.cross(x3)) / 64.0, 1e-3 * L * L * L);
+                c += vol * cen;
+                w += vol;
+            }
+            d = c / w - x;
+        }
+        if (d.norm() < opt.min_move * L) return false;
+        const detail::LocalEval before = ctx.eval(v, x, 40.0);
+        const bool check_dev = bnd && opt.max_deviation < std::numeric_limits<double>::infinity();
+        const double dev_limit = check_dev ? std::max(opt.max_deviation, ctx.surface_deviation(surface, v, x)) : 0.0;
+        double lam = opt.relaxation;
+        for (int k = 0; k < 4; ++k, lam *= 0.5) {
+            Point y = x + lam * d;
+            if (bnd) {
+                const Point p = detail::surface_point(surface, y);
+                if ((p - y).norm() > 0.5 * L) continue;
+                y = p;
+            }
+            const detail::LocalEval e = ctx.eval(v, y, 40.0);
+            if (e.min >= before.min && (!opt.require_mean_gain || e.mean >= before.mean) &&
+                (!check_dev || ctx.surface_deviation(surface, v, y) <= dev_limit)) {
+                mesh.points[v] = y;
+                return true;
+            }
+        }
+        refused[v] = 1;
+        return false;
+    };
+
+    for (int it = 0; it < opt.iterations; ++it) {
+        if (deadline.passed()) {
+            r.time_budget_hit = true;
+            break;
+        }
+        std::vector<std::uint8_t> moved(mesh.points.size(), 0);
+        std::fill(refused.begin(), refused.end(), 0);
+        const Index n = detail::color_pass(t, active, opt.threads, moved, move);
+        ++r.iterations;
+        r.moves += n;
+        for (Index v : active) {
+            ever[v] |= moved[v];
+            r.refused += refused[v];
+        }
+        if (n == 0) break;
+    }
+    for (std::uint8_t b : ever) r.vertices_moved += b;
+    return r;
+}
+
+HEXGEN_NAMESPACE_END

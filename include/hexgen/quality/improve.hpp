@@ -1,0 +1,269 @@
+// hexgen/quality/improve.hpp
+// The quality-improvement stage: pillow (when needed) -> untangle -> geometric flow -> optimisation of the
+// worst hexes -> polishing flow -> re-project / untangle again if needed, with a report per step.
+//
+//   template <class Surface>
+//   ImproveReport improve_quality(HexMesh& mesh, const Surface& surface, const ImproveOptions& options = {});
+//
+// Input: a conforming hex mesh whose boundary vertices lie on (or near) the surface, e.g. the core mesh plus
+// buffer layer(s) after projection; mesh.boundary is computed when empty. `surface` is any projector with
+// `closest_point(p)` returning an object with `.point` (and `.triangle`; `triangle_normal(t)` is used when
+// present), e.g. hexgen::SurfaceIndex. Output: the mesh, improved in place (points; topology too when
+// pillowing ran), and an ImproveReport.
+// Guarantees: flow and optimisation never lower the minimum scaled Jacobian of the hexes around a moved
+// vertex, so they never create an inverted hex. If inverted hexes remain at the end the report says so:
+// report.inverted_remaining > 0 and report.status == ImproveStatus::inverted_remaining.
+// Stopping is by iteration budgets (deterministic: same input and options give the same mesh on any thread
+// count); max_seconds is only a safety net, and report.time_budget_hit says when it fired.
+// Sharp features: boundary vertices where the boundary turns by more than feature_angle_deg (measured on the
+// input) and the caller's `locked` vertices never move.
+#pragma once
+#include <chrono>
+#include <limits>
+#include <string_view>
+#include <vector>
+
+#include "../core/progress.hpp"
+#include "boundary_pillow.hpp"
+#include "geometric_flow.hpp"
+#include "optimize.hpp"
+#include "untangle.hpp"
+
+HEXGEN_NAMESPACE_BEGIN
+
+/// When to insert a boundary pillow layer.
+enum class PillowMode : std::uint8_t {
+    never,
+    when_needed,  ///< default: only when some hex has two or more boundary faces
+    always
+};
+
+struct ImproveOptions {
+    PillowMode pillow = PillowMode::when_needed;  ///< boundary pillowing policy
+    PillowOptions pillow_options{};                ///< pillow depth
+    UntangleOptions untangle{};                    ///< untangling budgets (threads/locked/time set from here)
+    GeometricFlowOptions flow{};                   ///< geometric flow budgets
+    OptimizeOptions optimize{};                    ///< worst-element optimisation budgets
+    bool run_flow = true;                          ///< run the geometric flow
+    bool run_optimize = true;                      ///< run the optimisation of the worst hexes
+    double quality_target = 0.5;                   ///< status is target_not_reached when min SJ ends below it
+    double feature_angle_deg = 60.0;               ///< lock boundary vertices on sharper boundary turns (>= 180: off);
+                                                   ///< vertices of hexes with SJ < 0.2 are not locked this way
+    double max_deviation_growth = 0.05;            ///< flow/optimisation keep the boundary's distance to the surface
+                                                   ///< (quad centres, edge midpoints) <= (1 + this) x its value on
+                                                   ///< entry to the stage (< 0: no bound)
+    int polish_iterations = 3;                     ///< geometric-flow sweeps after the optimisation (mean gain only)
+    std::vector<std::uint8_t> locked;              ///< per input vertex, 1 = never move
+    int threads = 0;                               ///< worker threads (<= 0: all hardware threads)
+    double max_seconds = 120.0;                    ///< safety-net budget for the whole stage (<= 0: none)
+    Progress progress{};                           ///< progress / cancellation callback
+};
+
+enum class ImproveStatus : std::uint8_t {
+    ok,                  ///< no inverted hex and min SJ >= quality_target
+    target_not_reached,  ///< no inverted hex, but min SJ < quality_target
+    inverted_remaining   ///< FAILURE: the mesh still has inverted (or degenerate) hexes
+};
+
+inline const char* to_string(ImproveStatus s) {
+    switch (s) {
+        case ImproveStatus::ok: return "ok";
+        case ImproveStatus::target_not_reached: return "target_not_reached";
+        case ImproveStatus::inverted_remaining: return "inverted_remaining";
+    }
+    return "?";
+}
+
+/// Quality after one step and how long it took.
+struct ImproveStep {
+    QualityStats quality{};  ///< after the step
+    double seconds = 0.0;    ///< wall time of the step
+    bool ran = false;        ///< false when the step was skipped
+};
+
+struct ImproveReport {
+    ImproveStatus status = ImproveStatus::ok;
+    QualityStats before{};        ///< on entry
+    ImproveStep pillow{}, untangle{}, flow{}, optimize{}, polish{}, final_repair{};
+    QualityStats after{};         ///< on exit
+    PillowReport pillow_report{};
+    UntangleReport untangle_report{};
+    GeometricFlowReport flow_report{};
+    GeometricFlowReport polish_report{};
+    double deviation_before = 0.0;   ///< max distance of boundary samples to the surface on entry
+    double deviation_after = 0.0;    ///< ... on exit
+    OptimizeReport optimize_report{};
+    UntangleReport repair_report{};  ///< second untangle after optimisation (only if needed)
+    Index hexes_pillowed = 0;        ///< hexes added by pillowing
+    Index hexes_untangled = 0;       ///< inverted hexes fixed (all untangle runs)
+    Index vertices_moved = 0;        ///< input vertices whose position changed (pillow copies not counted)
+    Index locked_vertices = 0;       ///< vertices held fixed (caller's + sharp boundary)
+    Index off_surface_vertices = 0;  ///< boundary vertices left off the surface at the end
+    Index inverted_remaining = 0;    ///< inverted or degenerate hexes at the end: > 0 means FAILURE
+    bool time_budget_hit = false;    ///< a step stopped on the time safety net
+    double seconds = 0.0;            ///< total wall time
+};
+
+template <class Surface>
+ImproveReport improve_quality(HexMesh& mesh, const Surface& surface, const ImproveOptions& opt = {}) {
+    using clock = std::chrono::steady_clock;
+    const auto t_start = clock::now();
+    auto since = [](clock::time_point a) { return std::chrono::duration<double>(clock::now() - a).count(); };
+    auto left = [&]() {
+        if (opt.max_seconds <= 0) return 0.0;
+        return std::max(1e-3, opt.max_seconds - since(t_start));
+    };
+    ImproveReport r;
+    detail::ensure_boundary(mesh);
+    r.before = detail::stats_of(mesh, opt.threads);
+    std::vector<Point> original = mesh.points;  // to count moved vertices
+    const Index n_in = mesh.num_points();
+    opt.progress.report("improve", 0.0);
+
+    // locked vertices: caller's + sharp boundary turns of the input
+    std::vector<std::uint8_t> locked(mesh.points.size(), 0);
+    for (std::size_t i = 0; i < std::min(locked.size(), opt.locked.size()); ++i) locked[i] = opt.locked[i] ? 1 : 0;
+    {
+        const detail::SmoothTopology t = detail::build_topology(mesh);
+        std::vector<double> q;
+        detail::all_hex_quality(mesh, q, opt.threads);
+        const auto sharp = detail::sharp_boundary_vertices(mesh, t, opt.feature_angle_deg, q);
+        for (std::size_t i = 0; i < locked.size(); ++i) locked[i] |= sharp[i];
+    }
+
+    double dev_limit = std::numeric_limits<double>::infinity();
+    {
+        const detail::SmoothTopology t = detail::build_topology(mesh);
+        detail::LocalContext ctx{mesh, t};
+        r.deviation_before = detail::max_surface_deviation(ctx, surface, opt.threads);
+        if (opt.max_deviation_growth >= 0)
+            dev_limit = std::max(r.deviation_before * (1.0 + opt.max_deviation_growth), 1e-9 * mesh.bounding_box().diagonal());
+    }
+
+    // 1. pillow
+    {
+        const auto t0 = clock::now();
+        const bool need = opt.pillow == PillowMode::always ||
+                          (opt.pillow == PillowMode::when_needed && count_multi_boundary_hexes(mesh) > 0);
+        if (need) {
+            PillowOptions po = opt.pillow_options;
+            po.threads = opt.threads;
+            r.pillow_report = pillow_boundary(mesh, po);
+            r.hexes_pillowed = r.pillow_report.hexes_added;
+            locked.resize(mesh.points.size(), 0);  // inner copies are free
+            r.pillow.ran = true;
+            r.pillow.quality = detail::stats_of(mesh, opt.threads);
+        } else {
+            r.pillow.quality = r.before;
+        }
+        r.pillow.seconds = since(t0);
+    }
+    for (std::uint8_t b : locked) r.locked_vertices += b;
+    opt.progress.report("improve", 0.1);
+
+    // 2. untangle
+    {
+        const auto t0 = clock::now();
+        UntangleOptions uo = opt.untangle;
+        uo.threads = opt.threads;
+        uo.locked = locked;
+        uo.max_seconds = left();
+        r.untangle_report = untangle(mesh, surface, uo);
+        r.untangle.ran = r.untangle_report.inverted_before > 0;
+        r.untangle.quality = detail::stats_of(mesh, opt.threads);
+        r.untangle.seconds = since(t0);
+        r.time_budget_hit |= r.untangle_report.time_budget_hit;
+    }
+    opt.progress.report("improve", 0.3);
+
+    // 3. geometric flow
+    if (opt.run_flow) {
+        const auto t0 = clock::now();
+        GeometricFlowOptions fo = opt.flow;
+        fo.threads = opt.threads;
+        fo.locked = locked;
+        fo.max_seconds = left();
+        fo.max_deviation = dev_limit;
+        r.flow_report = geometric_flow(mesh, surface, fo);
+        r.flow.ran = true;
+        r.flow.quality = detail::stats_of(mesh, opt.threads);
+        r.flow.seconds = since(t0);
+        r.time_budget_hit |= r.flow_report.time_budget_hit;
+    } else {
+        r.flow.quality = r.untangle.quality;
+    }
+    opt.progress.report("improve", 0.5);
+
+    // 4. optimisation of the worst hexes
+    if (opt.run_optimize) {
+        const auto t0 = clock::now();
+        OptimizeOptions oo = opt.optimize;
+        oo.threads = opt.threads;
+        oo.locked = locked;
+        oo.max_seconds = left();
+        oo.max_deviation = dev_limit;
+        r.optimize_report = optimize_worst(mesh, surface, oo);
+        r.optimize.ran = true;
+        r.optimize.quality = detail::stats_of(mesh, opt.threads);
+        r.optimize.seconds = since(t0);
+        r.time_budget_hit |= r.optimize_report.time_budget_hit;
+    } else {
+        r.optimize.quality = r.flow.quality;
+    }
+    // 4b. polish: a few flow sweeps that only raise the mean (never the minimum down)
+    if (opt.run_flow && opt.polish_iterations > 0) {
+        const auto t0 = clock::now();
+        GeometricFlowOptions fo = opt.flow;
+        fo.iterations = opt.polish_iterations;
+        fo.require_mean_gain = true;
+        fo.threads = opt.threads;
+        fo.locked = locked;
+        fo.max_seconds = left();
+        fo.max_deviation = dev_limit;
+        r.polish_report = geometric_flow(mesh, surface, fo);
+        r.polish.ran = true;
+        r.polish.quality = detail::stats_of(mesh, opt.threads);
+        r.polish.seconds = since(t0);
+        r.time_budget_hit |= r.polish_report.time_budget_hit;
+    } else {
+        r.polish.quality = r.optimize.quality;
+    }
+    opt.progress.report("improve", 0.9);
+
+    // 5. repair: vertices left off the surface go back where possible, then untangle what is still inverted
+    {
+        const auto t0 = clock::now();
+        r.off_surface_vertices = reproject_boundary(mesh, surface, opt.threads, locked);
+        const QualityStats s = detail::stats_of(mesh, opt.threads);
+        if (s.inverted > 0) {
+            UntangleOptions uo = opt.untangle;
+            uo.threads = opt.threads;
+            uo.locked = locked;
+            uo.max_seconds = left();
+            r.repair_report = untangle(mesh, surface, uo);
+            r.time_budget_hit |= r.repair_report.time_budget_hit;
+            r.final_repair.ran = true;
+            r.off_surface_vertices = reproject_boundary(mesh, surface, opt.threads, locked);
+        }
+        r.final_repair.quality = detail::stats_of(mesh, opt.threads);
+        r.final_repair.seconds = since(t0);
+    }
+    r.after = r.final_repair.quality;
+    {
+        const detail::SmoothTopology t = detail::build_topology(mesh);
+        detail::LocalContext ctx{mesh, t};
+        r.deviation_after = detail::max_surface_deviation(ctx, surface, opt.threads);
+    }
+    r.hexes_untangled = r.untangle_report.hexes_untangled + r.repair_report.hexes_untangled;
+    for (Index v = 0; v < n_in; ++v)
+        if (mesh.points[v] != original[v]) ++r.vertices_moved;
+    r.inverted_remaining = r.after.inverted;
+    r.status = r.inverted_remaining > 0              ? ImproveStatus::inverted_remaining
+               : r.after.min < opt.quality_target    ? ImproveStatus::target_not_reached
+                                                     : ImproveStatus::ok;
+    r.seconds = since(t_start);
+    opt.progress.report("improve", 1.0);
+    return r;
+}
+
+HEXGEN_NAMESPACE_END

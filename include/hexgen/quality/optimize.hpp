@@ -1,0 +1,111 @@
+// hexgen/quality/optimize.hpp
+// Optimisation-based smoothing of the worst hexes: local vertex optimisation that maximises the minimum
+// scaled Jacobian of the incident hexes, driven by a worklist.
+//
+//   template <class Surface>
+//   OptimizeReport optimize_worst(HexMesh& mesh, const Surface& surface, const OptimizeOptions& = {});
+//
+// Input: a hex mesh (mesh.boundary computed when empty) and a surface projector (`closest_point(p).point`).
+// Output: mesh.points changed in place. The minimum scaled Jacobian of the incident hexes of a vertex never
+// decreases at a move, so no hex is ever inverted by this step.
+// Worklist: the vertices of hexes with scaled Jacobian < threshold. Each pass visits them colour by colour;
+// a vertex takes up to steps_per_visit ascent steps of the soft minimum (log-sum-exp, `temperature`) of the
+// nine scaled-Jacobian samples of its hexes (numerical gradient, backtracking, accepted only when the true
+// minimum rises, or stays and the soft minimum rises). Boundary vertices step in their tangent plane and are
+// re-projected. The vertices of hexes still below threshold around a moved vertex form the next pass.
+#pragma once
+#include <limits>
+#include <type_traits>
+#include <vector>
+
+#include "detail/smooth_common.hpp"
+
+HEXGEN_NAMESPACE_BEGIN
+
+struct OptimizeOptions {
+    double threshold = 0.65;          ///< hexes below this scaled Jacobian are optimised
+    int max_passes = 12;              ///< worklist passes (iteration budget)
+    int steps_per_visit = 5;          ///< ascent steps per vertex visit
+    double temperature = 40.0;        ///< soft-min sharpness
+    double mean_weight = 1.0;         ///< objective = soft minimum + mean_weight x mean SJ of the incident hexes
+    double clip = 0.8;                ///< samples above this do not count (a vertex reaching it stops): keeps the
+                                      ///< optimisation from trading good hexes' quality for the worst one's
+    bool move_boundary = true;        ///< false: boundary vertices stay where they are
+    double max_deviation = std::numeric_limits<double>::infinity();  ///< boundary moves may not take the local
+                                      ///< surface deviation (quad centres / edge midpoints to surface) above this
+    int threads = 0;                  ///< worker threads (<= 0: all hardware threads); results do not depend on it
+    double max_seconds = 60.0;        ///< safety-net time budget (<= 0: none)
+    std::vector<std::uint8_t> locked; ///< per vertex, 1 = never move
+};
+
+struct OptimizeReport {
+    Index initial_worklist = 0;    ///< vertices in the first pass
+    Index vertices_moved = 0;      ///< distinct vertices moved
+    Index visits = 0;              ///< vertex visits over all passes
+    int passes = 0;                ///< passes run
+    bool time_budget_hit = false;  ///< stopped by max_seconds
+};
+
+template <class Surface>
+OptimizeReport optimize_worst(HexMesh& mesh, const Surface& surface, const OptimizeOptions& opt = {}) {
+    OptimizeReport r;
+    detail::ensure_boundary(mesh);
+    const detail::SmoothTopology t = detail::build_topology(mesh);
+    detail::LocalContext ctx{mesh, t};
+    const detail::Deadline deadline = detail::Deadline::in_seconds(opt.max_seconds);
+    constexpr bool has_surface = !std::is_same_v<Surface, detail::NoSurface>;
+    std::vector<detail::VertexMode> mode = detail::vertex_modes(mesh, t, opt.locked, has_surface && opt.move_boundary);
+    detail::LocalOptParams lp;
+    lp.temperature = opt.temperature;
+    lp.max_steps = opt.steps_per_visit;
+    lp.max_deviation = opt.max_deviation;
+    lp.clip = std::max(opt.clip, opt.threshold);
+    lp.mean_weight = opt.mean_weight;
+
+    std::vector<double> q;
+    detail::all_hex_quality(mesh, q, opt.threads);
+    std::vector<Index> bad;
+    for (Index h = 0; h < mesh.num_hexes(); ++h)
+        if (q[h] < opt.threshold) bad.push_back(h);
+    std::vector<std::uint8_t> mark, ever(mesh.points.size(), 0), hmark(mesh.hexes.size(), 0);
+    auto movable = [&](std::vector<Index> vs) {
+        std::vector<Index> keep;
+        for (Index v : vs)
+            if (mode[v] != detail::VertexMode::fixed) keep.push_back(v);
+        return keep;
+    };
+    std::vector<Index> work = movable(detail::vertices_of_hexes(mesh, bad, mark));
+    r.initial_worklist = static_cast<Index>(work.size());
+    for (int pass = 0; pass < opt.max_passes && !work.empty(); ++pass) {
+        if (deadline.passed()) {
+            r.time_budget_hit = true;
+            break;
+        }
+        std::vector<std::uint8_t> moved(mesh.points.size(), 0);
+        detail::color_pass(t, work, opt.threads, moved, [&](Index v) { return ctx.optimize_vertex(surface, v, mode[v], lp); });
+        ++r.passes;
+        r.visits += static_cast<Index>(work.size());
+        // hexes around moved vertices: re-evaluate, keep those still below threshold
+        std::vector<Index> hs;
+        for (Index v : work)
+            if (moved[v]) {
+                ever[v] = 1;
+                for (Index k = t.v2h_offset[v]; k < t.v2h_offset[v + 1]; ++k)
+                    if (!hmark[t.v2h[k]]) {
+                        hmark[t.v2h[k]] = 1;
+                        hs.push_back(t.v2h[k]);
+                    }
+            }
+        for (Index h : hs) hmark[h] = 0;
+        parallel_for(hs.size(), opt.threads, [&](std::size_t i) { q[hs[i]] = detail::hex_min_quality(mesh.corners(hs[i])); }, 1024);
+        std::vector<Index> still;
+        for (Index h : hs)
+            if (q[h] < opt.threshold) still.push_back(h);
+        std::sort(still.begin(), still.end());
+        work = movable(detail::vertices_of_hexes(mesh, still, mark));
+    }
+    for (std::uint8_t b : ever) r.vertices_moved += b;
+    return r;
+}
+
+HEXGEN_NAMESPACE_END

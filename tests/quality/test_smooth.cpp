@@ -1,0 +1,211 @@
+// Geometric flow, worst-element optimisation and the improve_quality stage on synthetic core + buffer meshes
+// of analytic surfaces (sphere, ellipsoid, torus).
+#include <hexgen/quality/geometric_flow.hpp>
+#include <hexgen/quality/improve.hpp>
+#include <hexgen/quality/optimize.hpp>
+
+#include <doctest/doctest.h>
+
+#include <random>
+#include <string>
+
+#include "test_smooth_support.hpp"
+#include "test_support.hpp"
+
+using namespace hexgen;
+using namespace hexgen_test;
+
+namespace {
+HexMesh sphere_mesh(double h, int layers = 1) {
+    return build_buffer_mesh(SphereSurface{}, h, Point(-1.1, -1.1, -1.1), Point(1.1, 1.1, 1.1), layers);
+}
+QualityStats stats(const HexMesh& m) { return detail::stats_of(m, 1); }
+
+template <class S>
+void check_boundary_on_surface(const HexMesh& m, const S& s, double tol) {
+    double worst = 0;
+    for (const auto& q : m.boundary)
+        for (Index v : q.nodes) worst = std::max(worst, std::abs(s.signed_distance(m.points[v])));
+    CHECK(worst <= tol);
+}
+}  // namespace
+
+TEST_CASE("synthetic buffer mesh: projected boundary leaves poor hexes to improve") {
+    const HexMesh m = sphere_mesh(0.1);
+    const QualityStats s = stats(m);
+    CHECK(s.hexes > 3000);
+    CHECK(s.inverted == 0);
+    CHECK(s.min < 0.2);  // the projection makes poor buffer hexes
+    CHECK(faces_conforming(m));
+}
+
+TEST_CASE("geometric flow never lowers the minimum scaled Jacobian and keeps the boundary on the surface") {
+    const SphereSurface sphere;
+    HexMesh m = sphere_mesh(0.1);
+    const QualityStats s0 = stats(m);
+    GeometricFlowOptions o;
+    o.threads = 2;
+    const GeometricFlowReport r = geometric_flow(m, sphere, o);
+    const QualityStats s1 = stats(m);
+    CHECK(r.iterations >= 1);
+    CHECK(r.vertices_moved > 0);
+    CHECK(s1.min >= s0.min);
+    CHECK(s1.mean > s0.mean);
+    CHECK(s1.inverted == 0);
+    check_boundary_on_surface(m, sphere, 1e-9);
+}
+
+TEST_CASE("geometric flow with a refused move: a perfect grid does not move") {
+    HexMesh m = grid_mesh(4, 4, 4);
+    const std::vector<Point> before = m.points;
+    GeometricFlowOptions o;
+    o.active_below = 1.1;  // everything active
+    detail::NoSurface none;
+    geometric_flow(m, none, o);
+    for (std::size_t i = 0; i < before.size(); ++i) CHECK((m.points[i] - before[i]).norm() < 1e-12);
+}
+
+TEST_CASE("optimize_worst raises the minimum above the threshold on a sphere mesh") {
+    const SphereSurface sphere;
+    HexMesh m = sphere_mesh(0.1);
+    const QualityStats s0 = stats(m);
+    OptimizeOptions o;
+    o.threads = 2;
+    const OptimizeReport r = optimize_worst(m, sphere, o);
+    const QualityStats s1 = stats(m);
+    CHECK(r.initial_worklist > 0);
+    CHECK(r.vertices_moved > 0);
+    CHECK(s1.min > s0.min);
+    CHECK(s1.min >= 0.5);
+    CHECK(s1.inverted == 0);
+    check_boundary_on_surface(m, sphere, 1e-9);
+}
+
+TEST_CASE("optimize_worst moves an interior vertex of a distorted grid back towards the centre") {
+    HexMesh m = grid_mesh(2, 2, 2);
+    const Index centre = 1 + 3 * (1 + 3 * 1);
+    m.points[centre] += Vec3(0.35, 0.3, -0.25);
+    const double q0 = stats(m).min;
+    OptimizeOptions o;
+    o.threshold = 0.99;
+    o.clip = 1.0;
+    o.max_passes = 30;
+    o.steps_per_visit = 20;
+    detail::NoSurface none;  // boundary fixed
+    optimize_worst(m, none, o);
+    CHECK(stats(m).min > q0);
+    CHECK(stats(m).min > 0.95);
+    CHECK((m.points[centre] - Point(1, 1, 1)).norm() < 0.1);
+}
+
+TEST_CASE("improve_quality: sphere, ellipsoid and torus reach the targets") {
+    struct Case {
+        const char* name;
+        HexMesh mesh;
+    };
+    const SphereSurface sphere;
+    const EllipsoidSurface ellipsoid;
+    const TorusSurface torus;
+    auto check = [](const char* name, HexMesh& m, const auto& surface) {
+        const double dev0 = boundary_deviation(m, surface);
+        ImproveOptions o;
+        o.threads = 2;
+        const ImproveReport r = improve_quality(m, surface, o);
+        const double dev1 = boundary_deviation(m, surface);
+        INFO(std::string(name) << ": min " << r.before.min << " -> " << r.after.min << ", mean " << r.before.mean << " -> " << r.after.mean
+                  << ", deviation " << dev0 << " -> " << dev1);
+        CHECK(r.status == ImproveStatus::ok);
+        CHECK(r.inverted_remaining == 0);
+        CHECK(r.after.inverted == 0);
+        CHECK(r.after.degenerate == 0);
+        CHECK(r.after.min >= 0.5);
+        CHECK(r.after.min > r.before.min);
+        CHECK(r.after.mean > r.before.mean);
+        CHECK(r.after.below_0_5 == 0);
+        CHECK(r.off_surface_vertices == 0);
+        CHECK(dev1 <= 1.10 * dev0);
+        CHECK(r.deviation_after <= 1.051 * r.deviation_before);
+        CHECK(r.vertices_moved > 0);
+        check_boundary_on_surface(m, surface, 1e-7);
+    };
+    {
+        HexMesh m = sphere_mesh(0.12);
+        check("sphere", m, sphere);
+    }
+    {
+        HexMesh m = build_buffer_mesh(ellipsoid, 0.08, Point(-1.1, -0.8, -0.6), Point(1.1, 0.8, 0.6), 1);
+        check("ellipsoid", m, ellipsoid);
+    }
+    {
+        HexMesh m = build_buffer_mesh(torus, 0.09, Point(-1.5, -1.5, -0.5), Point(1.5, 1.5, 0.5), 1);
+        check("torus", m, torus);
+    }
+    {
+        HexMesh m = sphere_mesh(0.15, 2);  // two buffer layers
+        check("sphere, 2 layers", m, sphere);
+    }
+}
+
+TEST_CASE("improve_quality is deterministic: same mesh on 1 and 2 threads") {
+    const TorusSurface torus;
+    HexMesh a = build_buffer_mesh(torus, 0.1, Point(-1.5, -1.5, -0.5), Point(1.5, 1.5, 0.5), 1);
+    HexMesh b = a;
+    ImproveOptions o;
+    o.threads = 1;
+    const ImproveReport ra = improve_quality(a, torus, o);
+    o.threads = 2;
+    const ImproveReport rb = improve_quality(b, torus, o);
+    REQUIRE(a.points.size() == b.points.size());
+    bool same = true;
+    for (std::size_t i = 0; i < a.points.size(); ++i) same &= a.points[i] == b.points[i];
+    CHECK(same);
+    CHECK(a.hexes == b.hexes);
+    CHECK(ra.after.min == rb.after.min);
+    CHECK(ra.after.mean == rb.after.mean);
+    CHECK(ra.flow_report.moves == rb.flow_report.moves);
+}
+
+TEST_CASE("improve_quality keeps locked vertices and sharp box edges in place") {
+    // a 4x4x4 grid filling the box [-1,1]^3 with a few boundary vertices pushed along the faces
+    const BoxSurface box{1.0};
+    HexMesh m = grid_mesh(4, 4, 4, 0.5, Point(-1, -1, -1));
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> u(-0.12, 0.12);
+    for (auto& p : m.points)
+        for (int i = 0; i < 3; ++i)
+            if (std::abs(std::abs(p[i]) - 1.0) > 1e-9) p[i] += u(rng);
+    const std::vector<Point> before = m.points;
+    ImproveOptions o;
+    o.pillow = PillowMode::never;
+    o.locked.assign(m.points.size(), 0);
+    o.locked[5] = 1;
+    const ImproveReport r = improve_quality(m, box, o);
+    CHECK(r.inverted_remaining == 0);
+    CHECK(m.points[5] == before[5]);
+    // vertices on box edges (two coordinates at +-1) are sharp and stay
+    for (std::size_t i = 0; i < before.size(); ++i) {
+        int on = 0;
+        for (int k = 0; k < 3; ++k) on += std::abs(std::abs(before[i][k]) - 1.0) < 1e-9;
+        if (on >= 2) CHECK(m.points[i] == before[i]);
+    }
+    CHECK(r.after.min >= r.before.min);
+    CHECK(r.after.min > 0.8);
+}
+
+TEST_CASE("improve_quality reports the time budget and progress, and cancels") {
+    HexMesh m = sphere_mesh(0.2);
+    ImproveOptions o;
+    int calls = 0;
+    o.progress.user = &calls;
+    o.progress.callback = [](void* u, std::string_view, double) {
+        ++*static_cast<int*>(u);
+        return true;
+    };
+    const ImproveReport r = improve_quality(m, SphereSurface{}, o);
+    CHECK(calls >= 5);
+    CHECK(!r.time_budget_hit);
+    CHECK(std::string(to_string(r.status)) == "ok");
+    HexMesh m2 = sphere_mesh(0.2);
+    o.progress.callback = [](void*, std::string_view, double f) { return f < 0.2; };
+    CHECK_THROWS_AS(improve_quality(m2, SphereSurface{}, o), Cancelled);
+}
