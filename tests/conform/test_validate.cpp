@@ -323,3 +323,72 @@ TEST_CASE("validate: the result does not depend on the thread count") {
     CHECK(v.hanging_nodes == 16);
     CHECK(v.coincident_vertices == 18);
 }
+
+// ---- cross-check on real adaptive trees: the geometric hanging-node search against an exact count by keys
+#include <hexgen/tree/cube_cell.hpp>
+#include <hexgen/tree/rhombic_cell.hpp>
+#include <hexgen/tree/tree.hpp>
+
+#include <set>
+
+namespace {
+/// Vertices of a 2:1 balanced leaf mesh that sit at the midpoint of a leaf edge or the centre of a leaf face
+/// (exact integer keys): for a balanced tree these are exactly its hanging nodes.
+std::size_t exact_hanging_nodes(const LeafMesh& lm) {
+    std::set<GridKey> vertex_keys(lm.keys.begin(), lm.keys.end());
+    std::set<GridKey> hanging;
+    for (const Hex& h : lm.hexes) {
+        auto probe = [&](std::initializer_list<int> corners) {
+            GridKey s{0, 0, 0};
+            for (int c : corners)
+                for (int a = 0; a < 3; ++a) s[a] += lm.keys[h[c]][a];
+            const std::int64_t n = static_cast<std::int64_t>(corners.size());
+            for (int a = 0; a < 3; ++a) {
+                if (s[a] % n != 0) return;
+                s[a] /= n;
+            }
+            if (vertex_keys.count(s)) hanging.insert(s);
+        };
+        for (const auto& e : hex_topology::edges) probe({e[0], e[1]});
+        for (const auto& f : hex_topology::faces) probe({f[0], f[1], f[2], f[3]});
+    }
+    return hanging.size();
+}
+template <class Policy>
+void check_adaptive_tree(Policy policy, unsigned seed) {
+    Tree<Policy> tree(std::move(policy), TreeOptions{.max_level = 4});
+    std::mt19937 rng(seed);
+    for (int round = 0; round < 3; ++round) {
+        std::vector<std::int32_t> pick;
+        for (std::int32_t l = 0; l < static_cast<std::int32_t>(tree.num_leaves()); ++l)
+            if (rng() % 7 == 0) pick.push_back(l);
+        tree.split_leaves(pick);
+    }
+    tree.balance(Connect::Vertex);
+    const LeafMesh lm = tree.leaf_mesh();
+    const std::size_t expect = exact_hanging_nodes(lm);
+    const MeshValidity v = validate_mesh(to_hex_mesh(tree));
+    INFO(to_text(v));
+    CHECK(expect > 0);
+    CHECK(v.hanging_nodes == expect);
+    CHECK(v.coincident_vertices == 0);
+    CHECK(v.overshared_faces == 0);
+    CHECK(v.inverted_hexes == 0);
+    CHECK(v.volumes_match());
+    CHECK_FALSE(v.conforming());
+    // the same tree refined uniformly everywhere is conforming
+    Tree<Policy> flat(tree.policy(), TreeOptions{.max_level = 2});
+    flat.refine_uniform(1);
+    const MeshValidity w = validate_mesh(to_hex_mesh(flat));
+    CHECK(w.ok());
+    CHECK(w.hanging_nodes == 0);
+}
+}  // namespace
+
+TEST_CASE("validate: hanging nodes of adaptive octree and rhombic-dodecahedral trees match an exact key count") {
+    Box box;
+    box.extend(Point(0, 0, 0));
+    box.extend(Point(1, 0.8, 0.6));
+    check_adaptive_tree(CubeCell(box, {.max_roots = 8}), 1);
+    check_adaptive_tree(RhombicCell(box, {.target_roots = 40}), 2);
+}
