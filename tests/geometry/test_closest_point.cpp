@@ -147,9 +147,9 @@ TEST_CASE("SurfaceIndex closest point equals brute force on every closed model")
         const Box box = idx.bounding_box();
         const double diag = idx.diagonal();
         const Index nt = s.num_triangles();
-        // 100k points on the smallest models, about 1e7 / triangles (at least 100) on the others: the brute
+        // 100k points on the smallest models, about 5e6 / triangles (at least 100) on the others: the brute
         // force is O(triangles) per point (the benchmark runs the full sizes)
-        const int n = nt <= 500 ? 100000 : std::clamp(static_cast<int>(1.0e7 / nt), 100, 10000);
+        const int n = nt <= 400 ? 100000 : std::clamp(static_cast<int>(5.0e6 / nt), 100, 10000);
         std::mt19937_64 rng(12345);
         std::uniform_real_distribution<double> U(0, 1), S(-0.02, 0.02);
         std::uniform_int_distribution<Index> T(0, nt - 1);

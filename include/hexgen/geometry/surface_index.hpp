@@ -343,19 +343,32 @@ private:
         if (report_.degenerate_triangles == nt)
             throw Error("SurfaceIndex: all " + std::to_string(nt) + " triangles are degenerate (zero area)");
         {
-            std::vector<std::array<Index, 4>> keys;
-            keys.reserve(static_cast<std::size_t>(nt));
-            for (Index t = 0; t < nt; ++t) {
-                if (!used_[t]) continue;
+            // duplicates: bucket the used triangles by their smallest vertex, compare the other two in the bucket
+            std::vector<Index> start(static_cast<std::size_t>(nv) + 1, 0);
+            auto sorted = [&](Index t) {
                 Tri s = surface_.triangles[t];
-                std::sort(s.begin(), s.end());
-                keys.push_back({s[0], s[1], s[2], t});
-            }
-            std::sort(keys.begin(), keys.end());
-            for (std::size_t i = 1; i < keys.size(); ++i)
-                if (keys[i][0] == keys[i - 1][0] && keys[i][1] == keys[i - 1][1] && keys[i][2] == keys[i - 1][2]) {
-                    used_[keys[i][3]] = 0;
-                    ++report_.duplicate_triangles;
+                if (s[0] > s[1]) std::swap(s[0], s[1]);
+                if (s[1] > s[2]) std::swap(s[1], s[2]);
+                if (s[0] > s[1]) std::swap(s[0], s[1]);
+                return s;
+            };
+            for (Index t = 0; t < nt; ++t)
+                if (used_[t]) ++start[sorted(t)[0] + 1];
+            for (Index v = 0; v < nv; ++v) start[v + 1] += start[v];
+            std::vector<Index> fill(start.begin(), start.end() - 1), bucket(static_cast<std::size_t>(start[nv]));
+            for (Index t = 0; t < nt; ++t)
+                if (used_[t]) bucket[fill[sorted(t)[0]]++] = t;  // ascending t within a bucket
+            for (Index v = 0; v < nv; ++v)
+                for (Index i = start[v]; i < start[v + 1]; ++i) {
+                    const Tri a = sorted(bucket[i]);
+                    for (Index j = start[v]; j < i; ++j) {
+                        const Tri b = sorted(bucket[j]);
+                        if (used_[bucket[j]] && a[1] == b[1] && a[2] == b[2]) {
+                            used_[bucket[i]] = 0;  // keep the first (lowest id) of equal triangles
+                            ++report_.duplicate_triangles;
+                            break;
+                        }
+                    }
                 }
         }
         report_.used_triangles = nt - report_.degenerate_triangles - report_.duplicate_triangles;
@@ -377,7 +390,7 @@ private:
         bvh_.build(surface_.points, surface_.triangles, ids, options_.threads);
         plane_.resize(bvh_.corners.size());
         for (std::size_t j = 0; j < bvh_.corners.size(); ++j) plane_[j] = normals_[bvh_.order[j]];
-        winding_ = detail::build_winding_nodes(bvh_);
+        winding_ = detail::build_winding_nodes(bvh_, options_.threads);
 
         // nearest-vertex cloud (its kd-tree is built on first use)
         auto seeds = std::make_shared<detail::VertexSeeds>();

@@ -31,12 +31,12 @@ struct WindingNode {
 };
 
 /// Node moments, bottom up (children have larger indices than parents).
-inline std::vector<WindingNode> build_winding_nodes(const TriangleBvh& bvh) {
+inline std::vector<WindingNode> build_winding_nodes(const TriangleBvh& bvh, int threads = 1) {
     const std::size_t nn = bvh.nodes.size();
     std::vector<WindingNode> w(nn);
     std::vector<Eigen::Matrix3d> second(nn);
     std::vector<double> radius(nn);
-    for (std::size_t i = nn; i-- > 0;) {
+    auto node = [&](std::size_t i) {
         const BvhNode& nd = bvh.nodes[i];
         WindingNode& o = w[i];
         Eigen::Matrix3d& C = second[i];
@@ -88,7 +88,12 @@ inline std::vector<WindingNode> build_winding_nodes(const TriangleBvh& bvh) {
         o.sym[3] = 0.5 * (C(0, 1) + C(1, 0));
         o.sym[4] = 0.5 * (C(0, 2) + C(2, 0));
         o.sym[5] = 0.5 * (C(1, 2) + C(2, 1));
-    }
+    };
+    parallel_for(nn, threads, [&](std::size_t i) {
+        if (bvh.nodes[i].leaf()) node(i);
+    });
+    for (std::size_t i = nn; i-- > 0;)
+        if (!bvh.nodes[i].leaf()) node(i);
     return w;
 }
 

@@ -50,7 +50,38 @@ static_assert(sizeof(BvhNode) == 32, "BVH nodes are 32 bytes");
 
 inline constexpr int bvh_max_stack = 128;  ///< depth bound is 40 + 31 + 1
 
+/// Build-time triangle reference: float box (rounded outward), float centroid, index into the id list.
+struct PrimRef {
+    float lo[3], hi[3], c[3];
+    std::int32_t id;
+};
+
+/// Build-time float box.
+struct FBox {
+    float lo[3] = {std::numeric_limits<float>::infinity(), std::numeric_limits<float>::infinity(),
+                   std::numeric_limits<float>::infinity()};
+    float hi[3] = {-std::numeric_limits<float>::infinity(), -std::numeric_limits<float>::infinity(),
+                   -std::numeric_limits<float>::infinity()};
+    void grow(const float* l, const float* h) {
+        for (int k = 0; k < 3; ++k) {
+            lo[k] = std::min(lo[k], l[k]);
+            hi[k] = std::max(hi[k], h[k]);
+        }
+    }
+    void grow(const FBox& b) { grow(b.lo, b.hi); }
+    double half_area() const {
+        double d[3];
+        for (int k = 0; k < 3; ++k) d[k] = hi[k] > lo[k] ? static_cast<double>(hi[k]) - lo[k] : 0.0;
+        return d[0] * d[1] + d[1] * d[2] + d[2] * d[0];
+    }
+};
+
 struct TriangleBvh {
+    struct Job {
+        std::int32_t node, begin, end, depth;
+        FBox box, cbox;  ///< bounds of the triangles and of their centroids
+    };
+
     std::vector<BvhNode> nodes;
     std::vector<Index> order;
     std::vector<std::array<Point, 3>> corners;
@@ -61,19 +92,24 @@ struct TriangleBvh {
         order.assign(ids.begin(), ids.end());
         corners.clear();
         if (m == 0) return;
-        std::vector<Point> cen(m), blo(m), bhi(m);
+        // triangle references, moved by the partitions (sequential access): float boxes rounded outward
+        std::vector<PrimRef> prim(m);
         parallel_for(m, threads, [&](std::size_t i) {
             const Tri& t = tris[ids[i]];
             const Point &a = pts[t[0]], &b = pts[t[1]], &c = pts[t[2]];
-            blo[i] = a.cwiseMin(b).cwiseMin(c);
-            bhi[i] = a.cwiseMax(b).cwiseMax(c);
-            cen[i] = (a + b + c) / 3.0;
+            PrimRef& r = prim[i];
+            for (int k = 0; k < 3; ++k) {
+                r.lo[k] = round_down(std::min({a[k], b[k], c[k]}));
+                r.hi[k] = round_up(std::max({a[k], b[k], c[k]}));
+                r.c[k] = static_cast<float>((a[k] + b[k] + c[k]) / 3.0);
+            }
+            r.id = static_cast<std::int32_t>(i);
         });
-        std::vector<std::int32_t> idx(m);
-        for (std::size_t i = 0; i < m; ++i) idx[i] = static_cast<std::int32_t>(i);
-        struct Job {
-            std::int32_t node, begin, end, depth;
-        };
+        FBox root_box, root_cbox;
+        for (const PrimRef& r : prim) {
+            root_box.grow(r.lo, r.hi);
+            root_cbox.grow(r.c, r.c);
+        }
         constexpr int B = 12;
         // Splits jobs into out until the stack is empty; jobs reaching defer_depth go to deferred instead.
         auto run = [&](std::vector<BvhNode>& out, std::vector<Job> jobs, int defer_depth, std::vector<Job>* deferred) {
@@ -84,113 +120,92 @@ struct TriangleBvh {
                     deferred->push_back(job);
                     continue;
                 }
-                Point lo = Point::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
-                Point clo = lo, chi = hi;
-                for (std::int32_t i = job.begin; i < job.end; ++i) {
-                    lo = lo.cwiseMin(blo[idx[i]]);
-                    hi = hi.cwiseMax(bhi[idx[i]]);
-                    clo = clo.cwiseMin(cen[idx[i]]);
-                    chi = chi.cwiseMax(cen[idx[i]]);
-                }
                 BvhNode& nd = out[job.node];
                 for (int k = 0; k < 3; ++k) {
-                    nd.lo[k] = round_down(lo[k]);
-                    nd.hi[k] = round_up(hi[k]);
+                    nd.lo[k] = job.box.lo[k];
+                    nd.hi[k] = job.box.hi[k];
                 }
                 const std::int32_t n = job.end - job.begin;
-                auto make_leaf = [&] {
-                    out[job.node].index = job.begin;
-                    out[job.node].count = n;
-                };
-                if (n <= 4) {
-                    make_leaf();
-                    continue;
-                }
+                nd.index = job.begin;
+                nd.count = n;  // a leaf unless split below
+                if (n <= 4) continue;
+                int ax = 0;
+                float ext[3];
+                for (int k = 0; k < 3; ++k) ext[k] = job.cbox.hi[k] - job.cbox.lo[k];
+                if (ext[1] > ext[ax]) ax = 1;
+                if (ext[2] > ext[ax]) ax = 2;
                 std::int32_t mid = -1;
-                const Vec3 ext = chi - clo;
-                if (job.depth < 40 && ext.maxCoeff() > 0) {
+                FBox lbox, rbox, lcbox, rcbox;
+                if (job.depth < 40 && ext[ax] > 0) {
                     // binned SAH along the longest axis of the centroid box (both end bins are non-empty)
+                    const float c0 = job.cbox.lo[ax];
+                    const float scale = static_cast<float>(B) / ext[ax];
+                    auto bin_of = [&](const PrimRef& r) { return std::min(B - 1, static_cast<int>((r.c[ax] - c0) * scale)); };
+                    std::array<int, B> cnt{};
+                    std::array<FBox, B> bb, cb;
+                    for (std::int32_t i = job.begin; i < job.end; ++i) {
+                        const PrimRef& r = prim[i];
+                        const int q = bin_of(r);
+                        ++cnt[q];
+                        bb[q].grow(r.lo, r.hi);
+                        cb[q].grow(r.c, r.c);
+                    }
+                    std::array<double, B> right_area{};
+                    std::array<int, B> right_cnt{};
+                    FBox acc;
+                    int rc = 0;
+                    for (int q = B - 1; q > 0; --q) {
+                        acc.grow(bb[q]);
+                        rc += cnt[q];
+                        right_area[q] = acc.half_area();
+                        right_cnt[q] = rc;
+                    }
                     double best_cost = std::numeric_limits<double>::infinity();
-                    int best_axis = -1, best_split = -1;
-                    int ax = 0;
-                    ext.maxCoeff(&ax);
-                    {
-                        std::array<int, B> cnt{};
-                        std::array<Point, B> bl, bh;
-                        for (int q = 0; q < B; ++q) {
-                            bl[q] = Point::Constant(std::numeric_limits<double>::infinity());
-                            bh[q] = -bl[q];
-                        }
-                        const double scale = B / ext[ax];
-                        for (std::int32_t i = job.begin; i < job.end; ++i) {
-                            const std::int32_t t = idx[i];
-                            const int q = std::min(B - 1, static_cast<int>((cen[t][ax] - clo[ax]) * scale));
-                            ++cnt[q];
-                            bl[q] = bl[q].cwiseMin(blo[t]);
-                            bh[q] = bh[q].cwiseMax(bhi[t]);
-                        }
-                        std::array<double, B> right_area{};
-                        std::array<int, B> right_cnt{};
-                        Point rl = Point::Constant(std::numeric_limits<double>::infinity()), rh = -rl;
-                        int rc = 0;
-                        for (int q = B - 1; q > 0; --q) {
-                            if (cnt[q]) {
-                                rl = rl.cwiseMin(bl[q]);
-                                rh = rh.cwiseMax(bh[q]);
-                            }
-                            rc += cnt[q];
-                            right_area[q] = half_area(rl, rh);
-                            right_cnt[q] = rc;
-                        }
-                        Point ll = Point::Constant(std::numeric_limits<double>::infinity()), lh = -ll;
-                        int lc = 0;
-                        for (int q = 0; q < B - 1; ++q) {
-                            if (cnt[q]) {
-                                ll = ll.cwiseMin(bl[q]);
-                                lh = lh.cwiseMax(bh[q]);
-                            }
-                            lc += cnt[q];
-                            if (lc == 0 || right_cnt[q + 1] == 0) continue;
-                            const double cost = half_area(ll, lh) * lc + right_area[q + 1] * right_cnt[q + 1];
-                            if (cost < best_cost) {
-                                best_cost = cost;
-                                best_axis = ax;
-                                best_split = q;
-                            }
+                    int best_split = -1;
+                    acc = FBox{};
+                    int lc = 0;
+                    for (int q = 0; q < B - 1; ++q) {
+                        acc.grow(bb[q]);
+                        lc += cnt[q];
+                        if (lc == 0 || right_cnt[q + 1] == 0) continue;
+                        const double cost = acc.half_area() * lc + right_area[q + 1] * right_cnt[q + 1];
+                        if (cost < best_cost) {
+                            best_cost = cost;
+                            best_split = q;
                         }
                     }
-                    if (best_axis >= 0) {
-                        const double leaf_cost = half_area(lo, hi) * n;
-                        if (n <= 8 && best_cost + half_area(lo, hi) >= leaf_cost) {
-                            make_leaf();
-                            continue;
+                    if (best_split >= 0) {
+                        const double area = job.box.half_area();
+                        if (n <= 8 && best_cost + area >= area * n) continue;  // leaf: splitting does not pay
+                        auto it = std::partition(prim.begin() + job.begin, prim.begin() + job.end,
+                                                 [&](const PrimRef& r) { return bin_of(r) <= best_split; });
+                        mid = static_cast<std::int32_t>(it - prim.begin());
+                        for (int q = 0; q < B; ++q) {
+                            (q <= best_split ? lbox : rbox).grow(bb[q]);
+                            (q <= best_split ? lcbox : rcbox).grow(cb[q]);
                         }
-                        const double scale = B / ext[ax];
-                        const double c0 = clo[ax];
-                        auto it = std::partition(idx.begin() + job.begin, idx.begin() + job.end, [&](std::int32_t t) {
-                            return std::min(B - 1, static_cast<int>((cen[t][ax] - c0) * scale)) <= best_split;
-                        });
-                        mid = static_cast<std::int32_t>(it - idx.begin());
                         if (mid <= job.begin || mid >= job.end) mid = -1;
                     }
                 }
-                if (mid < 0) {  // object median along the longest centroid axis (or by index if all coincide)
-                    int ax = 0;
-                    ext.maxCoeff(&ax);
+                if (mid < 0) {  // object median along the longest centroid axis (by id when all coincide)
                     mid = job.begin + n / 2;
-                    if (ext[ax] > 0)
-                        std::nth_element(idx.begin() + job.begin, idx.begin() + mid, idx.begin() + job.end,
-                                         [&](std::int32_t a, std::int32_t b) {
-                                             return cen[a][ax] < cen[b][ax] || (cen[a][ax] == cen[b][ax] && a < b);
-                                         });
+                    std::nth_element(prim.begin() + job.begin, prim.begin() + mid, prim.begin() + job.end,
+                                     [&](const PrimRef& a, const PrimRef& b) {
+                                         return a.c[ax] < b.c[ax] || (a.c[ax] == b.c[ax] && a.id < b.id);
+                                     });
+                    lbox = rbox = lcbox = rcbox = FBox{};
+                    for (std::int32_t i = job.begin; i < job.end; ++i) {
+                        (i < mid ? lbox : rbox).grow(prim[i].lo, prim[i].hi);
+                        (i < mid ? lcbox : rcbox).grow(prim[i].c, prim[i].c);
+                    }
                 }
                 const std::int32_t child = static_cast<std::int32_t>(out.size());
-                out.push_back(BvhNode{});
-                out.push_back(BvhNode{});
                 out[job.node].index = child;
                 out[job.node].count = 0;
-                jobs.push_back({child + 1, mid, job.end, job.depth + 1});
-                jobs.push_back({child, job.begin, mid, job.depth + 1});
+                out.push_back(BvhNode{});
+                out.push_back(BvhNode{});
+                jobs.push_back({child + 1, mid, job.end, job.depth + 1, rbox, rcbox});
+                jobs.push_back({child, job.begin, mid, job.depth + 1, lbox, lcbox});
             }
         };
         nodes.reserve(2 * m / 3 + 2);
@@ -198,12 +213,13 @@ struct TriangleBvh {
         const int t = std::max(1, std::min(resolve_threads(threads), 64));
         int defer = 0;
         while ((1 << defer) < t) ++defer;
+        const Job root{0, 0, static_cast<std::int32_t>(m), 0, root_box, root_cbox};
         if (t <= 1 || m < 4096) {
-            run(nodes, {{0, 0, static_cast<std::int32_t>(m), 0}}, -1, nullptr);
+            run(nodes, {root}, -1, nullptr);
         } else {
             // top levels on this thread, the subtrees below depth `defer` in parallel, then appended
             std::vector<Job> deferred;
-            run(nodes, {{0, 0, static_cast<std::int32_t>(m), 0}}, defer, &deferred);
+            run(nodes, {root}, defer, &deferred);
             std::vector<std::vector<BvhNode>> local(deferred.size());
             parallel_for(deferred.size(), t, [&](std::size_t k) {
                 Job j = deferred[k];
@@ -223,18 +239,14 @@ struct TriangleBvh {
             }
         }
         corners.resize(m);
-        for (std::size_t i = 0; i < m; ++i) {
-            order[i] = ids[idx[i]];
-            const Tri& t = tris[order[i]];
-            corners[i] = {pts[t[0]], pts[t[1]], pts[t[2]]};
-        }
+        parallel_for(m, threads, [&](std::size_t i) {
+            order[i] = ids[prim[i].id];
+            const Tri& tr = tris[order[i]];
+            corners[i] = {pts[tr[0]], pts[tr[1]], pts[tr[2]]};
+        });
     }
 
 private:
-    static double half_area(const Point& lo, const Point& hi) {
-        const Vec3 d = (hi - lo).cwiseMax(Vec3::Zero());
-        return d[0] * d[1] + d[1] * d[2] + d[2] * d[0];
-    }
     static float round_down(double x) {
         float f = static_cast<float>(x);
         if (static_cast<double>(f) > x) f = std::nextafter(f, -std::numeric_limits<float>::infinity());
