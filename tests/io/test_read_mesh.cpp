@@ -15,11 +15,16 @@ using hexgen_test::tmp_file;
 
 namespace {
 
-HexMesh small_grid(int n) {
+HexMesh small_grid(int n, bool perturb = false) {
     HexMesh m;
+    std::mt19937 rng(99);
+    std::uniform_real_distribution<double> u(-0.05, 0.05);
     for (int k = 0; k <= n; ++k)
         for (int j = 0; j <= n; ++j)
-            for (int i = 0; i <= n; ++i) m.points.emplace_back(i * 0.5, j * 0.25 + 0.01 * i, k * 0.125);
+            for (int i = 0; i <= n; ++i) {
+                m.points.emplace_back(i * 0.5, j * 0.25 + 0.01 * i, k * 0.125);
+                if (perturb) m.points.back() += Point(u(rng), u(rng), u(rng));
+            }
     auto id = [&](int i, int j, int k) { return (k * (n + 1) + j) * (n + 1) + i; };
     std::vector<std::int32_t> region, level;
     for (int k = 0; k < n; ++k)
@@ -221,9 +226,9 @@ TEST_CASE("read_mesh: bad files give located errors") {
         save(p, "# vtk DataFile Version 3.0\nx\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS 1 double\n0 0 0\nCELLS 1 9\n8 0 0 0 0 0 0 0 3\nCELL_TYPES 1\n12\n");
         CHECK(read_error(p).message().find("out of range") != std::string::npos);
     }
-    SUBCASE("compressed VTU is refused with a clear message") {
-        const auto p = tmp_file("zlib.vtu");
-        save(p, "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" compressor=\"vtkZLibDataCompressor\"><UnstructuredGrid></UnstructuredGrid></VTKFile>\n");
+    SUBCASE("LZ4-compressed VTU is refused with a clear message") {
+        const auto p = tmp_file("lz4.vtu");
+        save(p, "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" compressor=\"vtkLZ4DataCompressor\"><UnstructuredGrid></UnstructuredGrid></VTKFile>\n");
         CHECK(read_error(p).message().find("compressed") != std::string::npos);
     }
     SUBCASE("VTU PolyData is refused") {
@@ -287,7 +292,7 @@ TEST_CASE("read_mesh reads VTU and legacy VTK files written by VTK itself") {
         MESSAGE("skipped: python3 not found");
         return;
     }
-    const HexMesh g = small_grid(3);
+    const HexMesh g = small_grid(12, true);  // 2197 random points: several zlib blocks, dynamic Huffman codes
     write_mesh(g, tmp_file("vtk_src.vtu"));
     const auto script = tmp_file("vtk_write.py");
     {
@@ -300,6 +305,11 @@ TEST_CASE("read_mesh reads VTU and legacy VTK files written by VTK itself") {
               "    w.SetCompressorTypeToNone(); w.SetFileName(out + '_' + name + '.vtu'); w.Write()\n"
               "w = vtk.vtkXMLUnstructuredGridWriter(); w.SetInputData(r.GetOutput()); w.SetDataModeToAppended()\n"
               "w.EncodeAppendedDataOff(); w.SetCompressorTypeToNone(); w.SetHeaderTypeToUInt32(); w.SetFileName(out + '_raw32.vtu'); w.Write()\n"
+              "for mode, name in [(1, 'zlib_inline'), (2, 'zlib_appended64')]:\n"
+              "    w = vtk.vtkXMLUnstructuredGridWriter(); w.SetInputData(r.GetOutput()); w.SetDataMode(mode)\n"
+              "    w.SetCompressorTypeToZLib(); w.SetFileName(out + '_' + name + '.vtu'); w.Write()\n"
+              "w = vtk.vtkXMLUnstructuredGridWriter(); w.SetInputData(r.GetOutput()); w.SetDataModeToAppended(); w.EncodeAppendedDataOff()\n"
+              "w.SetCompressorTypeToZLib(); w.SetBlockSize(4096); w.SetFileName(out + '_zlib_raw.vtu'); w.Write()\n"
               "for ft, name in [(1, 'legacy_ascii'), (2, 'legacy_bin')]:\n"
               "    w = vtk.vtkUnstructuredGridWriter(); w.SetInputData(r.GetOutput()); w.SetFileType(ft)\n"
               "    w.SetFileName(out + '_' + name + '.vtk'); w.Write()\n";
@@ -307,7 +317,8 @@ TEST_CASE("read_mesh reads VTU and legacy VTK files written by VTK itself") {
     const std::string stem = tmp_file("vtkmade").string();
     REQUIRE(hexgen_test::run(std::string(HEXGEN_PYTHON3) + " \"" + script.string() + "\" \"" + tmp_file("vtk_src.vtu").string() + "\" \"" +
                              stem + "\"") == 0);
-    for (const char* suffix_c : {"_ascii.vtu", "_inline.vtu", "_appended64.vtu", "_raw32.vtu", "_legacy_ascii.vtk", "_legacy_bin.vtk"}) {
+    for (const char* suffix_c : {"_ascii.vtu", "_inline.vtu", "_appended64.vtu", "_raw32.vtu", "_zlib_inline.vtu", "_zlib_appended64.vtu",
+                                 "_zlib_raw.vtu", "_legacy_ascii.vtk", "_legacy_bin.vtk"}) {
         const std::string suffix = suffix_c;
         CAPTURE(suffix);
         ReadMeshInfo info;
@@ -317,10 +328,30 @@ TEST_CASE("read_mesh reads VTU and legacy VTK files written by VTK itself") {
         REQUIRE(m.num_points() == g.num_points());
         double err = 0;
         for (Index i = 0; i < g.num_points(); ++i) err = std::max(err, (m.points[i] - g.points[i]).norm());
-        CHECK(err <= 1e-6);  // VTK's ascii writers print fewer digits
+        CHECK(err <= (suffix.find("ascii") != std::string::npos ? 1e-6 : 0.0));  // VTK's ascii writers print fewer digits
         CHECK(m.cell_attributes.at("region") == g.cell_attributes.at("region"));
         CHECK(m.cell_attributes.at("level") == g.cell_attributes.at("level"));
     }
+    // corrupted compressed data: an Error or a valid mesh, never a crash
+    std::mt19937 rng(3);
+    int errors = 0;
+    for (const char* suffix : {"_zlib_raw.vtu", "_zlib_inline.vtu"}) {
+        const std::string s = slurp(stem + suffix);
+        const std::size_t body = s.find("<AppendedData") != std::string::npos ? s.find("<AppendedData") : s.find("<Cells>");
+        for (int t = 0; t < 30; ++t) {
+            std::string c = s;
+            for (int k = 0; k < 3; ++k) c[body + rng() % (c.size() - body)] ^= static_cast<char>(1 + rng() % 255);
+            save(tmp_file("zlib_corrupt.vtu"), c);
+            try {
+                const HexMesh r = read_mesh(tmp_file("zlib_corrupt.vtu"));
+                for (const Hex& h : r.hexes)
+                    for (Index v : h) REQUIRE((v >= 0 && v < r.num_points()));
+            } catch (const Error&) {
+                ++errors;
+            }
+        }
+    }
+    CHECK(errors > 20);
 }
 
 TEST_CASE("read_mesh reads files written by meshio") {
@@ -338,6 +369,7 @@ TEST_CASE("read_mesh reads files written by meshio") {
               "out = sys.argv[2]\n"
               "plain = meshio.Mesh(m.points, [c for c in m.cells])\n"
               "meshio.write(out + '.vtu', plain, compression=None)\n"
+              "meshio.write(out + '_zlib.vtu', plain)\n"
               "meshio.write(out + '_ascii.vtu', plain, binary=False)\n"
               "meshio.write(out + '.vtk', plain)\n"
               "meshio.write(out + '_ascii.vtk', plain, binary=False)\n"
@@ -354,7 +386,7 @@ TEST_CASE("read_mesh reads files written by meshio") {
         std::sort(h.begin(), h.end());
         return h;
     };
-    for (const char* suffix_c : {".vtu", "_ascii.vtu", ".vtk", "_ascii.vtk", "_41.msh", "_41a.msh", "_22.msh", ".mesh", ".inp"}) {
+    for (const char* suffix_c : {".vtu", "_zlib.vtu", "_ascii.vtu", ".vtk", "_ascii.vtk", "_41.msh", "_41a.msh", "_22.msh", ".mesh", ".inp"}) {
         const std::string suffix = suffix_c;
         CAPTURE(suffix);
         ReadMeshInfo info;

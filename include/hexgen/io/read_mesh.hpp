@@ -3,7 +3,7 @@
 //
 // Formats, chosen by extension (.vtu .vtk .msh .mesh .inp, case-insensitive), else by the first bytes:
 //   .vtu   VTK XML UnstructuredGrid: ascii, binary (inline base64) and appended (raw or base64) arrays,
-//          UInt32 / UInt64 headers, either byte order, several pieces. Not compressed files.
+//          UInt32 / UInt64 headers, either byte order, several pieces, zlib compression (built-in inflate).
 //   .vtk   legacy VTK UNSTRUCTURED_GRID, ASCII or BINARY, classic CELLS lists or 5.x OFFSETS/CONNECTIVITY.
 //   .msh   Gmsh MSH 4.1 and 2.2, ASCII or binary.
 //   .mesh  MEDIT ASCII.

@@ -3,16 +3,18 @@
 //
 // Input: the file's bytes. Handles header_type UInt32 / UInt64, byte_order Little / BigEndian, DataArray
 // format "ascii", "binary" (inline base64) and "appended" (AppendedData encoding "raw" or "base64"), every
-// integer / float scalar type, several Pieces (concatenated). Compressed files (a compressor attribute)
-// are refused with an Error. Output: a HexMesh with the hex cells (VTK_HEXAHEDRON, and VTK_VOXEL
-// reordered), other cells counted by type in ReadStats::skipped, and every single-component integer
-// CellData array as a cell attribute (float arrays, e.g. the scaled Jacobian, are dropped).
+// integer / float scalar type, several Pieces (concatenated), zlib-compressed data (vtkZLibDataCompressor,
+// decoded by mesh_inflate.hpp); other compressors (LZ4, LZMA) are refused with an Error. Output: a
+// HexMesh with the hex cells (VTK_HEXAHEDRON, and VTK_VOXEL reordered), other cells counted by type in
+// ReadStats::skipped, and every single-component integer CellData array as a cell attribute (float
+// arrays, e.g. the scaled Jacobian, are dropped).
 #pragma once
 #include <cstdint>
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include "mesh_inflate.hpp"
 #include "mesh_input.hpp"
 #include "mesh_vtk_common.hpp"
 
@@ -117,6 +119,7 @@ struct VtuContext {
     const char* appended = nullptr;  ///< first byte after '_'
     const char* appended_end = nullptr;
     bool appended_base64 = false;
+    bool zlib = false;  ///< vtkZLibDataCompressor blocks
 };
 
 /// Decodes array a (expected count values) into out, converting to T.
@@ -142,44 +145,72 @@ inline void vtu_decode(const VtuContext& ctx, const VtuArray& a, std::uint64_t c
         return;
     }
     const std::uint64_t nbytes_expected = count * ts;
-    auto read_header = [&](const char* h) -> std::uint64_t {
-        return ctx.header_size == 8 ? load_scalar<std::uint64_t>(h, ctx.swap) : load_scalar<std::uint32_t>(h, ctx.swap);
-    };
-    if (a.format == "binary" || (a.format == "appended" && ctx.appended_base64)) {
-        const char* p;
-        const char* end;
-        if (a.format == "binary") {
-            p = a.text, end = a.text_end;
-        } else {
-            if (a.offset > static_cast<std::uint64_t>(ctx.appended_end - ctx.appended)) cur.fail("DataArray \"" + a.name + "\": offset past the appended data", a.tag);
-            p = ctx.appended + a.offset, end = ctx.appended_end;
+    const std::string& nm = a.name;
+    // Where the bytes come from: raw appended data (pointer) or base64 text decoded on demand.
+    const bool base64 = a.format == "binary" || (a.format == "appended" && ctx.appended_base64);
+    if (a.format != "binary" && a.format != "appended") cur.fail("DataArray \"" + nm + "\": unknown format \"" + a.format + "\"", a.tag);
+    if (a.format == "appended" && !ctx.appended) cur.fail("DataArray \"" + nm + "\" is appended but the file has no AppendedData", a.tag);
+    const char* p;
+    const char* end;
+    if (a.format == "binary") {
+        p = a.text, end = a.text_end;
+    } else {
+        if (a.offset > static_cast<std::uint64_t>(ctx.appended_end - ctx.appended)) cur.fail("DataArray \"" + nm + "\": offset past the appended data", a.tag);
+        p = ctx.appended + a.offset, end = ctx.appended_end;
+    }
+    const char* raw_start = p;
+    std::vector<char> decoded;
+    auto ensure = [&](std::uint64_t n) -> const char* {  // first n bytes of the array's block
+        if (base64) {
+            if (n > static_cast<std::uint64_t>(end - raw_start)) cur.fail("DataArray \"" + nm + "\" runs past the end of its data", a.tag);
+            if (!base64_decode(p, end, static_cast<std::size_t>(n), decoded) || decoded.size() < n)
+                cur.fail("DataArray \"" + nm + "\": bad or short base64 data", a.tag);
+            return decoded.data();
         }
-        if (nbytes_expected > static_cast<std::uint64_t>(end - p)) cur.fail("DataArray \"" + a.name + "\" is shorter than its " + std::to_string(count) + " values", a.tag);
-        std::vector<char> bytes;
-        bytes.reserve(ctx.header_size + nbytes_expected);
-        if (!base64_decode(p, end, ctx.header_size, bytes) || bytes.size() < ctx.header_size)
-            cur.fail("DataArray \"" + a.name + "\": bad base64 data", a.tag);
-        const std::uint64_t nbytes = read_header(bytes.data());
+        if (n > static_cast<std::uint64_t>(end - raw_start)) cur.fail_binary("DataArray \"" + nm + "\" runs past the end of the file", raw_start);
+        return raw_start;
+    };
+    const std::size_t hs = ctx.header_size;
+    auto header = [&](const char* h, std::size_t i) -> std::uint64_t {
+        return hs == 8 ? load_scalar<std::uint64_t>(h + 8 * i, ctx.swap) : load_scalar<std::uint32_t>(h + 4 * i, ctx.swap);
+    };
+    if (!ctx.zlib) {
+        const std::uint64_t nbytes = header(ensure(hs), 0);
         if (nbytes != nbytes_expected)
-            cur.fail("DataArray \"" + a.name + "\" holds " + std::to_string(nbytes) + " bytes, expected " + std::to_string(nbytes_expected), a.tag);
-        if (!base64_decode(p, end, ctx.header_size + nbytes, bytes) || bytes.size() < ctx.header_size + nbytes)
-            cur.fail("DataArray \"" + a.name + "\": bad or short base64 data", a.tag);
+            cur.fail("DataArray \"" + nm + "\" holds " + std::to_string(nbytes) + " bytes, expected " + std::to_string(nbytes_expected), a.tag);
+        const char* d = ensure(hs + nbytes);
         out.resize(count);
-        convert_values(bytes.data() + ctx.header_size, count, a.type, ctx.swap, out.data());
+        convert_values(d + hs, count, a.type, ctx.swap, out.data());
         return;
     }
-    if (a.format != "appended") cur.fail("DataArray \"" + a.name + "\": unknown format \"" + a.format + "\"", a.tag);
-    if (!ctx.appended) cur.fail("DataArray \"" + a.name + "\" is appended but the file has no AppendedData", a.tag);
-    const std::uint64_t avail = static_cast<std::uint64_t>(ctx.appended_end - ctx.appended);
-    if (a.offset > avail || avail - a.offset < ctx.header_size) cur.fail("DataArray \"" + a.name + "\": offset past the appended data", a.tag);
-    const char* h = ctx.appended + a.offset;
-    const std::uint64_t nbytes = read_header(h);
-    if (nbytes != nbytes_expected)
-        cur.fail("DataArray \"" + a.name + "\" holds " + std::to_string(nbytes) + " bytes, expected " + std::to_string(nbytes_expected), a.tag);
-    if (avail - a.offset - ctx.header_size < nbytes)
-        cur.fail_binary("DataArray \"" + a.name + "\" runs past the end of the file", h);
+    // zlib: [nblocks][block size][last block size][compressed size of each block] then the blocks
+    const std::uint64_t nblocks = header(ensure(3 * hs), 0);
+    if (nblocks > static_cast<std::uint64_t>(end - raw_start) / hs) cur.fail("DataArray \"" + nm + "\": implausible compressed block count", a.tag);
+    const char* h = ensure((3 + nblocks) * hs);
+    const std::uint64_t bs = header(h, 1), last = header(h, 2);
+    std::uint64_t total = 0, csum = 0;
+    for (std::uint64_t b = 0; b < nblocks; ++b) {
+        total += (b + 1 == nblocks && last) ? last : bs;
+        csum += header(h, static_cast<std::size_t>(3 + b));
+    }
+    if (total != nbytes_expected)
+        cur.fail("DataArray \"" + nm + "\" holds " + std::to_string(total) + " bytes, expected " + std::to_string(nbytes_expected), a.tag);
+    if (total > 1100 * (csum + 16))  // deflate cannot expand more than ~1032:1
+        cur.fail("DataArray \"" + nm + "\": compressed sizes too small for " + std::to_string(total) + " bytes", a.tag);
+    const std::uint64_t hdr = (3 + nblocks) * hs;
+    const char* d = ensure(hdr + csum);
+    std::vector<char> plain;
+    plain.reserve(static_cast<std::size_t>(total));
+    std::uint64_t at = hdr;
+    for (std::uint64_t b = 0; b < nblocks; ++b) {
+        const std::uint64_t c = header(d, static_cast<std::size_t>(3 + b));
+        const std::uint64_t u = (b + 1 == nblocks && last) ? last : bs;
+        if (!zlib_inflate(d + at, static_cast<std::size_t>(c), static_cast<std::size_t>(u), plain))
+            cur.fail("DataArray \"" + nm + "\": corrupt zlib block " + std::to_string(b), a.tag);
+        at += c;
+    }
     out.resize(count);
-    convert_values(h + ctx.header_size, count, a.type, ctx.swap, out.data());
+    convert_values(plain.data(), count, a.type, ctx.swap, out.data());
 }
 
 inline std::int64_t xml_int(MeshCursor& cur, const XmlTag& tag, std::string_view key) {
@@ -218,8 +249,11 @@ inline HexMesh read_vtu(const std::vector<char>& bytes, const std::string& file,
             seen_file = true;
             if (tag.attr("type") != "UnstructuredGrid")
                 cur.fail("VTKFile type \"" + std::string(tag.attr("type")) + "\" is not UnstructuredGrid", tag.start);
-            if (!tag.attr("compressor").empty())
-                cur.fail("compressed VTU files (" + std::string(tag.attr("compressor")) + ") are not supported; write uncompressed", tag.start);
+            const std::string_view comp = tag.attr("compressor");
+            if (comp == "vtkZLibDataCompressor")
+                ctx.zlib = true;
+            else if (!comp.empty())
+                cur.fail("compressed VTU files (" + std::string(comp) + ") are not supported; only vtkZLibDataCompressor is", tag.start);
             const std::string_view bo = tag.attr("byte_order");
             ctx.swap = (bo == "BigEndian") == host_little_endian && !bo.empty();
             const std::string_view ht = tag.attr("header_type");
@@ -293,8 +327,10 @@ inline HexMesh read_vtu(const std::vector<char>& bytes, const std::string& file,
     cur.seek(begin);  // counts are checked against the whole file
     for (const VtuPiece& pc : pieces) {
         const std::int64_t base = mesh.num_points();
-        cur.check_count(pc.points, 1, "point");
-        cur.check_count(pc.cells, 1, "cell");
+        if (!ctx.zlib) {  // compressed data may hold more values than the file has bytes
+            cur.check_count(pc.points, 1, "point");
+            cur.check_count(pc.cells, 1, "cell");
+        }
         if (pc.points > 0) {
             if (!pc.has_coords) cur.fail("Piece without Points");
             if (pc.coords.components != 3) cur.fail("Points must have 3 components", pc.coords.tag);
@@ -309,7 +345,7 @@ inline HexMesh read_vtu(const std::vector<char>& bytes, const std::string& file,
             vtu_decode(ctx, pc.types, static_cast<std::uint64_t>(pc.cells), types);
             const std::int64_t total = offs.back();
             if (total < 0) cur.fail("negative cell offsets", pc.offsets.tag);
-            cur.check_count(total, pc.connectivity.format == "ascii" ? 2 : 1, "connectivity value");
+            if (!ctx.zlib) cur.check_count(total, pc.connectivity.format == "ascii" ? 2 : 1, "connectivity value");
             vtu_decode(ctx, pc.connectivity, static_cast<std::uint64_t>(total), conn);
             std::int64_t prev = 0;
             const std::int64_t num_points = mesh.num_points();
