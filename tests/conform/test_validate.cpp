@@ -285,6 +285,29 @@ TEST_CASE("validate: degenerate, duplicate and unused elements are counted") {
     CHECK_FALSE(w.ok());
 }
 
+TEST_CASE("validate: the stored boundary list is checked against the computed boundary faces") {
+    HexMesh m = grid(2, 2, 1);
+    MeshValidity v = validate_mesh(m);
+    CHECK(v.stored_boundary_quads == 0);
+    compute_boundary(m);
+    v = validate_mesh(m);
+    CHECK(v.stored_boundary_quads == 16);
+    CHECK(v.stored_boundary_not_boundary == 0);
+    CHECK(v.stored_boundary_inward == 0);
+    CHECK(v.stored_boundary_missing == 0);
+    std::swap(m.boundary[0].nodes[1], m.boundary[0].nodes[3]);      // inward
+    m.boundary[1] = m.boundary[2];                                  // a repeat, and boundary[1]'s face goes missing
+    m.boundary.push_back({m.face(0, 3), 0, 3, 0});                  // interior face (hex 0 x = 1 side)
+    std::rotate(m.boundary[3].nodes.begin(), m.boundary[3].nodes.begin() + 1, m.boundary[3].nodes.end());  // rotation is fine
+    v = validate_mesh(m);
+    CHECK(v.stored_boundary_quads == 17);
+    CHECK(v.stored_boundary_inward == 1);
+    CHECK(v.stored_boundary_not_boundary == 2);
+    CHECK(v.stored_boundary_missing == 1);
+    CHECK(v.ok());  // reported, not part of ok()
+    CHECK(to_json(v).find("\"stored_boundary_inward\":1") != std::string::npos);
+}
+
 TEST_CASE("validate: bad indices throw hexgen::Error naming the hex; an empty mesh is not ok") {
     HexMesh m = grid(2, 1, 1);
     m.hexes[1][3] = 99;

@@ -17,6 +17,8 @@
 //   - the boundary quads form closed 2-manifolds: every boundary edge in exactly two boundary quads that run
 //     it in opposite directions, and the boundary quads around each vertex form a single fan;
 //   - boundary components (connected through shared vertices) and V - E + F per component;
+//   - when HexMesh::boundary is not empty: its quads against the computed boundary faces (each one a boundary
+//     face, listed once, outward, and none missing); reported, not part of ok();
 //   - total signed hex volume (24-tet split, quality/hex_metrics.hpp) against the volume the boundary quads
 //     enclose (divergence theorem on the same 4-triangle fans): equal up to rounding for a conforming mesh;
 //   - inverted hexes (some corner or centre Jacobian <= 0), degenerate hexes (a repeated corner index or a
@@ -76,6 +78,12 @@ struct MeshValidity {
     std::size_t boundary_vertices = 0;           ///< distinct vertices of boundary quads
     std::size_t nonmanifold_boundary_vertices = 0;  ///< boundary quads around it form several fans
     std::vector<BoundaryComponent> components;   ///< ordered by their first boundary quad
+
+    // the boundary quads stored in HexMesh::boundary (checked only when the list is not empty)
+    std::size_t stored_boundary_quads = 0;       ///< mesh.boundary.size()
+    std::size_t stored_boundary_not_boundary = 0;///< stored quads that are not a boundary face (or repeat one)
+    std::size_t stored_boundary_inward = 0;      ///< stored quads listed against their hex's outward order
+    std::size_t stored_boundary_missing = 0;     ///< boundary faces absent from a non-empty stored list
 
     // volumes
     double hex_volume = 0.0;       ///< sum of signed hex volumes

@@ -172,6 +172,40 @@ inline MeshValidity validate_mesh(const HexMesh& mesh, const ValidateOptions& op
         for (Index d : dups) push_example(v.example_duplicate_hexes, d, opt.max_examples);
     }
 
+    // ---- 6a. the stored boundary list against the computed boundary faces
+    v.stored_boundary_quads = mesh.boundary.size();
+    if (!mesh.boundary.empty()) {
+        std::vector<std::pair<std::array<Index, 4>, std::uint32_t>> computed(boundary_face_ids.size());
+        for (std::size_t q = 0; q < boundary_face_ids.size(); ++q) {
+            const std::uint32_t f = boundary_face_ids[q];
+            computed[q] = {sorted_key(mesh.face(static_cast<Index>(f / 6), static_cast<int>(f % 6))), f};
+        }
+        std::sort(computed.begin(), computed.end());
+        std::vector<std::uint8_t> listed(computed.size(), 0);
+        for (const BoundaryQuad& bq : mesh.boundary) {
+            bool in_range = true;
+            for (Index i : bq.nodes) in_range = in_range && i >= 0 && static_cast<std::size_t>(i) < P;
+            const auto key = sorted_key(bq.nodes);
+            auto it = std::lower_bound(computed.begin(), computed.end(), std::make_pair(key, std::uint32_t{0}));
+            if (!in_range || it == computed.end() || it->first != key) {
+                ++v.stored_boundary_not_boundary;
+                continue;
+            }
+            const std::size_t q = static_cast<std::size_t>(it - computed.begin());
+            if (listed[q]) {
+                ++v.stored_boundary_not_boundary;
+                continue;
+            }
+            listed[q] = 1;
+            // outward: the same cyclic order as the hex face (any rotation)
+            const Quad ref = mesh.face(static_cast<Index>(it->second / 6), static_cast<int>(it->second % 6));
+            int j = 0;
+            while (j < 4 && ref[j] != bq.nodes[0]) ++j;
+            if (j == 4 || ref[(j + 1) % 4] != bq.nodes[1]) ++v.stored_boundary_inward;
+        }
+        for (std::uint8_t l : listed) v.stored_boundary_missing += l ? 0 : 1;
+    }
+
     // ---- 6. boundary surface topology
     const std::size_t B = boundary_face_ids.size();
     std::vector<Quad> quads(B);
@@ -392,6 +426,10 @@ inline std::string to_json(const MeshValidity& v) {
          ",\"inconsistent_boundary_edges\":" + n(v.inconsistent_boundary_edges) +
          ",\"boundary_vertices\":" + n(v.boundary_vertices) +
          ",\"nonmanifold_boundary_vertices\":" + n(v.nonmanifold_boundary_vertices);
+    o += ",\"stored_boundary_quads\":" + n(v.stored_boundary_quads) +
+         ",\"stored_boundary_not_boundary\":" + n(v.stored_boundary_not_boundary) +
+         ",\"stored_boundary_inward\":" + n(v.stored_boundary_inward) +
+         ",\"stored_boundary_missing\":" + n(v.stored_boundary_missing);
     o += ",\"components\":[";
     for (std::size_t i = 0; i < v.components.size(); ++i) {
         const auto& c = v.components[i];
@@ -442,6 +480,10 @@ inline std::string to_text(const MeshValidity& v) {
          " quads; " + n(v.open_boundary_edges) + " open edges, " + n(v.nonmanifold_boundary_edges) +
          " non-manifold edges, " + n(v.inconsistent_boundary_edges) + " inconsistently oriented edges, " +
          n(v.nonmanifold_boundary_vertices) + " non-manifold vertices" + ex(v.example_nonmanifold_vertices) + "\n";
+    if (v.stored_boundary_quads)
+        o += "stored boundary quads: " + n(v.stored_boundary_quads) + " (" + n(v.stored_boundary_not_boundary) +
+             " not a boundary face or repeated, " + n(v.stored_boundary_inward) + " inward, " +
+             n(v.stored_boundary_missing) + " boundary faces missing)\n";
     o += "boundary components: " + n(v.components.size()) + "\n";
     for (std::size_t i = 0; i < v.components.size(); ++i) {
         const auto& c = v.components[i];
