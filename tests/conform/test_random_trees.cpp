@@ -85,6 +85,14 @@ TEST_CASE("refine-once entry point and report") {
     const auto c = hexgen_test::check_box_mesh(r.mesh, Point::Zero(), Point(e[0], e[1], e[2]));
     CHECK_MESSAGE(c.ok, c.problem);
     CHECK(r.mesh.boundary.size() > 0);
+    // the stage's one-pass boundary equals the hashing compute_boundary
+    HexMesh copy = r.mesh;
+    compute_boundary(copy);
+    REQUIRE(copy.boundary.size() == r.mesh.boundary.size());
+    for (std::size_t i = 0; i < copy.boundary.size(); ++i) {
+        CHECK(copy.boundary[i].nodes == r.mesh.boundary[i].nodes);
+        CHECK(copy.boundary[i].hex == r.mesh.boundary[i].hex);
+    }
 }
 
 TEST_CASE("unbalanced or unpaired input is repaired, a uniform tree passes through unchanged") {

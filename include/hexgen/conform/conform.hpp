@@ -32,7 +32,8 @@ struct ConformOptions {
     int max_iterations = 100;        ///< cap on refine/re-balance rounds before giving up (throws)
     double pillow_distance = 0.5;    ///< pillow copy offset, as a fraction of the coarse edge (note: 1/2)
     bool tuned_template = true;      ///< 2-refinement: use the tuned interior node positions of the template
-    int smoothing_sweeps = 0;        ///< local optimisation sweeps of the template's new nodes (0 = off)
+    int smoothing_sweeps = 0;        ///< local optimisation sweeps of the stage's new nodes around poor hexes (0 = off)
+    double smoothing_threshold = 0.3;  ///< ... hexes below this scaled Jacobian are the poor ones
     bool compute_quality = true;     ///< fill min / mean scaled Jacobian in the report
 };
 

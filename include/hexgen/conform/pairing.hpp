@@ -36,9 +36,24 @@ struct SiblingGroups {
     std::vector<Index> count;     ///< leaves present in the group
     std::vector<Index> offset, members;  ///< CSR lists of the leaves of each group
 
-    SiblingGroups(const LeafMesh& lm, const LeafIndex& ix) {
+    SiblingGroups(const LeafMesh& lm, const LeafIndex& ix) : SiblingGroups(lm, KeyBox{ix.lo, ix.hi}) {}
+    explicit SiblingGroups(const LeafMesh& lm) : SiblingGroups(lm, KeyBox::of(lm)) {}
+
+    struct KeyBox {
+        GridKey lo, hi;
+        static KeyBox of(const LeafMesh& lm) {
+            KeyBox b{{INT64_MAX, INT64_MAX, INT64_MAX}, {INT64_MIN, INT64_MIN, INT64_MIN}};
+            for (const GridKey& k : lm.keys)
+                for (int a = 0; a < 3; ++a) {
+                    b.lo[a] = std::min(b.lo[a], k[a]);
+                    b.hi[a] = std::max(b.hi[a], k[a]);
+                }
+            return b;
+        }
+    };
+    SiblingGroups(const LeafMesh& lm, const KeyBox& ix) {
         const Index nc = lm.num_leaves();
-        const std::int64_t R = ix.cell_size(0);
+        const std::int64_t R = std::int64_t{1} << lm.max_level;
         std::array<std::int64_t, 3> dims{};
         for (int a = 0; a < 3; ++a) {
             if ((ix.hi[a] - ix.lo[a]) % R != 0) throw Error("conform: the roots do not tile a box of the key grid");

@@ -45,15 +45,39 @@ inline Point lerp(const Point& a, const Point& b, double t) { return a + t * (b 
 /// Determinant sign of the permutation (u, w, k) of (0, 1, 2).
 constexpr int axis_perm_sign(int u, int w, int k) { return ((u + 1) % 3 == w && (w + 1) % 3 == k) ? 1 : -1; }
 
-/// Local optimisation of free nodes: each sweep moves every free node to the best of a few trial points
-/// (towards the centroid of its hexes' corners, shrinking steps) that raises the min scaled Jacobian of its
-/// incident hexes. Deterministic (serial, fixed order).
-inline void optimise_free_nodes(HexMesh& mesh, const std::vector<Index>& free_nodes, int sweeps) {
-    if (sweeps <= 0 || free_nodes.empty()) return;
-    std::vector<Index> start(mesh.points.size() + 1, 0);
+/// Boundary quads of the stage's output: exactly the hex faces lying in a plane of the domain box (the
+/// output fills the box conformingly, and its boundary nodes keep their exact box coordinate), in the order
+/// and orientation compute_boundary gives, found in one pass without hashing.
+inline void box_boundary(HexMesh& mesh, const LeafMesh& lm) {
+    Box domain;
+    for (const Point& p : lm.points) domain.extend(p);
+    mesh.boundary.clear();
+    for (Index h = 0; h < mesh.num_hexes(); ++h)
+        for (int f = 0; f < 6; ++f) {
+            const Quad q = mesh.face(h, f);
+            bool on = false;
+            for (int a = 0; a < 3 && !on; ++a)
+                for (const double plane : {domain.lo[a], domain.hi[a]}) {
+                    bool all = true;
+                    for (Index v : q) all = all && mesh.points[v][a] == plane;
+                    on = on || all;
+                }
+            if (on) mesh.boundary.push_back({q, h, static_cast<std::int8_t>(f), 0});
+        }
+}
+
+/// Local optimisation of the stage's new nodes (template nodes and pillow copies), only around poor hexes:
+/// each sweep takes the hexes with scaled Jacobian below `threshold`, and moves each of their movable corners
+/// to the best of a few trial points (along the axes and towards the centroid of its hexes, steps of 20% down
+/// to 2% of its mean edge) if that raises the minimum scaled Jacobian of its incident hexes. Coordinates a
+/// node shares with the domain box stay fixed (boundary nodes slide in their plane). Serial, deterministic.
+inline void optimise_new_nodes(HexMesh& mesh, Index first_new, const Box& domain, int sweeps, double threshold) {
+    if (sweeps <= 0 || first_new >= mesh.num_points()) return;
+    const Index np = mesh.num_points();
+    std::vector<Index> start(np + 1, 0);
     for (const Hex& h : mesh.hexes)
         for (Index v : h) ++start[v + 1];
-    for (std::size_t i = 0; i + 1 < start.size(); ++i) start[i + 1] += start[i];
+    for (Index i = 0; i < np; ++i) start[i + 1] += start[i];
     std::vector<Index> inc(start.back());
     std::vector<Index> fill(start.begin(), start.end() - 1);
     for (Index h = 0; h < mesh.num_hexes(); ++h)
@@ -63,34 +87,58 @@ inline void optimise_free_nodes(HexMesh& mesh, const std::vector<Index>& free_no
         for (Index i = start[v]; i < start[v + 1]; ++i) m = std::min(m, scaled_jacobian(mesh.corners(inc[i])));
         return m;
     };
-    for (int s = 0; s < sweeps; ++s)
-        for (Index v : free_nodes) {
+    std::vector<double> sj(mesh.hexes.size());
+    for (int s = 0; s < sweeps; ++s) {
+        for (Index h = 0; h < mesh.num_hexes(); ++h) sj[h] = scaled_jacobian(mesh.corners(h));
+        std::vector<Index> nodes;
+        for (Index h = 0; h < mesh.num_hexes(); ++h)
+            if (sj[h] < threshold)
+                for (Index v : mesh.hexes[h])
+                    if (v >= first_new) nodes.push_back(v);
+        std::sort(nodes.begin(), nodes.end());
+        nodes.erase(std::unique(nodes.begin(), nodes.end()), nodes.end());
+        if (nodes.empty()) return;
+        for (Index v : nodes) {
+            const Point p0 = mesh.points[v];
+            Vec3 lock = Vec3::Ones();
+            for (int a = 0; a < 3; ++a)
+                if (p0[a] == domain.lo[a] || p0[a] == domain.hi[a]) lock[a] = 0.0;
             Point c = Point::Zero();
+            double len = 0;
             int cnt = 0;
             for (Index i = start[v]; i < start[v + 1]; ++i)
                 for (Index u : mesh.hexes[inc[i]]) {
                     c += mesh.points[u];
+                    len += (mesh.points[u] - p0).norm();
                     ++cnt;
                 }
             c /= cnt;
-            const Point p0 = mesh.points[v];
+            len /= cnt;
+            Vec3 towards = (c - p0).cwiseProduct(lock);
+            if (towards.norm() > 0) towards.normalize();
+            const Vec3 dirs[7] = {towards, Vec3::UnitX(), -Vec3::UnitX(), Vec3::UnitY(), -Vec3::UnitY(), Vec3::UnitZ(), -Vec3::UnitZ()};
             double best = local_min(v);
             Point bestp = p0;
-            double len = (c - p0).norm();
-            if (len <= 0) continue;
-            const Vec3 dirs[7] = {(c - p0) / len, Vec3::UnitX(), -Vec3::UnitX(), Vec3::UnitY(), -Vec3::UnitY(), Vec3::UnitZ(), -Vec3::UnitZ()};
-            for (double step : {0.5, 0.25, 0.1}) {
-                for (const Vec3& d : dirs) {
-                    mesh.points[v] = bestp + step * len * d;
-                    const double q = local_min(v);
-                    if (q > best + 1e-12) {
-                        best = q;
-                        bestp = mesh.points[v];
+            for (double step : {0.2, 0.1, 0.05, 0.02}) {
+                bool moved = true;
+                while (moved) {
+                    moved = false;
+                    for (const Vec3& d : dirs) {
+                        const Vec3 dd = d.cwiseProduct(lock);
+                        if (dd.squaredNorm() == 0) continue;
+                        mesh.points[v] = bestp + step * len * dd;
+                        const double q = local_min(v);
+                        if (q > best + 1e-9) {
+                            best = q;
+                            bestp = mesh.points[v];
+                            moved = true;
+                        }
                     }
+                    mesh.points[v] = bestp;
                 }
-                mesh.points[v] = bestp;
             }
         }
+    }
 }
 
 }  // namespace detail
@@ -121,7 +169,6 @@ inline HexMesh build_two_refinement_mesh(const LeafMesh& lm, const detail::LeafI
 
     std::vector<Index> vertical(static_cast<std::size_t>(ncopy) * 2, invalid_index);
     detail::FlatKeyMap<detail::SideKey> side(A.faces.size() * 3);
-    std::vector<Index> free_nodes;
 
     for (const TransitionFace& t : A.faces) {
         const Index c = t.leaf;
@@ -165,7 +212,6 @@ inline HexMesh build_two_refinement_mesh(const LeafMesh& lm, const detail::LeafI
         auto fresh = [&](const std::array<double, 3>& r) {
             const Index id = static_cast<Index>(mesh.points.size());
             mesh.points.push_back(position(r));
-            free_nodes.push_back(id);
             return id;
         };
         static constexpr int edge_ends[4][2][2] = {{{0, 0}, {1, 0}}, {{1, 0}, {1, 1}}, {{0, 1}, {1, 1}}, {{0, 0}, {0, 1}}};
@@ -204,10 +250,14 @@ inline HexMesh build_two_refinement_mesh(const LeafMesh& lm, const detail::LeafI
         }
     }
     rep.template_hexes = static_cast<std::int64_t>(A.faces.size()) * T::num_hexes;
-    detail::optimise_free_nodes(mesh, free_nodes, opt.smoothing_sweeps);
+    if (opt.smoothing_sweeps > 0) {
+        Box domain;
+        for (const Point& p : lm.points) domain.extend(p);
+        detail::optimise_new_nodes(mesh, nv, domain, opt.smoothing_sweeps, opt.smoothing_threshold);
+    }
     mesh.cell_attributes["level"] = std::move(level);
     mesh.cell_attributes["transition"] = std::move(transition);
-    compute_boundary(mesh);
+    detail::box_boundary(mesh, lm);
     rep.time_templates_s += detail::seconds_since(t0);
 
     rep.pillow_nodes = ncopy;
@@ -272,8 +322,7 @@ struct TwoRefinement {
             if (it >= opt.max_iterations)
                 throw Error("conform_two_refinement: no fixed point of pairing / pillowability after " + std::to_string(it) + " rounds");
             LeafMesh lm = tree.leaf_mesh();
-            const detail::LeafIndex ix(lm);
-            const detail::SiblingGroups groups(lm, ix);
+            const detail::SiblingGroups groups(lm);
             std::vector<Index> s = sibling_rule_splits(lm, groups);
             if (!s.empty()) {
                 split(lm, s, rep.pairing_splits);
@@ -281,6 +330,7 @@ struct TwoRefinement {
                 ++rep.iterations;
                 continue;
             }
+            const detail::LeafIndex ix(lm);
             const auto ta = std::chrono::steady_clock::now();
             TransitionAnalysis A = analyze_transitions(lm, ix, opt.threads);
             rep.time_analysis_s += detail::seconds_since(ta);

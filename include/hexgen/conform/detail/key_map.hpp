@@ -26,15 +26,16 @@ inline std::uint64_t mix64(std::uint64_t x) {
 template <class Key>
 struct WordHash {
     std::uint64_t operator()(const Key& k) const {
-        static_assert(sizeof(Key) % 4 == 0, "key must be made of 32/64-bit words");
+        static_assert(sizeof(Key) % 8 == 0, "key must be made of 64-bit words");
         std::uint64_t h = 0x9e3779b97f4a7c15ULL;
         const unsigned char* p = reinterpret_cast<const unsigned char*>(&k);
-        for (std::size_t i = 0; i + 4 <= sizeof(Key); i += 4) {
-            std::uint32_t w;
-            std::memcpy(&w, p + i, 4);
-            h = mix64(h ^ w);
+        for (std::size_t i = 0; i < sizeof(Key); i += 8) {
+            std::uint64_t w;
+            std::memcpy(&w, p + i, 8);
+            h = (h ^ w) * 0x9fb21c651e98df25ULL;
+            h ^= h >> 29;
         }
-        return h;
+        return mix64(h);
     }
 };
 
