@@ -47,7 +47,8 @@ TEST_CASE("mesh() on the builtin torus: valid, conforming, same topology, close 
     CHECK(rep.fidelity.hausdorff_relative < 0.01);
     CHECK(rep.fidelity.relative_volume_difference < 0.05);
     CHECK(rep.quality.below_0 == 0);
-    CHECK(rep.stages.size() >= 6);
+    CHECK(rep.stages.size() >= 7);
+    for (const auto& st : rep.stages) CHECK(st.ok);
     const std::string js = to_json(rep);
     CHECK(js.find("\"hausdorff_relative\"") != std::string::npos);
     CHECK(js.find("\"stages\"") != std::string::npos);

@@ -12,16 +12,30 @@
 //
 // Folding guard. Target of a boundary vertex v, by level (a vertex moves up a level while one of its
 // buffer hexes fails the check):
-//   level 0  the closest surface point t0 = closest_point(v)
-//   level 1  closest_point(v + |t0 - v| n(v)), n(v) the area-averaged normal of the core quads at v:
-//            a projection guided by the normal, which keeps neighbours in order on curved surfaces
-//   level 2+ v + 2^-(level-1) (t1 - v): a point between the core vertex and the level-1 target
+//   level 0        the closest surface point t0 = closest_point(v)
+//   level 1        the hit of the ray from v along n(v) (n: the area-averaged normal of the core quads at v,
+//                  smoothed over two rings of boundary neighbours): Newton-like steps "intersect the ray
+//                  with the plane of the current closest triangle, project" when the surface offers
+//                  triangle_normal(t) (SurfaceIndex does), else closest_point(v + |t0 - v| n(v)). It spreads
+//                  the vertices that closest-point projection collapses onto a convex edge or corner.
+//                  When the steps do not converge the target is v + |t0 - v| n(v) (between core and surface).
+//   levels 2..1+S  surface smoothing (S = surface_rounds, default 0: it rarely helps): closest_point(mean
+//                  of the neighbours' targets)
+//   levels 2+S..   (blend_rounds of them) v + 2^-k |t1 - v| m(v), m the unsmoothed area-averaged normal
+//                  (positive against every core quad at a staircase corner): a point between the core
+//                  vertex and the surface, which unfolds but leaves the vertex off the surface (the
+//                  smoothing stage projects it back)
 // Check of a buffer hex: scaled Jacobian > min_scaled_jacobian, no degenerate edge, and each corner of the
-// projected quad turns the same way as the core quad normal. After max_level the hex is left as it is
-// and counted in report.folded (the smoothing / untangling stage is the next line of defence).
+// projected quad turns the same way as the core quad normal. Hexes still failing after the last level are
+// left as they are and counted in report.folded (the smoothing / untangling stage is the next line of defence).
 //
 // Usage:
 //   BufferLayerResult r = add_buffer_layers(zone.core, index, {.layers = 2, .threads = 2});
+//
+// snap_to_surface(mesh, surface, options): the last touch after smoothing. Every boundary vertex farther
+// than tolerance from the surface is moved to its closest point, or failing that to 1/2, 1/4 of the way,
+// when all its hexes keep a scaled Jacobian above min_scaled_jacobian (and above their current value when
+// they are already below it); returns how many boundary vertices are still off the surface.
 #pragma once
 #include <algorithm>
 #include <cmath>
@@ -30,6 +44,7 @@
 #include "../core/hex_mesh.hpp"
 #include "../core/parallel.hpp"
 #include "../core/progress.hpp"
+#include "detail/hex_adjacency.hpp"
 #include "../quality/scaled_jacobian.hpp"
 
 HEXGEN_NAMESPACE_BEGIN
@@ -37,10 +52,12 @@ HEXGEN_NAMESPACE_BEGIN
 struct BufferLayerOptions {
     /// 1: one hex per boundary quad; 2: the layer is split in two at the midpoints. Default 1.
     int layers = 1;
-    /// A buffer hex is accepted when its scaled Jacobian exceeds this. Default 0.02.
-    double min_scaled_jacobian = 0.02;
-    /// Last fallback level tried (see the header comment). Default 6.
-    int max_level = 6;
+    /// A buffer hex is accepted when its scaled Jacobian exceeds this. Default 0 (positive).
+    double min_scaled_jacobian = 0.0;
+    /// Surface-smoothing fallback rounds (see the header comment). Default 0.
+    int surface_rounds = 0;
+    /// Blending fallback rounds, after the surface rounds (0: never leave the surface). Default 6.
+    int blend_rounds = 6;
     /// Threads for the projections (<= 0: all hardware threads). Default 1.
     int threads = 1;
     /// Progress callback (stage name "buffer_layer").
@@ -50,7 +67,8 @@ struct BufferLayerOptions {
 struct BufferLayerReport {
     Index boundary_vertices = 0;
     Index normal_guided = 0;  ///< vertices that needed level >= 1
-    Index blended = 0;        ///< vertices that needed level >= 2 (target off the surface)
+    Index surface_smoothed = 0;  ///< vertices moved by the surface-smoothing fallback
+    Index blended = 0;        ///< vertices whose target is off the surface (blending fallback)
     Index folded = 0;         ///< buffer hexes still failing the check after max_level
     Index buffer_hexes = 0;
     double min_buffer_scaled_jacobian = 1.0;  ///< over the buffer hexes of the unsplit layer
@@ -61,6 +79,39 @@ struct BufferLayerResult {
     HexMesh mesh;
     BufferLayerReport report;
 };
+
+namespace detail {
+template <class S>
+concept HasTriangleNormal = requires(const S& s, const Point& p) {
+    s.closest_point(p).triangle;
+    s.triangle_normal(s.closest_point(p).triangle);
+};
+/// Approximate hit of the ray p + s n (s > 0) with the surface (see the header comment, level 1).
+template <class Surface>
+Point ray_target(const Surface& surface, const Point& p, const Vec3& n, const Point& closest) {
+    const double d = (closest - p).norm();
+    if constexpr (HasTriangleNormal<Surface>) {
+        auto cp = surface.closest_point(closest);
+        Point x = cp.point;
+        for (int k = 0; k < 4; ++k) {
+            if (cp.triangle < 0) break;
+            const Vec3 nt = surface.triangle_normal(cp.triangle);
+            const double denom = n.dot(nt);
+            if (!(std::abs(denom) > 0.3)) break;
+            const double s = (x - p).dot(nt) / denom;
+            if (!(s > 0) || s > 4 * d) break;
+            const Point y = p + s * n;
+            cp = surface.closest_point(y);
+            const double gap = (cp.point - y).norm();
+            x = cp.point;
+            if (gap <= 1e-9 * std::max(d, 1e-300)) return x;
+        }
+        return p + d * n;
+    } else {
+        return surface.closest_point(p + d * n).point;
+    }
+}
+}  // namespace detail
 
 /// Projects the core boundary onto the surface and adds the buffer layer(s) (see the header comment).
 template <class Surface>
@@ -102,6 +153,32 @@ BufferLayerResult add_buffer_layers(const HexMesh& core, const Surface& surface,
         const double l = n.norm();
         if (l > 0) n /= l;
     }
+    // neighbours along boundary edges (CSR); the normals are smoothed over them below
+    std::vector<Index> noff(nb + 1, 0), nadj;
+    {
+        std::vector<std::pair<Index, Index>> e;
+        e.reserve(C.boundary.size() * 4);
+        for (const auto& q : C.boundary)
+            for (int k = 0; k < 4; ++k) e.emplace_back(bid[q.nodes[k]], bid[q.nodes[(k + 1) % 4]]);
+        for (std::size_t i = 0, n0 = e.size(); i < n0; ++i) e.emplace_back(e[i].second, e[i].first);
+        std::sort(e.begin(), e.end());
+        e.erase(std::unique(e.begin(), e.end()), e.end());
+        for (const auto& [a, b] : e) ++noff[a + 1];
+        for (std::size_t i = 1; i <= nb; ++i) noff[i] += noff[i - 1];
+        nadj.resize(e.size());
+        for (std::size_t i = 0; i < e.size(); ++i) nadj[i] = e[i].second;
+    }
+    const std::vector<Vec3> raw_normal = normal;
+    for (int it = 0; it < 2; ++it) {
+        std::vector<Vec3> sm(nb);
+        for (std::size_t i = 0; i < nb; ++i) {
+            Vec3 m = normal[i];
+            for (Index j = noff[i]; j < noff[i + 1]; ++j) m += normal[nadj[j]];
+            const double l = m.norm();
+            sm[i] = l > 0 ? Vec3(m / l) : normal[i];
+        }
+        normal.swap(sm);
+    }
 
     std::vector<Point> t0(nb), t1(nb, Point::Zero()), target(nb);
     std::vector<std::uint8_t> has_t1(nb, 0);
@@ -127,7 +204,9 @@ BufferLayerResult add_buffer_layers(const HexMesh& core, const Surface& surface,
     };
 
     std::vector<std::uint8_t> ok(C.boundary.size(), 0);
-    std::vector<std::uint8_t> bump(nb, 0);
+    std::vector<std::uint8_t> bump(nb, 0), smoothed(nb, 0);
+    const int S = std::max(0, opt.surface_rounds);
+    const int max_level = 1 + S + std::max(0, opt.blend_rounds);
     for (int round = 0;; ++round) {
         parallel_for(C.boundary.size(), opt.threads, [&](std::size_t qi) { ok[qi] = check(qi); });
         bool any = false;
@@ -135,25 +214,37 @@ BufferLayerResult add_buffer_layers(const HexMesh& core, const Surface& surface,
         for (std::size_t qi = 0; qi < C.boundary.size(); ++qi)
             if (!ok[qi])
                 for (Index v : C.boundary[qi].nodes)
-                    if (level[bid[v]] < opt.max_level) bump[bid[v]] = 1, any = true;
+                    if (level[bid[v]] < max_level) bump[bid[v]] = 1, any = true;
         if (!any) break;
         std::vector<std::size_t> moved;
         for (std::size_t i = 0; i < nb; ++i)
             if (bump[i]) moved.push_back(i);
+        const std::vector<Point> prev = target;  // Jacobi: every move reads the previous round
         parallel_for(moved.size(), opt.threads, [&](std::size_t k) {
             const std::size_t i = moved[k];
             const int L = ++level[i];
             const Point& p = C.points[bverts[i]];
-            if (!has_t1[i]) {
-                t1[i] = surface.closest_point(p + (t0[i] - p).norm() * normal[i]).point;
-                has_t1[i] = 1;
+            if (L == 1) {
+                target[i] = detail::ray_target(surface, p, normal[i], t0[i]);
+            } else if (L <= 1 + S) {
+                Point m = Point::Zero();
+                for (Index j = noff[i]; j < noff[i + 1]; ++j) m += prev[nadj[j]];
+                m /= std::max<Index>(1, noff[i + 1] - noff[i]);
+                target[i] = surface.closest_point(m).point;
+                smoothed[i] = 1;
+            } else {
+                if (!has_t1[i]) {
+                    t1[i] = prev[i];
+                    has_t1[i] = 1;
+                }
+                target[i] = p + std::ldexp(1.0, -(L - 1 - S)) * (t1[i] - p).norm() * raw_normal[i];
             }
-            target[i] = L == 1 ? t1[i] : Point(p + std::ldexp(1.0, -(L - 1)) * (t1[i] - p));
         }, 64);
     }
     for (std::size_t i = 0; i < nb; ++i) {
         rep.normal_guided += level[i] >= 1;
-        rep.blended += level[i] >= 2;
+        rep.surface_smoothed += smoothed[i];
+        rep.blended += level[i] >= 2 + S;
         rep.max_projection_distance = std::max(rep.max_projection_distance, (target[i] - C.points[bverts[i]]).norm());
     }
     opt.progress.report("buffer_layer", 0.8);
@@ -205,6 +296,80 @@ BufferLayerResult add_buffer_layers(const HexMesh& core, const Surface& surface,
     rep.buffer_hexes = M.num_hexes() - C.num_hexes();
     opt.progress.report("buffer_layer", 1.0);
     return res;
+}
+
+struct SnapOptions {
+    double tolerance = 0.0;            ///< "on the surface" distance (world); 0: 1e-6 x the mesh's bounding-box diagonal
+    double min_scaled_jacobian = 0.05; ///< hexes around a moved vertex must stay above this (or not get worse)
+    int rounds = 3;                    ///< passes over the off-surface vertices. Default 3.
+};
+
+struct SnapReport {
+    Index off_before = 0;  ///< boundary vertices off the surface on entry
+    Index snapped = 0;     ///< moved onto the surface
+    Index moved_closer = 0;///< moved part of the way
+    Index off_after = 0;   ///< still off the surface
+};
+
+/// Moves boundary vertices onto the surface where the hexes allow it (see the header comment).
+template <class Surface>
+SnapReport snap_to_surface(HexMesh& mesh, const Surface& surface, const SnapOptions& opt = {}) {
+    SnapReport r;
+    if (mesh.hexes.empty()) return r;
+    if (mesh.boundary.empty()) compute_boundary(mesh);
+    const double tol = opt.tolerance > 0 ? opt.tolerance : 1e-6 * mesh.bounding_box().diagonal();
+    const detail::VertexHexes vh = detail::vertex_hexes(mesh);
+    std::vector<Index> bv;
+    for (const auto& q : mesh.boundary)
+        for (Index v : q.nodes) bv.push_back(v);
+    std::sort(bv.begin(), bv.end());
+    bv.erase(std::unique(bv.begin(), bv.end()), bv.end());
+    std::vector<std::uint8_t> off(bv.size(), 0), partial(bv.size(), 0);
+    auto worst_around = [&](Index v) {
+        double w = 1;
+        for (Index h : vh.of(v)) {
+            const HexJacobian J = hex_jacobian(mesh.corners(h));
+            w = std::min(w, J.degenerate ? -1.0 : J.scaled_jacobian);
+        }
+        return w;
+    };
+    for (int round = 0; round < std::max(1, opt.rounds); ++round) {
+        Index still = 0;
+        for (std::size_t i = 0; i < bv.size(); ++i) {
+            const Index v = bv[i];
+            const Point p = mesh.points[v];
+            const Point c = surface.closest_point(p).point;
+            if ((c - p).norm() <= tol) {
+                off[i] = 0;
+                continue;
+            }
+            if (round == 0) ++r.off_before;
+            const double before = worst_around(v);
+            const double need = std::min(before, opt.min_scaled_jacobian);
+            bool moved = false;
+            for (double f : {1.0, 0.5, 0.25}) {
+                mesh.points[v] = p + f * (c - p);
+                if (worst_around(v) > need) {
+                    moved = true;
+                    if (f == 1.0) off[i] = 0;
+                    else partial[i] = 1, off[i] = 1, ++still;
+                    break;
+                }
+            }
+            if (!moved) {
+                mesh.points[v] = p;
+                off[i] = 1;
+                ++still;
+            }
+        }
+        if (still == 0) break;
+    }
+    for (std::size_t i = 0; i < bv.size(); ++i) {
+        r.off_after += off[i];
+        r.moved_closer += partial[i] && off[i];
+    }
+    r.snapped = r.off_before - r.off_after;
+    return r;
 }
 
 HEXGEN_NAMESPACE_END

@@ -20,8 +20,10 @@
 //     (ties: the group with the smallest hex id) and the others are deleted. If they form one group (the
 //     empty side is what is pinched) all of them are deleted.
 //  4. components: face-connected components of fewer than min_component_hexes hexes are deleted (default 8:
-//     smaller pieces cannot carry a buffer layer of sensible quality). Larger components are always kept,
-//     so separate input components and handles that the mesh resolves survive.
+//     smaller pieces cannot carry a buffer layer of sensible quality). With keep_components = K > 0 only the
+//     K largest components are kept (ties: lowest first hex id), plus any other with at least
+//     keep_fraction of the largest one's hexes: a pinched-off fragment of a thin part is dropped while
+//     the input's own components survive. The pipeline sets K to the input's number of components.
 // The result is deterministic (no dependence on thread count): every round decides on the whole current
 // state, then deletes.
 //
@@ -48,6 +50,10 @@ struct BufferZoneOptions {
     double eps_factor = 0.5;
     /// Face-connected core components with fewer hexes are removed. Default 8.
     Index min_component_hexes = 8;
+    /// Keep only the K largest components (0: all). Default 0.
+    Index keep_components = 0;
+    /// ... plus any component with at least this fraction of the largest one's hexes. Default 0.25.
+    double keep_fraction = 0.25;
     /// Safety cap on cleanup rounds (each round removes at least one hex). Default 10000.
     int max_rounds = 10000;
     /// Threads for the distance queries (<= 0: all hardware threads). Default 1.
@@ -61,7 +67,7 @@ struct BufferZoneReport {
     Index removed_near = 0;          ///< rule 1: outside or closer than eps_s
     Index removed_weak = 0;          ///< rule 2: attached by <= 1 face
     Index removed_non_manifold = 0;  ///< rule 3
-    Index removed_small = 0;         ///< rule 4: tiny components
+    Index removed_small = 0;         ///< rule 4: tiny or surplus components
     int rounds = 0;                  ///< cleanup rounds run
     Index components = 0;            ///< face-connected components of the core
     Index core_hexes = 0;
@@ -283,12 +289,13 @@ BufferZoneResult clear_buffer_zone(const HexMesh& mesh, const Surface& surface, 
 
         // rule 4: components
         std::vector<Index> comp(nh, invalid_index), stack;
-        Index ncomp = 0, small = 0;
-        for (Index s = 0; s < nh; ++s) {
-            if (!keep[s] || comp[s] != invalid_index) continue;
+        std::vector<std::vector<Index>> comps;
+        Index small = 0;
+        for (Index s0 = 0; s0 < nh; ++s0) {
+            if (!keep[s0] || comp[s0] != invalid_index) continue;
             std::vector<Index> members;
-            stack.assign(1, s);
-            comp[s] = ncomp;
+            stack.assign(1, s0);
+            comp[s0] = static_cast<Index>(comps.size());
             while (!stack.empty()) {
                 const Index h = stack.back();
                 stack.pop_back();
@@ -296,17 +303,29 @@ BufferZoneResult clear_buffer_zone(const HexMesh& mesh, const Surface& surface, 
                 for (int f = 0; f < 6; ++f) {
                     const Index g = nb[6 * h + f];
                     if (g != invalid_index && keep[g] && comp[g] == invalid_index) {
-                        comp[g] = ncomp;
+                        comp[g] = comp[s0];
                         stack.push_back(g);
                     }
                 }
             }
-            ++ncomp;
-            if (static_cast<Index>(members.size()) < opt.min_component_hexes) {
-                for (Index h : members) keep[h] = 0;
-                small += static_cast<Index>(members.size());
-                --ncomp;
+            comps.push_back(std::move(members));
+        }
+        std::vector<std::size_t> order(comps.size());
+        std::iota(order.begin(), order.end(), std::size_t{0});
+        std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return comps[a].size() > comps[b].size(); });
+        const std::size_t largest = comps.empty() ? 0 : comps[order[0]].size();
+        Index ncomp = 0;
+        for (std::size_t r = 0; r < order.size(); ++r) {
+            const auto& members = comps[order[r]];
+            const bool big_enough = static_cast<Index>(members.size()) >= opt.min_component_hexes;
+            const bool ranked = opt.keep_components <= 0 || static_cast<Index>(r) < opt.keep_components ||
+                                members.size() >= opt.keep_fraction * largest;
+            if (big_enough && ranked) {
+                ++ncomp;
+                continue;
             }
+            for (Index h : members) keep[h] = 0;
+            small += static_cast<Index>(members.size());
         }
         rep.removed_small += small;
         rep.components = ncomp;

@@ -26,6 +26,7 @@
 #include <array>
 #include <cctype>
 #include <charconv>
+#include <cstdint>
 #include <cmath>
 #include <exception>
 #include <filesystem>
@@ -188,6 +189,13 @@ inline int inspect_hex_mesh(const std::filesystem::path& path, bool json, int th
     const MeshValidity v = validate_mesh(m, vo);
     const QualitySummary q = summarize_quality(m, threads);
     const Box box = m.bounding_box();
+    // cell attributes: name -> (min, max) over the hexes
+    std::vector<std::pair<std::string, std::array<std::int64_t, 2>>> attributes;
+    for (const auto& [name, values] : m.cell_attributes) {
+        if (values.empty()) continue;
+        const auto [lo, hi] = std::minmax_element(values.begin(), values.end());
+        attributes.push_back({name, {*lo, *hi}});
+    }
     if (json) {
         std::string skipped = "{";
         bool first = true;
@@ -203,6 +211,11 @@ inline int inspect_hex_mesh(const std::filesystem::path& path, bool json, int th
             << ",\"boundary_quads_in_file\":" << m.boundary.size() << ",\"skipped_cells\":" << info.skipped_cells
             << ",\"skipped_by_type\":" << skipped;
         if (!box.empty()) out << ",\"bounding_box\":{\"lo\":" << point_json(box.lo) << ",\"hi\":" << point_json(box.hi) << "}";
+        out << ",\"cell_attributes\":{";
+        for (std::size_t a = 0; a < attributes.size(); ++a)
+            out << (a ? "," : "") << json_string(attributes[a].first) << ":{\"min\":" << attributes[a].second[0]
+                << ",\"max\":" << attributes[a].second[1] << "}";
+        out << "}";
         out << ",\"quality\":" << to_json(q) << ",\"validity\":" << to_json(v) << "}\n";
     } else {
         std::string t;
@@ -222,6 +235,8 @@ inline int inspect_hex_mesh(const std::filesystem::path& path, bool json, int th
         }
         t += "\n";
         if (!box.empty()) t += "bounding box: " + point_text(box.lo) + " - " + point_text(box.hi) + "\n";
+        for (const auto& [name, range] : attributes)
+            t += "cell attribute " + name + ": " + std::to_string(range[0]) + " .. " + std::to_string(range[1]) + "\n";
         t += "-- quality\n" + to_text(q) + "-- validity\n" + to_text(v);
         out << t;
     }

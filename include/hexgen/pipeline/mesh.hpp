@@ -11,6 +11,7 @@
 //   core     buffer-zone clearance (boundary/buffer_zone.hpp)
 //   buffer   projection onto the surface and buffer layers (boundary/buffer_layer.hpp)
 //   smooth   quality improvement (quality/improve.hpp), when MeshOptions::smoothing
+//   snap     boundary vertices left off the surface are moved onto it where the hexes allow
 // MeshOptions::stop_after ends the run after tree, conform, core or final (all stages).
 // Bad input: open, self-intersecting or inconsistently oriented surfaces are meshed where the winding
 // number says "inside", with a warning in the report; a surface that encloses nothing or an exceeded cell
@@ -21,8 +22,9 @@
 // at the first failure or after the stage that completes options.stop_after):
 //
 //   using namespace hexgen;
-//   Pipeline<CubeCell, IndexStage, TreeStage, ConformStage<TwoRefinement>, CoreStage, BufferStage, SmoothStage>
-//       p{{}, {}, {}, {}, {}, {}};
+//   Pipeline<CubeCell, IndexStage, TreeStage, ConformStage<TwoRefinement>, CoreStage, BufferStage, SmoothStage,
+//            SnapStage> p;
+//   // or with stage settings: Pipeline<...> p{IndexStage{.self_intersections = false}, TreeStage{}, ...};
 //   MeshResult r = p.run(surface, options);             // r.report.ok, r.report.stages[i].seconds ...
 //   // swap a stage: e.g. TreeStage{.criterion_level_offset = 0} or a stage of your own with the same members.
 #pragma once
@@ -192,7 +194,9 @@ struct IndexStage {
 /// finest level where the error function exceeds error_tol; then strong (vertex) 2:1 balance.
 struct TreeStage {
     int near_surface_offset = 1;  ///< near-surface cells go to finest level - this (>= 0). Default 1.
-    bool thin_features = false;   ///< also refine to the finest level where the surface folds back in a cell
+    /// Cells where the surface folds back inside the cell (thin walls, limbs, slots) are refined up to this
+    /// many levels below the finest level, so that the core reaches into thin parts. Default 2 (0: off).
+    int thin_extra_levels = 1;
     static const char* name() { return "tree"; }
     static MeshStage completes() { return MeshStage::tree; }
     static bool is_prefix() { return false; }
@@ -206,8 +210,9 @@ struct TreeStage {
         int level = 0;
         Policy policy = detail::make_policy<Policy>(box, s.options, diag, level);
         if (level > 20) throw Error("mesh: max_level " + std::to_string(level) + " is too deep (at most 20)");
+        const int thin_level = std::min(20, level + std::max(0, thin_extra_levels));
         TreeOptions to;
-        to.max_level = level;
+        to.max_level = thin_level;
         to.max_cells = s.options.max_cells;
         to.progress = s.options.progress;
         to.threads = s.options.threads;
@@ -222,9 +227,10 @@ struct TreeStage {
         const int min_level = std::clamp(s.options.min_level, 0, level);
         ErrorFunctionOptions eo;
         eo.tolerance = s.options.error_tol;
+        eo.max_level = level;
         const int near_level = std::max(min_level, level - std::max(0, near_surface_offset));
-        if (thin_features)
-            tree.refine(any_of(MinLevel{min_level}, near_surface(idx, near_level), thin_feature(idx, level), error_function(idx, eo)));
+        if (thin_level > level)
+            tree.refine(any_of(MinLevel{min_level}, near_surface(idx, near_level), error_function(idx, eo), thin_feature(idx, thin_level, 4)));
         else
             tree.refine(any_of(MinLevel{min_level}, near_surface(idx, near_level), error_function(idx, eo)));
         tree.balance(Connect::Vertex);
@@ -264,6 +270,7 @@ struct CoreStage {
     void run(State& s, StageReport& st) const {
         BufferZoneOptions zo = zone;
         zo.threads = s.options.threads;
+        if (zo.keep_components == 0 && s.report.input.num_components > 0) zo.keep_components = s.report.input.num_components;
         zo.progress = s.options.progress;
         st.cells = s.mesh.hexes.size();
         BufferZoneResult z = clear_buffer_zone(s.mesh, *s.index, zo);
@@ -298,7 +305,17 @@ struct BufferStage {
 
 /// Quality improvement (skipped when MeshOptions::smoothing is off).
 struct SmoothStage {
-    ImproveOptions improve{};  ///< threads and progress are taken from MeshOptions
+    /// Budgets of the quality stage (threads and progress are taken from MeshOptions). The pipeline's
+    /// defaults are lighter than ImproveOptions' own: 4 flow sweeps, optimisation of hexes below 0.3 in
+    /// at most 4 passes, 30 s safety net.
+    ImproveOptions improve = [] {
+        ImproveOptions o;
+        o.flow.iterations = 4;
+        o.optimize.threshold = 0.3;
+        o.optimize.max_passes = 4;
+        o.max_seconds = 30;
+        return o;
+    }();
     static const char* name() { return "smooth"; }
     static MeshStage completes() { return MeshStage::final; }
     static bool is_prefix() { return false; }
@@ -315,9 +332,30 @@ struct SmoothStage {
         const ImproveReport r = improve_quality(s.mesh, *s.index, io);
         s.report.smoothing_ran = true;
         s.report.smoothing_status = to_string(r.status);
+        st.message = "pillow " + detail::general_number(r.pillow.seconds, 3) + " s, untangle " +
+                     detail::general_number(r.untangle.seconds, 3) + " s, flow " + detail::general_number(r.flow.seconds, 3) +
+                     " s, optimize " + detail::general_number(r.optimize.seconds, 3) + " s, repair " +
+                     detail::general_number(r.final_repair.seconds, 3) + " s; " + std::to_string(r.hexes_pillowed) +
+                     " hexes pillowed, " + std::to_string(r.off_surface_vertices) + " boundary vertices off the surface";
         if (r.status == ImproveStatus::inverted_remaining)
             s.report.warnings.push_back(std::to_string(r.inverted_remaining) + " inverted hexes remain after smoothing");
         if (s.mesh.boundary.empty()) compute_boundary(s.mesh);
+    }
+};
+
+/// Moves boundary vertices left off the surface (by the folding guard or the smoothing) onto it where the
+/// hexes allow (boundary/buffer_layer.hpp, snap_to_surface).
+struct SnapStage {
+    SnapOptions snap{};
+    static const char* name() { return "snap"; }
+    static MeshStage completes() { return MeshStage::final; }
+    static bool is_prefix() { return false; }
+    template <class State>
+    void run(State& s, StageReport& st) const {
+        st.cells = s.mesh.hexes.size();
+        const SnapReport r = snap_to_surface(s.mesh, *s.index, snap);
+        st.message = std::to_string(r.off_before) + " boundary vertices off the surface, " + std::to_string(r.snapped) +
+                     " snapped, " + std::to_string(r.off_after) + " left";
     }
 };
 
@@ -412,7 +450,7 @@ private:
 namespace detail {
 template <class Policy, class Conform>
 MeshResult run_default_pipeline(const SurfaceMesh& surface, const MeshOptions& options) {
-    Pipeline<Policy, IndexStage, TreeStage, ConformStage<Conform>, CoreStage, BufferStage, SmoothStage> p;
+    Pipeline<Policy, IndexStage, TreeStage, ConformStage<Conform>, CoreStage, BufferStage, SmoothStage, SnapStage> p;
     return p.run(surface, options);
 }
 template <class Policy>

@@ -51,8 +51,8 @@ struct FidelityReport {
 };
 
 struct FidelityOptions {
-    double spacing = 0.0;  ///< sample spacing (world); 0: diagonal / 500. Default 0.
-    int max_per_edge = 8;  ///< at most this many samples along a face edge. Default 8.
+    double spacing = 0.0;  ///< sample spacing (world); 0: diagonal / 300. Default 0.
+    int max_per_edge = 6;  ///< at most this many samples along a face edge. Default 6.
     int threads = 0;       ///< worker threads (<= 0: all). Default 0.
 };
 
@@ -105,7 +105,7 @@ inline FidelityReport measure_fidelity(const HexMesh& mesh, const SurfaceIndex& 
     }
     const HexMesh& M = *mp;
     const double diag = std::max(input.diagonal(), 1e-300);
-    const double spacing = opt.spacing > 0 ? opt.spacing : diag / 500.0;
+    const double spacing = opt.spacing > 0 ? opt.spacing : diag / 300.0;
     const int maxk = std::max(1, opt.max_per_edge);
 
     // mesh -> surface
@@ -315,6 +315,7 @@ inline std::string to_json(const MeshReport& r) {
         const BufferLayerReport& b = r.buffer_layer;
         p.integer("boundary_vertices", b.boundary_vertices);
         p.integer("normal_guided", b.normal_guided);
+        p.integer("surface_smoothed", b.surface_smoothed);
         p.integer("blended", b.blended);
         p.integer("folded", b.folded);
         p.integer("buffer_hexes", b.buffer_hexes);
@@ -361,7 +362,7 @@ inline std::string summary_text(const MeshReport& r) {
          " hexes, " + fmt(r.seconds, 3) + " s\n";
     for (const auto& st : r.stages)
         s += "  " + st.name + ": " + fmt(st.seconds, 3) + " s, " + std::to_string(st.hexes) + " hexes" +
-             (st.cells ? ", " + std::to_string(st.cells) + " cells" : std::string()) + (st.ok ? "" : " FAILED " + st.message) + "\n";
+             (st.cells ? ", " + std::to_string(st.cells) + " cells" : std::string()) + (st.ok ? "" : " FAILED") + (st.message.empty() ? "" : " (" + st.message + ")") + "\n";
     if (r.quality.count)
         s += "  scaled Jacobian: min " + fmt(r.quality.min) + ", mean " + fmt(r.quality.mean) + ", < 0: " +
              std::to_string(r.quality.below_0) + ", < 0.2: " + std::to_string(r.quality.below_0_2) + "\n";

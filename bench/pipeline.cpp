@@ -1,0 +1,60 @@
+// Whole-pipeline benchmark: hexgen::mesh() on bunny.obj and armadillo.obj at sizes giving about 1e5 and
+// 1e6 final hexes, on 2 threads. Counters: final hexes, peak resident memory (VmHWM of /proc/self/status,
+// for the whole process so far), bytes of peak memory per final hex, min / mean scaled Jacobian.
+// Targets (checked here, not in the tests): 1e5 hexes < 2 s, 1e6 < 20 s, < 1 KB peak memory per hex.
+//   ./bench/bench_pipeline --benchmark_counters_tabular=true
+#include <benchmark/benchmark.h>
+
+#include <hexgen/io/read_surface.hpp>
+#include <hexgen/pipeline/mesh.hpp>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+namespace {
+
+double peak_rss_bytes() {
+    std::ifstream f("/proc/self/status");
+    std::string line;
+    while (std::getline(f, line))
+        if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) * 1024.0;  // kB
+    return 0.0;
+}
+
+void BM_pipeline(benchmark::State& state, const char* model, double size) {
+    const std::filesystem::path path = std::filesystem::path(HEXGEN_DATA_DIR) / model;
+    if (!std::filesystem::exists(path)) {
+        state.SkipWithError("public data not found");
+        return;
+    }
+    const hexgen::SurfaceMesh surface = hexgen::read_surface(path);
+    hexgen::MeshOptions opt;
+    opt.size = size;
+    opt.threads = 2;
+    opt.fidelity = false;
+    opt.validate = false;
+    hexgen::MeshResult r;
+    for (auto _ : state) {
+        r = hexgen::try_mesh(surface, opt);
+        if (!r.report.ok) {
+            state.SkipWithError(r.report.message.c_str());
+            return;
+        }
+        benchmark::DoNotOptimize(r.mesh.points.data());
+    }
+    const double hexes = static_cast<double>(r.mesh.hexes.size());
+    state.counters["hexes"] = hexes;
+    state.counters["peak_MB"] = peak_rss_bytes() / 1e6;
+    state.counters["bytes_per_hex"] = hexes > 0 ? peak_rss_bytes() / hexes : 0;
+    state.counters["min_SJ"] = r.report.quality.min;
+    state.counters["mean_SJ"] = r.report.quality.mean;
+    for (const auto& s : r.report.stages) state.counters["t_" + s.name] = s.seconds;
+}
+
+}  // namespace
+
+BENCHMARK_CAPTURE(BM_pipeline, bunny_1e5, "bunny.obj", 0.008)->Unit(benchmark::kSecond)->Iterations(1);
+BENCHMARK_CAPTURE(BM_pipeline, armadillo_1e5, "armadillo.obj", 0.008)->Unit(benchmark::kSecond)->Iterations(1);
+BENCHMARK_CAPTURE(BM_pipeline, bunny_1e6, "bunny.obj", 0.0025)->Unit(benchmark::kSecond)->Iterations(1);
+BENCHMARK_CAPTURE(BM_pipeline, armadillo_1e6, "armadillo.obj", 0.0025)->Unit(benchmark::kSecond)->Iterations(1);
