@@ -300,9 +300,10 @@ inline SurfaceMesh parse_ply(std::string_view bytes, std::string_view name) {
             fail_at_line(name, s.line() + shift.base, msg, item);
         };
         for (const auto& e : h.elements) {
-            // each ascii item takes at least 2 bytes per property ("0 ")
-            const std::uint64_t min_bytes = std::uint64_t(e.count) * (e.props.empty() ? 0 : 2 * e.props.size());
-            if (min_bytes > s.remaining() + 1)
+            if (e.props.empty()) continue;  // items without properties take no bytes
+            // each ascii item takes at least 2 bytes per property ("0 "); compare without overflow
+            const std::uint64_t item_bytes = 2 * std::uint64_t(e.props.size());
+            if (std::uint64_t(e.count) > (std::uint64_t(s.remaining()) + 1) / item_bytes)
                 fail_at_line(name, e.header_line,
                              "element '" + e.name + "' declares " + std::to_string(e.count) +
                                  " items, which cannot fit in the remaining " + std::to_string(s.remaining()) +

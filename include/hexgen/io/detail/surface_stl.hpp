@@ -122,10 +122,12 @@ inline SurfaceMesh parse_stl_ascii(std::string_view bytes, std::string_view name
     std::vector<Index> corners;
     bool in_facet = false, in_solid = false;
     Index facet = 0;
-    auto is = [](std::string_view tok, const char* word) { return ascii_lower(tok) == word; };
+    std::string low;
+    auto is = [&low](std::string_view, const char* word) { return low == word; };
     while (true) {
         std::string_view tok = s.next_token();
         if (tok.empty()) break;
+        low = ascii_lower(tok.substr(0, 16));
         if (is(tok, "solid")) {
             if (in_solid) s.fail("'solid' inside a solid");
             in_solid = true;
@@ -141,12 +143,12 @@ inline SurfaceMesh parse_stl_ascii(std::string_view bytes, std::string_view name
             corners.clear();
             std::string_view n = s.token();
             if (!n.empty()) {
-                if (!is(n, "normal")) s.fail("expected 'normal' after 'facet'", facet);
+                if (ascii_lower(n) != "normal") s.fail("expected 'normal' after 'facet'", facet);
                 for (int k = 0; k < 3; ++k) (void)s.read_double("facet normal");
             }
         } else if (is(tok, "outer")) {
             if (!in_facet) s.fail("'outer loop' outside a facet", facet);
-            if (!is(s.token(), "loop")) s.fail("expected 'loop' after 'outer'", facet);
+            if (ascii_lower(s.token().substr(0, 16)) != "loop") s.fail("expected 'loop' after 'outer'", facet);
         } else if (is(tok, "vertex")) {
             if (!in_facet) s.fail("'vertex' outside a facet", facet);
             const double x = s.read_double("vertex x"), y = s.read_double("vertex y"), z = s.read_double("vertex z");
