@@ -268,3 +268,16 @@ TEST_CASE_TEMPLATE("tree: refinement is deterministic across thread counts", P, 
     CHECK(a.size() > 100);
     CHECK(a == b);
 }
+
+TEST_CASE("tree: node set, packed and wide entries, growth") {
+    for (int code_bits : {20, 63}) {
+        detail::NodeSet set(4, code_bits, 3);
+        for (std::uint64_t c = 1; c < 3000; ++c) CHECK(set.set(static_cast<std::int32_t>(c % 3), c, c % 2 ? 1 : 2));
+        CHECK(set.size() == 2999);
+        CHECK_FALSE(set.set(1, 1, detail::NodeSet::internal));
+        CHECK(set.state(1, 1) == detail::NodeSet::internal);
+        for (std::uint64_t c = 2; c < 3000; ++c) REQUIRE(set.state(static_cast<std::int32_t>(c % 3), c) == (c % 2 ? 1 : 2));
+        CHECK(set.state(0, 1) == detail::NodeSet::empty);
+        CHECK(set.state(2, 5000) == detail::NodeSet::empty);
+    }
+}

@@ -392,10 +392,12 @@ public:
     /// It only splits leaves coarser than a neighbour, so it never creates a level deeper than max_level().
     void balance(Connect kind = Connect::Vertex) {
         options_.progress.report("tree.balance", 0.0);
-        detail::NodeSet set(cells_.size() + cells_.size() / 6 + 16);
+        // room for the leaves, their ancestors (~n/7) and the growth of a typical balance, without rehashing
+        detail::NodeSet set(cells_.size() + cells_.size() / 2 + 16, 3 * max_level_ + 1, frames_.size());
         std::vector<std::vector<TreeCell>> internal(depth + 1);
         build_node_set(set, internal);
         std::size_t leaves = cells_.size();
+        std::vector<std::uint8_t> split_old(cells_.size(), 0);  // original leaves that got split
         bool changed = false;
         auto present = [&](const TreeCell& c) { return set.state(c.root, node_code(c)) != detail::NodeSet::empty; };
         auto split = [&](const TreeCell& c) {
@@ -410,14 +412,20 @@ public:
                 set.set(ch.root, node_code(ch), detail::NodeSet::leaf);
             }
         };
-        std::vector<TreeCell> path;
+        std::vector<TreeCell> path, cols;
+        cols.reserve(64);
         for (int k = max_level_ - 1; k >= 1; --k) {
             // internal[k] does not grow while level k is processed (splits create internal nodes above k only)
             const std::size_t n = internal[k].size();
             for (std::size_t i = 0; i < n; ++i) {
                 const TreeCell p = internal[k][i];
+                cols.clear();
                 for_each_colleague(p, kind, [&](const TreeCell& col) {
-                    if (present(col)) return;
+                    cols.push_back(col);
+                    set.prefetch(col.root, node_code(col));
+                });
+                for (const TreeCell& col : cols) {
+                    if (present(col)) continue;
                     path.clear();
                     TreeCell q = col;
                     do {
@@ -426,28 +434,35 @@ public:
                     } while (!present(q));
                     HEXGEN_ASSERT(set.state(q.root, node_code(q)) == detail::NodeSet::leaf,
                                   "nearest present ancestor must be a leaf");
+                    // q is an original leaf unless an earlier split of this pass created it
+                    const std::ptrdiff_t idx = original_leaf_index(q);
+                    if (idx >= 0) split_old[static_cast<std::size_t>(idx)] = 1;
                     for (std::size_t j = path.size(); j-- > 0;) split(path[j]);
                     changed = true;
-                });
+                }
             }
             options_.progress.report("tree.balance", double(max_level_ - k) / std::max(1, max_level_));
         }
-        if (changed) rebuild_from_set(set);
+        if (changed) rebuild_from_set(set, split_old);
         options_.progress.report("tree.balance", 1.0);
     }
 
     /// True if neighbours of the given kind differ by at most one level. Near-linear (hash set of cells).
     bool is_balanced(Connect kind = Connect::Vertex) const {
-        detail::NodeSet set(cells_.size() + cells_.size() / 6 + 16);
+        detail::NodeSet set(cells_.size() + cells_.size() / 6 + 16, 3 * max_level_ + 1, frames_.size());
         std::vector<std::vector<TreeCell>> internal(depth + 1);
         build_node_set(set, internal);
+        std::vector<TreeCell> cols;
+        cols.reserve(64);
         for (int k = 1; k < max_level_; ++k)
             for (const TreeCell& p : internal[k]) {
-                bool ok = true;
+                cols.clear();
                 for_each_colleague(p, kind, [&](const TreeCell& col) {
-                    if (ok && set.state(col.root, node_code(col)) == detail::NodeSet::empty) ok = false;
+                    cols.push_back(col);
+                    set.prefetch(col.root, node_code(col));
                 });
-                if (!ok) return false;
+                for (const TreeCell& col : cols)
+                    if (set.state(col.root, node_code(col)) == detail::NodeSet::empty) return false;
             }
         return true;
     }
@@ -577,7 +592,9 @@ private:
 
     /// Inserts every leaf and all its ancestors; internal[k] lists the internal cells of level k.
     void build_node_set(detail::NodeSet& set, std::vector<std::vector<TreeCell>>& internal) const {
-        for (const TreeCell& c : cells_) {
+        for (std::size_t i = 0; i < cells_.size(); ++i) {
+            if (i + 16 < cells_.size()) set.prefetch(cells_[i + 16].root, node_code(cells_[i + 16]));
+            const TreeCell& c = cells_[i];
             set.set(c.root, node_code(c), detail::NodeSet::leaf);
             TreeCell p = c;
             while (p.level > 0) {
@@ -599,10 +616,23 @@ private:
         for (int i = 0; i < 8; ++i) emit_leaves(set, child(c, i), out);
     }
 
-    void rebuild_from_set(const detail::NodeSet& set) {
+    /// Index of c in the leaf array, -1 if c is not one of its leaves.
+    std::ptrdiff_t original_leaf_index(const TreeCell& c) const {
+        const auto it = std::lower_bound(cells_.begin(), cells_.end(), c, [](const TreeCell& a, const TreeCell& b) {
+            return a.root < b.root || (a.root == b.root && a.morton < b.morton);
+        });
+        if (it != cells_.end() && it->root == c.root && it->morton == c.morton && it->level == c.level)
+            return it - cells_.begin();
+        return -1;
+    }
+
+    void rebuild_from_set(const detail::NodeSet& set, const std::vector<std::uint8_t>& split_old) {
         std::vector<TreeCell> out;
         out.reserve(set.size());
-        for (const TreeCell& c : cells_) emit_leaves(set, c, out);
+        for (std::size_t i = 0; i < cells_.size(); ++i) {
+            if (split_old[i]) emit_leaves(set, cells_[i], out);
+            else out.push_back(cells_[i]);
+        }
         cells_.swap(out);
         finish_update();
     }

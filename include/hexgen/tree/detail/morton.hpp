@@ -46,28 +46,63 @@ inline std::uint64_t hash_mix(std::uint64_t h) {
     return h;
 }
 
-/// Open-addressing set of nodes with a small state per node. code != 0 always (level marker bit).
+/// Open-addressing set of tree nodes keyed by (root, level-marked code) with a leaf / internal state.
+/// When root and code fit in 63 bits (code_bits + bits(roots) <= 63) entries are one packed 64-bit word
+/// (bit 63 = internal), otherwise 16-byte entries; the capacity is not a power of two (fast range reduction)
+/// so the table stays near its 0.7 load target: memory traffic, not hashing, is what costs here.
 class NodeSet {
 public:
     enum : std::uint8_t { empty = 0, leaf = 1, internal = 2 };
-    explicit NodeSet(std::size_t expected = 16) { rehash(expected * 2 + 16); }
+    NodeSet(std::size_t expected, int code_bits, std::size_t num_roots) : code_bits_(code_bits) {
+        int root_bits = 0;
+        while ((std::size_t{1} << root_bits) < num_roots) ++root_bits;
+        narrow_ = code_bits + root_bits <= 63;
+        allocate(expected * 10 / 7 + 16);
+    }
 
-    /// State of (root, code): empty if absent.
     std::uint8_t state(std::int32_t root, std::uint64_t code) const {
-        std::size_t i = slot(root, code);
+        if (narrow_) {
+            const std::uint64_t key = pack(root, code);
+            std::size_t i = slot(key);
+            while (true) {
+                const std::uint64_t e = narrow_table_[i];
+                if (e == 0) return empty;
+                if ((e & key_mask) == key) return (e >> 63) ? internal : leaf;
+                i = next(i);
+            }
+        }
+        std::size_t i = slot(wide_hash(root, code));
         while (true) {
-            const Entry& e = table_[i];
+            const Entry& e = wide_table_[i];
             if (e.state == empty) return empty;
             if (e.code == code && e.root == root) return e.state;
-            i = (i + 1) & mask_;
+            i = next(i);
         }
     }
     /// Inserts or updates; returns true if the node was new.
     bool set(std::int32_t root, std::uint64_t code, std::uint8_t st) {
-        if ((size_ + 1) * 10 > table_.size() * 7) rehash(table_.size() * 2);
-        std::size_t i = slot(root, code);
+        if ((size_ + 1) * 10 > capacity_ * 7) grow();
+        if (narrow_) {
+            const std::uint64_t key = pack(root, code);
+            const std::uint64_t val = key | (st == internal ? (std::uint64_t{1} << 63) : 0);
+            std::size_t i = slot(key);
+            while (true) {
+                std::uint64_t& e = narrow_table_[i];
+                if (e == 0) {
+                    e = val;
+                    ++size_;
+                    return true;
+                }
+                if ((e & key_mask) == key) {
+                    e = val;
+                    return false;
+                }
+                i = next(i);
+            }
+        }
+        std::size_t i = slot(wide_hash(root, code));
         while (true) {
-            Entry& e = table_[i];
+            Entry& e = wide_table_[i];
             if (e.state == empty) {
                 e = Entry{code, root, st};
                 ++size_;
@@ -77,34 +112,68 @@ public:
                 e.state = st;
                 return false;
             }
-            i = (i + 1) & mask_;
+            i = next(i);
         }
     }
     std::size_t size() const { return size_; }
+    /// Hints the cache that (root, code) will be looked up soon.
+    void prefetch(std::int32_t root, std::uint64_t code) const {
+#if defined(__GNUC__) || defined(__clang__)
+        if (narrow_) __builtin_prefetch(&narrow_table_[slot(pack(root, code))]);
+        else __builtin_prefetch(&wide_table_[slot(wide_hash(root, code))]);
+#else
+        (void)root;
+        (void)code;
+#endif
+    }
 
 private:
+    static constexpr std::uint64_t key_mask = ~(std::uint64_t{1} << 63);
     struct Entry {
         std::uint64_t code = 0;
         std::int32_t root = 0;
         std::uint8_t state = empty;
     };
-    std::size_t slot(std::int32_t root, std::uint64_t code) const {
-        return hash_mix(code ^ (static_cast<std::uint64_t>(static_cast<std::uint32_t>(root)) * 0x9e3779b97f4a7c15ULL)) & mask_;
+    std::uint64_t pack(std::int32_t root, std::uint64_t code) const {
+        return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(root)) << code_bits_) | code;
     }
-    void rehash(std::size_t want) {
-        std::size_t cap = 16;
-        while (cap < want) cap <<= 1;
-        std::vector<Entry> old;
-        old.swap(table_);
-        table_.assign(cap, Entry{});
-        mask_ = cap - 1;
+    static std::uint64_t wide_hash(std::int32_t root, std::uint64_t code) {
+        return code ^ (static_cast<std::uint64_t>(static_cast<std::uint32_t>(root)) * 0x9e3779b97f4a7c15ULL);
+    }
+    std::size_t slot(std::uint64_t key) const {
+        const std::uint64_t h = hash_mix(key);
+        return static_cast<std::size_t>((static_cast<unsigned __int128>(h) * capacity_) >> 64);
+    }
+    std::size_t next(std::size_t i) const { return i + 1 == capacity_ ? 0 : i + 1; }
+    void allocate(std::size_t cap) {
+        capacity_ = cap;
         size_ = 0;
-        for (const Entry& e : old)
+        if (narrow_) narrow_table_.assign(cap, 0);
+        else wide_table_.assign(cap, Entry{});
+    }
+    void grow() {
+        std::vector<std::uint64_t> on;
+        std::vector<Entry> ow;
+        on.swap(narrow_table_);
+        ow.swap(wide_table_);
+        allocate(capacity_ * 2);
+        for (std::uint64_t e : on)
+            if (e != 0) {
+                const std::uint64_t key = e & key_mask;
+                std::size_t i = slot(key);
+                while (narrow_table_[i] != 0) i = next(i);
+                narrow_table_[i] = e;
+                ++size_;
+            }
+        for (const Entry& e : ow)
             if (e.state != empty) set(e.root, e.code, e.state);
     }
-    std::vector<Entry> table_;
-    std::size_t mask_ = 0;
+    std::vector<std::uint64_t> narrow_table_;
+    std::vector<Entry> wide_table_;
+    std::size_t capacity_ = 0;
     std::size_t size_ = 0;
+    int code_bits_ = 0;
+    bool narrow_ = true;
 };
 
 /// Hash map from exact integer 3D keys to a dense index (vertex welding by key).
