@@ -187,6 +187,8 @@ TEST_CASE("inspect: the demo surface is a closed genus-0 outward surface") {
 TEST_CASE("inspect: a valid hex mesh in every format exits 0 with quality and validity") {
     HexMesh m = grid_mesh(3);
     compute_boundary(m);
+    auto& level = m.cell_attributes["level"];
+    for (Index h = 0; h < m.num_hexes(); ++h) level.push_back(h % 3 + 1);
     for (const char* ext : {".vtu", ".vtk", ".msh", ".mesh", ".inp"}) {
         CAPTURE(ext);
         const auto p = hexgen_test::tmp_file(std::string("inspect_grid") + ext);
@@ -198,6 +200,7 @@ TEST_CASE("inspect: a valid hex mesh in every format exits 0 with quality and va
         CHECK(r.out.find("scaled Jacobian: min 1.0000") != std::string::npos);
         CHECK(r.out.find("histogram") != std::string::npos);
         CHECK(r.out.find("\nvalid\n") != std::string::npos);
+        if (std::string(ext) == ".vtu" || std::string(ext) == ".vtk") CHECK(r.out.find("cell attribute level: 1 .. 3") != std::string::npos);
         r = inspect({p.string(), "--json"});
         CHECK(r.code == 0);
         CHECK(r.out.find("\"valid\":true") != std::string::npos);
