@@ -113,3 +113,25 @@ TEST_CASE("unbalanced or unpaired input is repaired, a uniform tree passes throu
     const auto c = hexgen_test::check_box_mesh(s.mesh, Point::Zero(), Point(1, 1, 1));
     CHECK_MESSAGE(c.ok, c.problem);
 }
+
+TEST_CASE("1000 random trees (manual run: --no-skip -tc='1000*')" * doctest::skip()) {
+    int ok = 0;
+    double worst = 1, mean = 0;
+    long propagated = 0, leaves = 0;
+    for (std::uint32_t seed = 1000; seed < 2000; ++seed) {
+        const int nx = 1 + seed % 3, ny = 1 + (seed / 3) % 2, nz = 1 + (seed / 7) % 2;
+        GridForest g = random_forest(seed, nx, ny, nz, 4, 3, 0.05 + 0.25 * ((seed * 7919) % 100) / 100.0);
+        ConformResult r = conform_two_refinement(g, ConformOptions{.threads = 2});
+        const auto e = g.extent();
+        const auto c = hexgen_test::check_box_mesh(r.mesh, Point::Zero(), Point(e[0], e[1], e[2]));
+        if (c.ok) ++ok;
+        else MESSAGE("seed " << seed << ": " << c.problem);
+        worst = std::min(worst, c.min_sj);
+        mean += c.mean_sj;
+        propagated += r.report.propagated_splits();
+        leaves += r.report.leaves;
+    }
+    CHECK(ok == 1000);
+    MESSAGE("1000 random trees: valid " << ok << ", worst min SJ " << worst << ", mean of mean SJ " << mean / 1000
+                                        << ", propagated splits " << propagated << " over " << leaves << " final leaves");
+}

@@ -178,3 +178,17 @@ TEST_CASE("all 256 configurations of a 2x2x2 block, inside a coarser neighbourho
     MESSAGE("256 x 2 embedded configurations: worst min SJ " << worst << ", " << fixes << " needed non-manifold splits");
     CHECK(worst > 0.1);
 }
+
+TEST_CASE("local optimisation of the new nodes lifts the worst patterns above 0.2 and keeps the mesh valid") {
+    // the worst configurations without optimisation (found by running all 512 cases)
+    for (auto [p, at] : std::vector<std::pair<unsigned, int>>{{66, 1}, {40, 1}, {21, 1}, {198, 1}, {33, 0}, {255, 1}, {1, 1}, {7, 0}}) {
+        GridForest g = embedded_pattern(p, at);
+        ConformOptions opt;
+        opt.smoothing_sweeps = 8;
+        ConformResult r = conform_two_refinement(g, opt);
+        const auto c = check(r, g);
+        CHECK_MESSAGE(c.ok, c.problem);
+        CHECK(r.report.min_scaled_jacobian == doctest::Approx(c.min_sj));
+        CHECK(c.min_sj > 0.2);
+    }
+}

@@ -32,8 +32,9 @@ struct ConformOptions {
     int max_iterations = 100;        ///< cap on refine/re-balance rounds before giving up (throws)
     double pillow_distance = 0.5;    ///< pillow copy offset, as a fraction of the coarse edge (note: 1/2)
     bool tuned_template = true;      ///< 2-refinement: use the tuned interior node positions of the template
-    int smoothing_sweeps = 0;        ///< local optimisation sweeps of the stage's new nodes around poor hexes (0 = off)
-    double smoothing_threshold = 0.3;  ///< ... hexes below this scaled Jacobian are the poor ones
+    int smoothing_sweeps = 0;        ///< local optimisation sweeps of the stage's new nodes around poor hexes
+                                     ///< (0 = off; 8 lifts the worst case of all 2x2x2 patterns 0.139 -> 0.215)
+    double smoothing_threshold = 0.22;  ///< ... hexes below this scaled Jacobian are the poor ones
     bool compute_quality = true;     ///< fill min / mean scaled Jacobian in the report
 };
 
@@ -60,7 +61,7 @@ struct ConformReport {
     double time_templates_s = 0;
     double time_quality_s = 0;
     double time_total_s = 0;
-    double min_scaled_jacobian = 0;          ///< before any smoothing by later stages
+    double min_scaled_jacobian = 0;          ///< of the output: after the optional smoothing_sweeps, before later stages
     double mean_scaled_jacobian = 0;
     std::int64_t inverted_hexes = 0;         ///< scaled Jacobian <= 0 (must be 0)
 
