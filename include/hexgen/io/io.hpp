@@ -4,13 +4,7 @@
 //   write_mesh.hpp     HexMesh -> .vtu .vtk .msh .mesh .inp
 //   read_mesh.hpp      .vtu .vtk .msh .mesh .inp -> HexMesh
 #pragma once
-#if __has_include("read_surface.hpp")
-#include "read_surface.hpp"
-#endif
-#if __has_include("write_surface.hpp")
-#include "write_surface.hpp"
-#endif
-#include "write_mesh.hpp"
-#if __has_include("read_mesh.hpp")
 #include "read_mesh.hpp"
-#endif
+#include "read_surface.hpp"
+#include "write_mesh.hpp"
+#include "write_surface.hpp"

@@ -37,7 +37,10 @@ inline std::vector<char> read_file_bytes(const std::filesystem::path& path) {
     std::vector<char> data;
     std::error_code ec;
     const auto size = std::filesystem::file_size(path, ec);
-    if (!ec) data.reserve(size + 1);
+    if (!ec && size > 0) {  // one read of the announced size, then whatever follows (a growing file)
+        data.resize(static_cast<std::size_t>(size));
+        data.resize(std::fread(data.data(), 1, data.size(), f));
+    }
     char chunk[1 << 16];
     std::size_t n;
     while ((n = std::fread(chunk, 1, sizeof chunk, f)) > 0) data.insert(data.end(), chunk, chunk + n);

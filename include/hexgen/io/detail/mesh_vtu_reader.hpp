@@ -350,6 +350,7 @@ inline HexMesh read_vtu(const std::vector<char>& bytes, const std::string& file,
             std::int64_t prev = 0;
             const std::int64_t num_points = mesh.num_points();
             mesh.hexes.reserve(mesh.hexes.size() + static_cast<std::size_t>(pc.cells));
+            collect.kept.reserve(collect.kept.size() + static_cast<std::size_t>(pc.cells));
             for (std::int64_t c = 0; c < pc.cells; ++c) {
                 const std::int64_t o = offs[c];
                 if (o < prev || o > total) cur.fail("cell offsets are not increasing within the connectivity", pc.offsets.tag);
