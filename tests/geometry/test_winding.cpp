@@ -320,6 +320,29 @@ TEST_CASE("orientation repair on synthetic surfaces") {
     }
 }
 
+TEST_CASE("orientation repair keeps the input majority on small open patches") {
+    const auto path = hexgen_test::data_file("sphere.off");
+    HEXGEN_REQUIRE_DATA(path);
+    const SurfaceMesh sphere = hexgen_test::load_model(path.string());
+    // a cap of the sphere (an open patch whose own winding number says little), inward, with 3 triangles
+    // flipped against the others: the fill makes it consistent, the area majority keeps it inward
+    SurfaceMesh cap;
+    cap.points = sphere.points;
+    for (const Tri& t : sphere.triangles) {
+        const Point c = (sphere.points[t[0]] + sphere.points[t[1]] + sphere.points[t[2]]) / 3.0;
+        if (c.z() > 0.35) cap.triangles.push_back({t[0], t[2], t[1]});
+    }
+    REQUIRE(cap.triangles.size() > 20);
+    cap.source_polygon.resize(cap.triangles.size());
+    SurfaceMesh mixed = cap;
+    for (int k : {0, 5, 9}) std::swap(mixed.triangles[k][1], mixed.triangles[k][2]);
+    const SurfaceIndex idx(mixed);
+    CHECK(idx.report().components == 1);
+    CHECK(idx.report().closed_components == 0);
+    CHECK(idx.report().triangles_flipped == 3);
+    CHECK(idx.surface().triangles == cap.triangles);
+}
+
 TEST_CASE("signed distance and its gradient") {
     const SurfaceIndex idx(unit_cube());
     CHECK(idx.signed_distance(Point(0.5, 0.5, 0.5)) == doctest::Approx(-0.5));

@@ -17,8 +17,9 @@
 //   3. Outward: a closed patch (no boundary / non-manifold edge, no conflict) is reversed when its signed
 //      volume is negative. An open patch is reversed when the area-weighted generalised winding number of
 //      the patch, sampled at up to 32 of its triangle centroids (the principal value: +1/2 for an outward
-//      nearly closed sheet, -1/2 for an inward one), is negative; when that is inconclusive (|mean| < 1e-3,
-//      e.g. a flat sheet) the orientation that keeps the larger input area unchanged is chosen.
+//      nearly closed sheet, -1/2 for an inward one), is below -1/4; when it is inconclusive (|mean| <= 1/4:
+//      a small or flat patch, e.g. a piece cut off by non-manifold edges, whose own winding number says
+//      nothing about the body) the orientation that keeps the larger input area unchanged is chosen.
 // Nested closed shells are each made outward (positive volume), as specified for hexgen.
 #pragma once
 #include <algorithm>
@@ -206,7 +207,7 @@ inline void repair_orientation(SurfaceMesh& s, std::span<const std::uint8_t> use
                 sc += score[i];
                 ar += area[i];
             }
-            if (std::abs(sc) > 1e-3 * ar) {
+            if (std::abs(sc) > 0.25 * ar) {
                 reverse = sc < 0;
             } else {
                 double kept = 0, changed = 0;
