@@ -3,7 +3,7 @@
 # carries doctest, Eigen and the standard library.
 find_package(doctest REQUIRED)
 
-add_library(hexgen_test_main OBJECT main.cpp)
+add_library(hexgen_test_main OBJECT main.cpp pch.cpp)
 target_link_libraries(hexgen_test_main PRIVATE doctest::doctest hexgen::hexgen)
 target_precompile_headers(hexgen_test_main PRIVATE pch.hpp)
 # main.cpp defines DOCTEST_CONFIG_IMPLEMENT_WITH_MAIN before including doctest: no PCH there.

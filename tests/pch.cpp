@@ -1,0 +1,1 @@
+// Anchor source for the tests precompiled header (main.cpp cannot use it).
