@@ -44,6 +44,7 @@ void write_bench(benchmark::State& state, const char* file, WriteOptions options
     const HexMesh& m = grid();
     options.threads = 0;
     const std::filesystem::path path = std::filesystem::path("/tmp") / file;
+    write_mesh(m, path, options);  // warm-up: page cache, allocator
     std::uint64_t bytes = 0;
     for (auto _ : state) {
         write_mesh(m, path, options);
