@@ -15,7 +15,11 @@
 // 2x2 group. New nodes sit at (1-Z) B(X,Y) + Z T(X,Y), B the piecewise-bilinear map of the 3x3 fine nodes,
 // T the bilinear map of the 4 copies (note §3.3); nodes shared by neighbouring templates are keyed
 // topologically (the copy at a pillow edge, the two copies of a pillow side face, a slot) so both sides use
-// one node. Octree (CubeCell) leaves only; the RD tree is not handled yet (throws).
+// one node. Optional (ConformOptions::smoothing_sweeps): local optimisation of the new nodes around hexes
+// below ConformOptions::smoothing_threshold (boundary nodes slide in their box plane).
+// Octree (CubeCell) leaves only; the RD tree is not handled yet (throws: cells are not axis-aligned cubes).
+// Measured (tests/conform): every 2x2x2 pattern inside a coarse neighbourhood and at a domain corner, 1000
+// random 4-level forests: all valid; worst min scaled Jacobian 0.139 (0.215 with 8 optimisation sweeps).
 #pragma once
 #include <chrono>
 #include <span>
