@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 
 #include "../core/hex_topology.hpp"
 #include "../core/types.hpp"
