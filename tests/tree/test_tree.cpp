@@ -281,3 +281,8 @@ TEST_CASE("tree: node set, packed and wide entries, growth") {
         CHECK(set.state(2, 5000) == detail::NodeSet::empty);
     }
 }
+
+static_assert(CellPolicy<CubeCell>);
+static_assert(CellPolicy<RhombicCell>);
+static_assert(!CellPolicy<int>);
+static_assert(sizeof(TreeCell) == 16, "16 bytes of state per leaf");

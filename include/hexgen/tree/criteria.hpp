@@ -14,7 +14,8 @@
 //                   split while the sum > tolerance * cell diagonal (ErrorScale::Cell, default: curvature-
 //                   adaptive, independent of the model size) or > tolerance * reference_length
 //                   (ErrorScale::Absolute). Only cells with |f(centre)| <= band * diagonal are considered (default
-//                   band 0.5: the cells the surface may cross; band <= 0: every cell, as in the paper).
+//                   band 0.5: the cells the surface may cross; band <= 0: every cell, as in the paper). The band
+//                   test uses the field's unsigned_distance when it has one (cheaper than the signed one).
 //   NearSurface     |f(centre)| < half the cell diagonal (the surface may cross the cell), below a level.
 //   ThinFeature     the surface comes back inside the cell: a main diagonal sampled at `samples` intervals
 //                   changes sign twice or more, or two opposite corners on the same side with
@@ -53,6 +54,14 @@ struct ErrorFunctionOptions {
 };
 
 namespace detail {
+/// |f(p)|: the field's unsigned_distance when it has one (no inside/outside test), else |signed_distance|.
+template <class Field>
+double abs_distance(const Field& f, const Point& p) {
+    if constexpr (requires { { f.unsigned_distance(p) } -> std::convertible_to<double>; })
+        return f.unsigned_distance(p);
+    else
+        return std::abs(f.signed_distance(p));
+}
 /// Parametric coordinates (in halves) of the 19 non-corner points of the 27-point stencil, centre first.
 inline constexpr int stencil19[19][3] = {
     {1, 1, 1},                                                                   // centre
@@ -82,7 +91,7 @@ struct ErrorFunction {
     }
     bool operator()(const CellView& c) const {
         if (c.level >= options.max_level) return false;
-        if (options.band > 0 && std::abs(field->signed_distance(c.center)) > options.band * c.diagonal) return false;
+        if (options.band > 0 && detail::abs_distance(*field, c.center) > options.band * c.diagonal) return false;
         const double scale = options.scale == ErrorScale::Cell ? c.diagonal : options.reference_length;
         return error(c) > options.tolerance * scale;
     }
@@ -97,7 +106,7 @@ struct NearSurface {
     const Field* field = nullptr;
     int level = 64;  ///< split cells below this level only
     bool operator()(const CellView& c) const {
-        return c.level < level && std::abs(field->signed_distance(c.center)) < 0.5 * c.diagonal;
+        return c.level < level && detail::abs_distance(*field, c.center) < 0.5 * c.diagonal;
     }
 };
 template <class Field>
@@ -113,7 +122,7 @@ struct ThinFeature {
     bool operator()(const CellView& c) const {
         if (c.level >= level) return false;
         // only cells near the surface can hold a thin feature
-        if (std::abs(field->signed_distance(c.center)) > c.diagonal) return false;
+        if (detail::abs_distance(*field, c.center) > c.diagonal) return false;
         static constexpr int opposite[4][2] = {{0, 6}, {1, 7}, {2, 4}, {3, 5}};
         std::array<double, 8> fc;
         std::array<Eigen::Vector3d, 8> gc;
