@@ -219,6 +219,14 @@ int main(int argc, char** argv) {
             throw UsageError{"unknown output extension '" + output->extension().string() + "' (use .vtu .vtk .msh .mesh .inp)"};
         if (report_path && lower_ext(*report_path) != ".json") throw UsageError{"--report must name a .json file"};
         if (picture_path && lower_ext(*picture_path) != ".svg") throw UsageError{"--picture must name a .svg file"};
+        for (const auto* p : {&output, &report_path, &picture_path}) {
+            if (!*p) continue;
+            const auto dir = (*p)->parent_path();
+            if (!dir.empty() && !std::filesystem::is_directory(dir)) {
+                std::fprintf(stderr, "hexgen-mesh: error: %s: folder %s does not exist\n", (*p)->string().c_str(), dir.string().c_str());
+                return 1;
+            }
+        }
     } catch (const UsageError& e) {
         std::fprintf(stderr, "hexgen-mesh: %s\n%s", e.message.c_str(), "try 'hexgen-mesh --help'\n");
         return 2;

@@ -301,7 +301,7 @@ BufferLayerResult add_buffer_layers(const HexMesh& core, const Surface& surface,
 struct SnapOptions {
     double tolerance = 0.0;            ///< "on the surface" distance (world); 0: 1e-6 x the mesh's bounding-box diagonal
     double min_scaled_jacobian = 0.05; ///< hexes around a moved vertex must stay above this (or not get worse)
-    int rounds = 3;                    ///< passes over the off-surface vertices. Default 3.
+    int rounds = 6;                    ///< passes over the off-surface vertices. Default 6.
 };
 
 struct SnapReport {
