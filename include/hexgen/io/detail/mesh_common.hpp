@@ -166,8 +166,5 @@ inline ValueGroups boundary_tag_groups(const std::vector<BoundaryQuad>& quads) {
     return value_groups(tags);
 }
 
-/// True when the host is little-endian (binary formats are written in host order where they allow it).
-inline constexpr bool host_little_endian = std::endian::native == std::endian::little;
-
 }  // namespace detail::mesh_io
 HEXGEN_NAMESPACE_END

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "../../core/hex_mesh.hpp"
 #include "mesh_input.hpp"
 
 HEXGEN_NAMESPACE_BEGIN

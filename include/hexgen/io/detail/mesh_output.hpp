@@ -26,6 +26,9 @@
 HEXGEN_NAMESPACE_BEGIN
 namespace detail::mesh_io {
 
+/// True when the host is little-endian (binary formats are written in host order where they allow it).
+inline constexpr bool host_little_endian = std::endian::native == std::endian::little;
+
 /// Byte-swaps a trivially copyable scalar.
 template <class T>
 inline T byteswap_value(T v) {
