@@ -93,7 +93,9 @@ void check_round_trip(const HexMesh& m, const Case& c) {
     CHECK(err <= 1e-12);
     CHECK(r.points == m.points);  // shortest round-trip text and raw binary are both exact
     CHECK(r.hexes == m.hexes);
-    for (const auto& [name, values] : m.cell_attributes) {
+    for (const auto& attribute : m.cell_attributes) {
+        const std::string& name = attribute.first;
+        const std::vector<std::int32_t>& values = attribute.second;
         if (!c.all_attributes && name != "region") continue;
         CAPTURE(name);
         REQUIRE(r.cell_attributes.count(name) == 1);

@@ -41,13 +41,14 @@ struct XmlTag {
 
 /// Parses the next tag at or after cur.pos() (skipping text, comments, <?...?> and <!...>); false at end.
 inline bool next_xml_tag(MeshCursor& cur, const char* limit, XmlTag& tag) {
+    static constexpr std::string_view comment_end = "-->";
     const char* p = cur.pos();
     for (;;) {
         p = static_cast<const char*>(std::memchr(p, '<', static_cast<std::size_t>(limit - p)));
         if (!p) return false;
         if (p + 1 < limit && (p[1] == '?' || p[1] == '!')) {
             const char* close = (p + 3 < limit && p[1] == '!' && p[2] == '-' && p[3] == '-')
-                                    ? std::search(p, limit, "-->", "-->" + 3)
+                                    ? std::search(p, limit, comment_end.begin(), comment_end.end())
                                     : static_cast<const char*>(std::memchr(p, '>', static_cast<std::size_t>(limit - p)));
             if (!close || close >= limit) cur.fail("unterminated XML markup", p);
             p = close + 1;
