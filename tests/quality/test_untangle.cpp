@@ -98,6 +98,6 @@ TEST_CASE("reproject_boundary puts displaced boundary vertices back on the surfa
     HexMesh m = build_buffer_mesh(sphere, 0.2, Point(-1.1, -1.1, -1.1), Point(1.1, 1.1, 1.1), 1);
     const Index v = m.boundary[0].nodes[0];
     m.points[v] *= 1.01;
-    CHECK(reproject_boundary(m, sphere) == 0);
+    CHECK(reproject_boundary(m, sphere, 1, {}, 0.0) == 0);
     CHECK(std::abs(sphere.signed_distance(m.points[v])) < 1e-12);
 }

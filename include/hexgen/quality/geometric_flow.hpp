@@ -15,7 +15,8 @@
 // The move is scaled by `relaxation`; if it would lower the minimum scaled Jacobian of the incident hexes
 // below their current minimum (or, with require_mean_gain, their mean; or push the boundary further than
 // max_deviation from the surface), it is halved (up to 3 times) and otherwise refused. Deterministic on any
-// thread count (colour-by-colour updates); stops after `iterations` sweeps or when nothing moves.
+// thread count (colour-by-colour updates). After the first sweep only vertices that moved or share a hex with
+// one that moved stay active; stops after `iterations` sweeps or when nothing moves.
 #pragma once
 #include <limits>
 #include <type_traits>
@@ -132,7 +133,7 @@ GeometricFlowReport geometric_flow(HexMesh& mesh, const Surface& surface, const 
                 y = p;
             }
             const detail::LocalEval e = ctx.eval(v, y, 40.0);
-            if (e.min >= before.min && (!opt.require_mean_gain || e.mean >= before.mean) &&
+            if (e.min >= before.min && e.inverted <= before.inverted && (!opt.require_mean_gain || e.mean >= before.mean) &&
                 (!check_dev || ctx.surface_deviation(surface, v, y) <= dev_limit)) {
                 mesh.points[v] = y;
                 return true;
@@ -157,6 +158,16 @@ GeometricFlowReport geometric_flow(HexMesh& mesh, const Surface& surface, const 
             r.refused += refused[v];
         }
         if (n == 0) break;
+        // next sweep: only vertices that moved or share a hex with one that moved
+        std::vector<Index> mv;
+        for (Index v : active)
+            if (moved[v]) mv.push_back(v);
+        std::vector<Index> near = detail::dilate(mesh, t, mv), next;
+        std::vector<std::uint8_t> in(mesh.points.size(), 0);
+        for (Index v : active) in[v] = 1;
+        for (Index v : near)
+            if (in[v]) next.push_back(v);
+        active.swap(next);
     }
     for (std::uint8_t b : ever) r.vertices_moved += b;
     return r;

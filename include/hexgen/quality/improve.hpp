@@ -15,8 +15,9 @@
 // report.inverted_remaining > 0 and report.status == ImproveStatus::inverted_remaining.
 // Stopping is by iteration budgets (deterministic: same input and options give the same mesh on any thread
 // count); max_seconds is only a safety net, and report.time_budget_hit says when it fired.
-// Sharp features: boundary vertices where the boundary turns by more than feature_angle_deg (measured on the
-// input) and the caller's `locked` vertices never move.
+// Sharp features: boundary vertices where the surface turns by more than feature_angle_deg (surface normals at
+// the vertex and its boundary quads' centres when the projector has triangle_normal(), else the boundary quads'
+// own normals) and the caller's `locked` vertices never move.
 #pragma once
 #include <chrono>
 #include <limits>
@@ -127,7 +128,7 @@ ImproveReport improve_quality(HexMesh& mesh, const Surface& surface, const Impro
         const detail::SmoothTopology t = detail::build_topology(mesh);
         std::vector<double> q;
         detail::all_hex_quality(mesh, q, opt.threads);
-        const auto sharp = detail::sharp_boundary_vertices(mesh, t, opt.feature_angle_deg, q);
+        const auto sharp = detail::sharp_boundary_vertices_on(mesh, t, surface, opt.feature_angle_deg, q, opt.threads);
         for (std::size_t i = 0; i < locked.size(); ++i) locked[i] |= sharp[i];
     }
 

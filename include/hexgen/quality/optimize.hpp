@@ -24,8 +24,8 @@ HEXGEN_NAMESPACE_BEGIN
 
 struct OptimizeOptions {
     double threshold = 0.65;          ///< hexes below this scaled Jacobian are optimised
-    int max_passes = 12;              ///< worklist passes (iteration budget)
-    int steps_per_visit = 5;          ///< ascent steps per vertex visit
+    int max_passes = 8;               ///< worklist passes (iteration budget)
+    int steps_per_visit = 4;          ///< ascent steps per vertex visit
     double temperature = 40.0;        ///< soft-min sharpness
     double mean_weight = 1.0;         ///< objective = soft minimum + mean_weight x mean SJ of the incident hexes
     double clip = 0.8;                ///< samples above this do not count (a vertex reaching it stops): keeps the

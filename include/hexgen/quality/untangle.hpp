@@ -10,10 +10,11 @@
 // Phases: 0 moves interior vertices only (keeps the surface fit), 1 also boundary vertices along the surface
 // (tangent-plane step + re-projection), 2 (allow_off_surface) lets boundary vertices leave the surface by at
 // most max_offset x the local edge length (reproject_boundary() tries to put them back later); each phase
-// runs only while hexes are still inverted.
-// Method: local soft-min ascent of the nine unnormalised Jacobian samples (divided by the cube of the local
-// edge length) of the incident hexes; each sample is affine in the moving vertex, so the objective is concave
-// and the ascent cannot stall in a false local optimum of one vertex. Vertices are updated colour by colour
+// runs only while hexes are still inverted. All phases run first with the per-hex Jacobian scale, then (if
+// needed) again with the per-vertex one (exactly concave).
+// Method: local soft-min ascent of the nine unnormalised Jacobian samples of the incident hexes (each divided
+// by the cube of its hex's mean edge length); a Jacobian sample is affine in the moving vertex, so the
+// objective is nearly concave and the ascent rarely stalls in a false local optimum of one vertex. Vertices are updated colour by colour
 // (deterministic on any thread count).
 // The report says loudly what is left: inverted_remaining > 0 means the mesh still has inverted hexes.
 #pragma once
@@ -31,7 +32,7 @@ struct UntangleOptions {
     double max_offset = 0.25;         ///< phase 2 bound on the distance off the surface, x local edge length
     double temperature = 40.0;        ///< soft-min sharpness of the local objective
     int steps_per_visit = 8;          ///< ascent steps per vertex visit
-    double clip = 0.05;               ///< Jacobian samples / L^3 above this do not count in the objective (and a
+    double clip = 0.05;               ///< Jacobian samples / l^3 above this do not count in the objective (and a
                                       ///< vertex whose samples all reach it stops): untangling aims at validity
     int threads = 0;                  ///< worker threads (<= 0: all hardware threads); results do not depend on it
     double max_seconds = 60.0;        ///< safety-net time budget (<= 0: none); normal runs stop on the pass budget
@@ -57,10 +58,12 @@ inline bool is_off_surface(const LocalContext& ctx, const Surface& s, Index v, d
 }
 }  // namespace detail
 
-/// Moves boundary vertices that are off the surface back onto it where that creates no inverted hex
-/// (nor lowers the local minimum below 0, when it was positive). Returns how many are still off it.
+/// Moves boundary vertices that are off the surface back onto it (or part of the way: 1, 1/2, 1/4) where the
+/// minimum scaled Jacobian of the incident hexes stays >= min(its current value, floor). Returns how many
+/// are still off it.
 template <class Surface>
-Index reproject_boundary(HexMesh& mesh, const Surface& surface, int threads = 0, const std::vector<std::uint8_t>& locked = {}) {
+Index reproject_boundary(HexMesh& mesh, const Surface& surface, int threads = 0, const std::vector<std::uint8_t>& locked = {},
+                         double floor = 0.2) {
     detail::ensure_boundary(mesh);
     const detail::SmoothTopology t = detail::build_topology(mesh);
     detail::LocalContext ctx{mesh, t};
@@ -81,7 +84,7 @@ Index reproject_boundary(HexMesh& mesh, const Surface& surface, int threads = 0,
                 const Point target = detail::surface_point(surface, x);
                 const Point y = lam == 1.0 ? target : Point(x + lam * (target - x));
                 const double after = ctx.eval(v, y, 40.0).min;
-                if (after > 0.0 || after >= before) {
+                if (after > 0.0 && after >= std::min(before, floor)) {
                     mesh.points[v] = y;
                     return lam == 1.0;
                 }
@@ -144,10 +147,14 @@ UntangleReport untangle(HexMesh& mesh, const Surface& surface, const UntangleOpt
     };
 
     std::vector<Index> off_candidates;
-    // phase 0: boundary vertices fixed (keeps the surface fit); 1: on the surface; 2: off it, bounded
-    const int phases = !has_surface ? 1 : opt.allow_off_surface ? 3 : 2;
+    // phase 0: boundary vertices fixed (keeps the surface fit); 1: on the surface; 2: off it, bounded.
+    // The phases run with the per-hex Jacobian scale, then once more with the per-vertex one if needed.
+    const int surface_phases = !has_surface ? 1 : opt.allow_off_surface ? 3 : 2;
+    const int phases = 2 * surface_phases;
     const std::vector<detail::VertexMode> base_mode = mode;
-    for (int phase = 0; phase < phases && !inverted.empty(); ++phase) {
+    for (int run = 0; run < phases && !inverted.empty(); ++run) {
+        const int phase = run % surface_phases;
+        lp.per_hex_scale = run < surface_phases;
         for (std::size_t i = 0; i < mode.size(); ++i)
             if (base_mode[i] == detail::VertexMode::on_surface)
                 mode[i] = phase == 0 ? detail::VertexMode::fixed : phase == 1 ? detail::VertexMode::on_surface : detail::VertexMode::near_surface;

@@ -246,6 +246,7 @@ struct LocalEval {
     double min = 1.0;   ///< minimum scaled-Jacobian sample over the incident hexes
     double soft = 1.0;  ///< soft minimum (log-sum-exp with the given temperature)
     double mean = 1.0;  ///< mean scaled Jacobian of the incident hexes
+    int inverted = 0;   ///< incident hexes whose minimum sample is <= 0
 };
 
 /// How a vertex may move.
@@ -266,7 +267,10 @@ struct LocalOptParams {
     double max_deviation = std::numeric_limits<double>::infinity();  ///< on_surface: bound of surface_deviation()
     double clip = 1.0;           ///< samples above this do not count in the soft minimum; a vertex whose
                                  ///< local minimum reaches it stops (protects the mean of good hexes)
+    double significant = 1e-3;   ///< a move raising the minimum or the objective by less is applied but not
+                                 ///< reported as a move (neighbours are not re-queued for it)
     double mean_weight = 0.0;    ///< objective = soft minimum + mean_weight x mean scaled Jacobian of the hexes
+    bool per_hex_scale = true;   ///< untangle: Jacobians / (hex's mean edge)^3; false: / (vertex's mean edge)^3
     bool untangle = false;       ///< objective on Jacobians / L^3 (concave per vertex) and steps accepted when the
                                  ///< soft minimum rises; otherwise scaled Jacobians, accepted when the minimum rises
 };
@@ -291,10 +295,13 @@ struct LocalContext {
 
     /// Evaluates vertex v placed at x over its incident hexes.
     /// Samples above `clip` count as `clip` in the soft minimum (not in min / mean). With jac_scale > 0 the
-    /// samples are the unnormalised Jacobians divided by jac_scale (untangling metric) instead of the scaled
-    /// Jacobian ones.
-    LocalEval eval(Index v, const Point& x, double temperature, double clip = 1.0, double jac_scale = 0.0) const {
+    /// samples are the unnormalised Jacobians divided by the cube of each hex's mean edge length (untangling
+    /// metric, nearly affine in the vertex; with per_hex_scale false: divided by jac_scale, exactly affine)
+    /// instead of the scaled Jacobian ones.
+    LocalEval eval(Index v, const Point& x, double temperature, double clip = 1.0, double jac_scale = 0.0,
+                   bool per_hex_scale = true) const {
         double mn = std::numeric_limits<double>::infinity(), s = 0.0, sum = 0.0, truemin = std::numeric_limits<double>::infinity();
+        int inv = 0;
         const double T = temperature;
         for (Index k = t.v2h_offset[v]; k < t.v2h_offset[v + 1]; ++k) {
             const Hex& h = m.hexes[t.v2h[k]];
@@ -309,20 +316,34 @@ struct LocalContext {
                     s += std::exp(-T * (q - mn));
                 }
             };
-            const double hq = jac_scale > 0 ? hex_min_jacobian(P, 1.0 / jac_scale, sink) : hex_min_quality(P, sink);
+            double hq;
+            if (jac_scale > 0 && !per_hex_scale) {
+                hq = hex_min_jacobian(P, 1.0 / jac_scale, sink);
+            } else if (jac_scale > 0) {
+                // per-hex scale: the cube of the hex's mean edge length, so small and large hexes weigh alike
+                double l = 0.0;
+                for (const auto& e : hex_topology::edges) l += (P[e[0]] - P[e[1]]).norm();
+                l /= 12.0;
+                hq = hex_min_jacobian(P, l > 0 ? 1.0 / (l * l * l) : 1.0 / jac_scale, sink);
+            } else {
+                hq = hex_min_quality(P, sink);
+            }
             sum += hq;
             truemin = std::min(truemin, hq);
+            inv += hq <= 0.0;
         }
         LocalEval e;
         if (s == 0.0) return e;
         e.min = truemin;
         e.soft = mn - std::log(s) / T;
         e.mean = sum / static_cast<double>(t.valence(v));
+        e.inverted = inv;
         return e;
     }
 
     /// Largest distance to the surface of the boundary quads at v (with v placed at x), sampled at the quad
-    /// centres and at the midpoints of the quad edges at v: a local one-sided Hausdorff estimate.
+    /// centres and at the midpoint of the edge leaving v (each edge at v is the leaving edge of one quad):
+    /// a local one-sided Hausdorff estimate (the vertices themselves lie on the surface).
     template <class Surface>
     double surface_deviation(const Surface& s, Index v, const Point& x) const {
         double d = 0.0;
@@ -377,9 +398,7 @@ struct LocalContext {
             case VertexMode::free: out = x; return true;
             case VertexMode::on_surface: {
                 out = surface_point(s, x);
-                if ((out - x).norm() > p.max_projection_jump * L) return false;
-                return !(p.max_deviation < std::numeric_limits<double>::infinity()) || surface_deviation(s, v, out) <= p.max_deviation;
-                // (optimize_vertex raises max_deviation to the vertex's current deviation when that is larger)
+                return (out - x).norm() <= p.max_projection_jump * L;
             }
             case VertexMode::near_surface: {
                 out = x;
@@ -396,15 +415,16 @@ struct LocalContext {
     bool optimize_vertex(const Surface& s, Index v, VertexMode mode, const LocalOptParams& params) const {
         if (mode == VertexMode::fixed) return false;
         LocalOptParams p = params;
-        if (mode == VertexMode::on_surface && p.max_deviation < std::numeric_limits<double>::infinity())
-            p.max_deviation = std::max(p.max_deviation, surface_deviation(s, v, m.points[v]));
+        const bool check_dev = mode == VertexMode::on_surface && p.max_deviation < std::numeric_limits<double>::infinity();
+        if (check_dev) p.max_deviation = std::max(p.max_deviation, surface_deviation(s, v, m.points[v]));
         const double L = edge_length(v);
         if (!(L > 0)) return false;
         Point x = m.points[v];
         const double js = p.untangle ? L * L * L : 0.0;
-        LocalEval cur = eval(v, x, p.temperature, p.clip, js);
+        LocalEval cur = eval(v, x, p.temperature, p.clip, js, p.per_hex_scale);
         if (cur.min >= p.clip) return false;
         auto objective = [&](const LocalEval& e) { return e.soft + p.mean_weight * e.mean; };
+        const double start_min = cur.min, start_obj = objective(cur);
         Vec3 n = Vec3::Zero();
         if (mode == VertexMode::on_surface) {
             n = boundary_normal(v);
@@ -413,14 +433,21 @@ struct LocalContext {
         }
         const double h = 1e-4 * L;
         double step = p.initial_step * L;
+        (void)check_dev;
         bool moved = false;
         for (int it = 0; it < p.max_steps; ++it) {
-            Vec3 g;
+            Vec3 g;  // forward differences (3 evaluations); central ones when untangling
+            const double f0 = objective(cur);
             for (int d = 0; d < 3; ++d) {
-                Point a = x, b = x;
+                Point a = x;
                 a[d] += h;
-                b[d] -= h;
-                g[d] = (objective(eval(v, a, p.temperature, p.clip, js)) - objective(eval(v, b, p.temperature, p.clip, js))) / (2 * h);
+                if (p.untangle) {
+                    Point b = x;
+                    b[d] -= h;
+                    g[d] = (objective(eval(v, a, p.temperature, p.clip, js, p.per_hex_scale)) - objective(eval(v, b, p.temperature, p.clip, js, p.per_hex_scale))) / (2 * h);
+                } else {
+                    g[d] = (objective(eval(v, a, p.temperature, p.clip, js, p.per_hex_scale)) - f0) / h;
+                }
             }
             if (mode == VertexMode::on_surface) g -= g.dot(n) * n;
             const double gl = g.norm();
@@ -431,9 +458,13 @@ struct LocalContext {
             for (int ls = 0; ls < p.line_search; ++ls, a *= 0.5) {
                 Point y;
                 if (!place(s, mode, x + a * dir, L, p, y, v)) continue;
-                const LocalEval e = eval(v, y, p.temperature, p.clip, js);
-                if (p.untangle ? e.soft > cur.soft + 1e-12
-                               : (e.min > cur.min + 1e-12 || (e.min >= cur.min && objective(e) > objective(cur) + 1e-12))) {
+                const LocalEval e = eval(v, y, p.temperature, p.clip, js, p.per_hex_scale);
+                const bool better = p.untangle ? e.soft > cur.soft + 1e-12
+                                               : e.inverted <= cur.inverted &&
+                                                     (e.min > cur.min + 1e-12 || (e.min >= cur.min && objective(e) > objective(cur) + 1e-12));
+                // the surface-fit bound is checked last (it costs closest-point queries); optimize_vertex raised it
+                // to the vertex's current deviation when that was larger
+                if (better && (!check_dev || surface_deviation(s, v, y) <= p.max_deviation)) {
                     x = y;
                     cur = e;
                     accepted = true;
@@ -449,8 +480,10 @@ struct LocalContext {
                 if (nn.squaredNorm() > 0) n = nn;
             }
         }
-        if (moved) m.points[v] = x;
-        return moved;
+        if (!moved) return false;
+        m.points[v] = x;
+        // report a move only when it mattered, so worklists drain instead of chasing round-off
+        return p.untangle || cur.min > start_min + p.significant || objective(cur) > start_obj + p.significant;
     }
 };
 
@@ -557,6 +590,41 @@ inline std::vector<std::uint8_t> sharp_boundary_vertices(const HexMesh& m, const
         }
     }
     return sharp;
+}
+
+/// Sharp boundary vertices from the surface when it offers triangle_normal(): the surface normals at the
+/// projections of the vertex and of its boundary quads' centres differ by more than angle_deg. Without a
+/// normal query the mesh-based sharp_boundary_vertices() is used.
+template <class Surface>
+inline std::vector<std::uint8_t> sharp_boundary_vertices_on(const HexMesh& m, const SmoothTopology& t, const Surface& s,
+                                                            double angle_deg, const std::vector<double>& hexq, int threads) {
+    if constexpr (!requires(const Point& p) { s.triangle_normal(s.closest_point(p).triangle); }) {
+        return sharp_boundary_vertices(m, t, angle_deg, hexq);
+    } else {
+        std::vector<std::uint8_t> sharp(m.points.size(), 0);
+        if (angle_deg >= 180.0) return sharp;
+        const double cosmax = std::cos(angle_deg * 3.14159265358979323846 / 180.0);
+        std::vector<Vec3> qn(m.boundary.size());
+        parallel_for(m.boundary.size(), threads, [&](std::size_t k) {
+            const Quad& q = m.boundary[k].nodes;
+            qn[k] = surface_normal(s, Point(0.25 * (m.points[q[0]] + m.points[q[1]] + m.points[q[2]] + m.points[q[3]])));
+        }, 256);
+        parallel_for(m.points.size(), threads, [&](std::size_t i) {
+            const Index v = static_cast<Index>(i);
+            if (!t.on_boundary[v]) return;
+            std::vector<Vec3> ns;
+            ns.push_back(surface_normal(s, m.points[v]));
+            for (Index k = t.v2q_offset[v]; k < t.v2q_offset[v + 1]; ++k) ns.push_back(qn[t.v2q[k]]);
+            for (std::size_t a = 0; a < ns.size() && !sharp[v]; ++a)
+                for (std::size_t b = a + 1; b < ns.size(); ++b)
+                    if (ns[a].squaredNorm() > 0 && ns[b].squaredNorm() > 0 && ns[a].dot(ns[b]) < cosmax) {
+                        sharp[v] = 1;
+                        break;
+                    }
+        }, 256);
+        (void)hexq;
+        return sharp;
+    }
 }
 
 }  // namespace detail
