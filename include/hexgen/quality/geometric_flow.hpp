@@ -14,7 +14,7 @@
 //                        re-projected onto the surface.
 // The move is scaled by `relaxation`; if it would lower the minimum scaled Jacobian of the incident hexes
 // below their current minimum (or, with require_mean_gain, their mean; or push the boundary further than
-// max_deviation from the surface), it is halved (up to 3 times) and otherwise refused. Deterministic on any
+// max_deviation from the surface), it is halved (up to 2 times) and otherwise refused. Deterministic on any
 // thread count (colour-by-colour updates). After the first sweep only vertices that moved or share a hex with
 // one that moved stay active; stops after `iterations` sweeps or when nothing moves.
 #pragma once
@@ -27,7 +27,7 @@
 HEXGEN_NAMESPACE_BEGIN
 
 struct GeometricFlowOptions {
-    int iterations = 8;               ///< sweeps (iteration budget)
+    int iterations = 6;               ///< sweeps (iteration budget)
     double relaxation = 0.8;          ///< fraction of the Laplacian move taken at first
     double active_below = 0.95;       ///< hexes with scaled Jacobian below this make their vertices active
     int active_rings = 1;             ///< rings of neighbours added to the active set
@@ -125,7 +125,7 @@ GeometricFlowReport geometric_flow(HexMesh& mesh, const Surface& surface, const 
         const bool check_dev = bnd && opt.max_deviation < std::numeric_limits<double>::infinity();
         const double dev_limit = check_dev ? std::max(opt.max_deviation, ctx.surface_deviation(surface, v, x)) : 0.0;
         double lam = opt.relaxation;
-        for (int k = 0; k < 4; ++k, lam *= 0.5) {
+        for (int k = 0; k < 3; ++k, lam *= 0.5) {
             Point y = x + lam * d;
             if (bnd) {
                 const Point p = detail::surface_point(surface, y);
