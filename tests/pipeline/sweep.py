@@ -2,6 +2,7 @@
 """Full sweep of hexgen-mesh over the public models (not part of ctest: minutes, not seconds).
 
 usage: sweep.py HEXGEN_MESH DATA_DIR OUT_DIR [extra hexgen-mesh options...]
+(HEXGEN_SWEEP_MODELS=a.obj,b.off runs only those models)
 Writes OUT_DIR/<model>.json reports and prints a table: model, ok, hexes, min/mean SJ, Hausdorff (% of
 the diagonal), topology match, valid, time. Exit status 0 always (it is a measurement)."""
 import json, os, subprocess, sys, time
@@ -12,6 +13,8 @@ closed = ["bunny.obj", "igea.ply", "decimated-max.obj", "armadillo.obj", "spot.o
 dirty = ["elephant-with-holes.off", "pig.stl", "cow.off", "dragon_vrip_res3.ply", "blobby-shuffled.off", "knot2.off"]
 
 exe, data, out = sys.argv[1], sys.argv[2], sys.argv[3]
+if os.environ.get("HEXGEN_SWEEP_MODELS"):  # comma-separated subset, e.g. bunny.obj,sphere.off
+    closed, dirty = os.environ["HEXGEN_SWEEP_MODELS"].split(","), []
 extra = sys.argv[4:]
 os.makedirs(out, exist_ok=True)
 print("| model | ok | hexes | min SJ | mean SJ | Hausdorff % | mean dist % | topology | valid | time s |")

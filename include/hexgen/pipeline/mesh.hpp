@@ -151,6 +151,32 @@ inline RhombicCell make_policy<RhombicCell>(const Box& box, const MeshOptions& o
 }
 }  // namespace detail
 
+/// Surface band criterion: split cells below `level` whose centre is within half the cell diagonal of the
+/// surface (the surface may cross the cell), or inside the surface within half the diagonal + margin.
+/// With level = the finest level and margin a few finest edges, the cells the buffer zone clears and the
+/// cells of the core boundary (and their inner neighbours) are all plain finest cubes: the 2-refinement
+/// transition templates stay deeper inside, away from the projected boundary.
+template <class Field>
+struct SurfaceBand {
+    const Field* field = nullptr;
+    int level = 64;       ///< split cells below this level only
+    double margin = 0.0;  ///< world length added to half the diagonal on the inside
+    bool test(const CellView& c, double abs_d) const {
+        if (c.level >= level) return false;
+        const double half = 0.5 * c.diagonal;
+        if (abs_d < half) return true;
+        if (abs_d >= half + margin) return false;
+        return field->signed_distance(c.center) < 0;
+    }
+    bool operator()(const CellView& c) const { return test(c, std::abs(field->signed_distance(c.center))); }
+    const Field* sample_source() const { return field; }
+    bool needs_samples(const CellView&, double) const { return false; }
+    bool operator()(const CellView& c, const CellSamples& s) const {
+        if (s.field != static_cast<const void*>(field)) return (*this)(c);
+        return test(c, s.centre);
+    }
+};
+
 // ---- stages -------------------------------------------------------------------------------------------------
 
 /// Builds the SurfaceIndex and diagnoses the input; warnings for open / non-manifold / self-intersecting /
@@ -193,10 +219,16 @@ struct IndexStage {
 /// Builds and refines the tree: every cell to min_level, cells the surface may cross to finest-1, and to the
 /// finest level where the error function exceeds error_tol; then strong (vertex) 2:1 balance.
 struct TreeStage {
-    int near_surface_offset = 1;  ///< near-surface cells go to finest level - this (>= 0). Default 1.
+    /// Cells of the surface band go to finest level - this (>= 0). Default 0: the band is uniform at the
+    /// finest level, so the core boundary is made of plain cubes (no transition template gets projected).
+    int near_surface_offset = 0;
+    /// Inner width of the band beyond half the cell diagonal, in finest edges. Default 3 (measured: the
+    /// buffer zone clears up to ~1.5 edges, the core boundary cells and their inner neighbours stay plain).
+    double band_margin = 3.0;
     /// Cells where the surface folds back inside the cell (thin walls, limbs, slots) are refined up to this
-    /// many levels below the finest level, so that the core reaches into thin parts. Default 2 (0: off).
-    int thin_extra_levels = 1;
+    /// many levels below the finest level, so that the core reaches into thin parts. Default 0 (off: it
+    /// would put transition templates back on the core boundary).
+    int thin_extra_levels = 0;
     static const char* name() { return "tree"; }
     static MeshStage completes() { return MeshStage::tree; }
     static bool is_prefix() { return false; }
@@ -229,10 +261,13 @@ struct TreeStage {
         eo.tolerance = s.options.error_tol;
         eo.max_level = level;
         const int near_level = std::max(min_level, level - std::max(0, near_surface_offset));
+        const SurfaceBand<SurfaceIndex> band{&idx, near_level, std::max(0.0, band_margin) * s.report.finest_size};
         if (thin_level > level)
-            tree.refine(any_of(MinLevel{min_level}, near_surface(idx, near_level), error_function(idx, eo), thin_feature(idx, thin_level, 4)));
+            tree.refine(any_of(MinLevel{min_level}, band, error_function(idx, eo), thin_feature(idx, thin_level, 4)));
+        else if (near_level < level)
+            tree.refine(any_of(MinLevel{min_level}, band, error_function(idx, eo)));
         else
-            tree.refine(any_of(MinLevel{min_level}, near_surface(idx, near_level), error_function(idx, eo)));
+            tree.refine(any_of(MinLevel{min_level}, band));
         tree.balance(Connect::Vertex);
         st.cells = tree.num_leaves();
         if (s.options.stop_after == MeshStage::tree) {
