@@ -99,7 +99,7 @@ TEST_CASE("three_refinement: counts on a single cell and propagation on an L") {
     CHECK(p.report.balance_splits >= 2);
 }
 
-TEST_CASE("three_refinement_pillowed: no propagation, one pillow copy per region boundary node") {
+TEST_CASE("three_refinement_pillowed: valid on manifold regions; only the concave step of an L is closed") {
     // the pillow hexes are thin (a quarter of the cell), so the perturbation is kept small
     for (double jitter : {0.0, 0.05}) {
         const HexMesh m = grid_mesh(4, jitter, 3);
@@ -110,7 +110,7 @@ TEST_CASE("three_refinement_pillowed: no propagation, one pillow copy per region
         for (const auto& req : regions) {
             const ConformResult r = three_refinement_pillowed(m, req);
             require_valid(r, "pillowed region of " + std::to_string(req.size()) + " jitter " + std::to_string(jitter));
-            CHECK(r.report.balance_splits == 0);
+            CHECK(r.report.balance_splits == (req.size() == 3 ? 1 : 0));  // the L's notch joins the region
             CHECK(r.report.pillow_nodes > 0);
             const ConformResult q = three_refinement(m, req);
             // the L propagates without a pillow

@@ -15,10 +15,15 @@
 // hexes, 1 for the hexes of a 1:27 split; "transition" = 1 for template hexes; boundary quads computed).
 // ThreeRefinement: mark all 8 nodes of each requested hex; a hex whose marked nodes are none, one corner,
 // one edge, one face or all gets that template (three_refinement_templates.hpp), any other pattern gets all 8
-// nodes marked (propagation, counted in report.balance_splits); iterate to a fixed point.
-// ThreeRefinementPillowed: no propagation; every node on the boundary of the requested region gets a copy
-// (report.pillow_nodes) used by the hexes outside it, placed pillow_distance x the way to the centroid of its
-// outside hexes; a pillow hex joins each boundary quad to its copy, so every transition hex has exactly one
+// nodes marked (propagation, counted in report.balance_splits); iterate to a fixed point. With complete_faces
+// (default) a pattern that lies in one face marks just that face's 4 nodes: the literal "all 8" rule makes
+// any staircase region (a digital sphere) grow without bound -- a face with 3 marked nodes forces the outside
+// cell too -- and filled the whole box in the Fig. 6 setup (79x the elements); face completion stops at the
+// region's box hull.
+// ThreeRefinementPillowed: no propagation except a closure (outside cells at concave steps, edge or corner
+// contacts join the region; counted in report.balance_splits); every node on the boundary of the requested
+// region gets a copy (report.pillow_nodes) used by the region's hexes, placed pillow_distance x the way to the
+// mean centroid of its region hexes (the region shrinks); a pillow hex joins each boundary quad to its copy, so every transition hex has exactly one
 // marked face and gets the face template. (Nodes where the region touches itself only along an edge or a
 // corner get one copy; see the notes in the final report of issue 5 for such regions.)
 // Template nodes are placed by the trilinear map of their coarse hex; nodes on coarse edges and faces are
@@ -51,8 +56,10 @@ inline double three_seconds(std::chrono::steady_clock::time_point t0) {
 }
 
 /// Node marking with propagation: returns the mask of each hex at the fixed point; counts propagated hexes.
+/// complete_faces: a non-template pattern lying in one face marks that face (else all 8 nodes).
 inline std::vector<std::uint8_t> three_marking(const HexMesh& m, std::span<const Index> refine, bool propagate,
-                                               std::int64_t& propagated, int& iterations, int max_iterations) {
+                                               std::int64_t& propagated, int& iterations, int max_iterations,
+                                               bool complete_faces = true) {
     const auto& T = ThreePatternTable::get();
     std::vector<std::uint8_t> marked(m.points.size(), 0), full(m.hexes.size(), 0);
     for (Index h : refine) {
@@ -71,8 +78,16 @@ inline std::vector<std::uint8_t> three_marking(const HexMesh& m, std::span<const
             mask[h] = static_cast<std::uint8_t>(k);
             if (T.kind[k] == ThreeTemplateKind::none) {
                 if (!propagate) throw Error("three_refinement_pillowed: a hex has a non-template pattern after pillowing", ErrorLocation{{}, -1, -1, static_cast<std::int64_t>(h)});
-                for (Index v : m.hexes[h]) marked[v] = 1;
-                mask[h] = 0xFF;
+                // the smallest template pattern containing the marked nodes: one face, else all 8
+                int to = 0xFF;
+                if (complete_faces)
+                    for (const auto& f : hex_topology::faces) {
+                        const int fm = 1 << f[0] | 1 << f[1] | 1 << f[2] | 1 << f[3];
+                        if ((k & ~fm) == 0) to = fm;
+                    }
+                for (int c = 0; c < 8; ++c)
+                    if (to >> c & 1) marked[m.hexes[h][c]] = 1;
+                mask[h] = static_cast<std::uint8_t>(to);
                 changed = true;
             }
         }
@@ -245,12 +260,13 @@ inline HexMesh three_pillow(const HexMesh& m, const std::vector<std::uint8_t>& i
                 out.points.push_back(m.points[v]);
             }
     copies = static_cast<std::int64_t>(out.points.size()) - np;
-    // copy positions: towards the mean centroid of the outside hexes at the node; box planes kept
+    // copy positions: towards the mean centroid of the region hexes at the node (the region side is one
+    // piece at every node after the closure, the outside may not be: thin gaps); box planes kept
     Box domain = m.bounding_box();
     std::vector<Point> acc(static_cast<std::size_t>(copies), Point::Zero());
     std::vector<int> cnt(static_cast<std::size_t>(copies), 0);
     for (Index h = 0; h < m.num_hexes(); ++h) {
-        if (in_region[h]) continue;
+        if (!in_region[h]) continue;
         Point c = Point::Zero();
         for (Index v : m.hexes[h]) c += m.points[v];
         c /= 8.0;
@@ -272,16 +288,16 @@ inline HexMesh three_pillow(const HexMesh& m, const std::vector<std::uint8_t>& i
     region_hexes.clear();
     for (Index h = 0; h < m.num_hexes(); ++h) {
         Hex H = m.hexes[h];
-        if (in_region[h])
+        if (in_region[h]) {
             region_hexes.push_back(h);
-        else
             for (Index& v : H)
                 if (copy[v] != invalid_index) v = copy[v];
+        }
         out.hexes.push_back(H);
     }
     for (const auto& [h, f] : bq) {
-        const Quad q = m.face(h, f);  // outward of the region = seen from the pillow side: the pillow's bottom
-        out.hexes.push_back({q[0], q[1], q[2], q[3], copy[q[0]], copy[q[1]], copy[q[2]], copy[q[3]]});
+        const Quad q = m.face(h, f);  // outward of the region: the pillow's bottom is its copy, its top the face
+        out.hexes.push_back({copy[q[0]], copy[q[1]], copy[q[2]], copy[q[3]], q[0], q[1], q[2], q[3]});
     }
     return out;
 }
@@ -289,14 +305,15 @@ inline HexMesh three_pillow(const HexMesh& m, const std::vector<std::uint8_t>& i
 }  // namespace detail
 
 /// Node-marking 3-refinement with propagation of the cells `refine` of a conforming hex mesh.
-inline ConformResult three_refinement(const HexMesh& mesh, std::span<const Index> refine, const ConformOptions& opt = {}) {
+inline ConformResult three_refinement(const HexMesh& mesh, std::span<const Index> refine, const ConformOptions& opt = {},
+                                      bool complete_faces = true) {
     const auto t_all = std::chrono::steady_clock::now();
     ConformResult r;
     ConformReport& rep = r.report;
     rep.policy = "three_refinement";
     rep.requested_splits = static_cast<std::int64_t>(refine.size());
     auto t0 = std::chrono::steady_clock::now();
-    const auto mask = detail::three_marking(mesh, refine, true, rep.balance_splits, rep.iterations, opt.max_iterations);
+    const auto mask = detail::three_marking(mesh, refine, true, rep.balance_splits, rep.iterations, opt.max_iterations, complete_faces);
     rep.time_prepare_s = detail::three_seconds(t0);
     t0 = std::chrono::steady_clock::now();
     r.mesh = detail::three_apply_templates(mesh, mask, rep);
@@ -321,11 +338,38 @@ inline ConformResult three_refinement_pillowed(const HexMesh& mesh, std::span<co
         in[h] = 1;
     }
     auto t0 = std::chrono::steady_clock::now();
+    // closure: an outside cell whose region-node pattern is neither a template nor inside one face (a
+    // concave step, an edge or corner contact) joins the region, so the region boundary can be pillowed
+    {
+        const auto& T = detail::ThreePatternTable::get();
+        std::vector<std::uint8_t> mk(mesh.points.size(), 0);
+        for (std::size_t h = 0; h < in.size(); ++h)
+            if (in[h])
+                for (Index v : mesh.hexes[h]) mk[v] = 1;
+        for (bool changed = true; changed;) {
+            changed = false;
+            for (std::size_t h = 0; h < in.size(); ++h) {
+                if (in[h]) continue;
+                int k = 0;
+                for (int c = 0; c < 8; ++c) k |= mk[mesh.hexes[h][c]] << c;
+                if (T.kind[k] != detail::ThreeTemplateKind::none) continue;
+                bool in_face = false;
+                for (const auto& f : hex_topology::faces)
+                    in_face = in_face || (k & ~(1 << f[0] | 1 << f[1] | 1 << f[2] | 1 << f[3])) == 0;
+                if (in_face) continue;
+                in[h] = 1;
+                ++rep.balance_splits;
+                for (Index v : mesh.hexes[h]) mk[v] = 1;
+                changed = true;
+            }
+        }
+    }
     std::vector<Index> region;
     HexMesh pillowed = detail::three_pillow(mesh, in, opt.pillow_distance, region, rep.pillow_nodes);
     rep.time_pillow_s = detail::three_seconds(t0);
     t0 = std::chrono::steady_clock::now();
-    const auto mask = detail::three_marking(pillowed, region, false, rep.balance_splits, rep.iterations, opt.max_iterations);
+    std::int64_t none = 0;
+    const auto mask = detail::three_marking(pillowed, region, false, none, rep.iterations, opt.max_iterations);
     rep.time_prepare_s = detail::three_seconds(t0);
     t0 = std::chrono::steady_clock::now();
     r.mesh = detail::three_apply_templates(pillowed, mask, rep);
@@ -364,10 +408,11 @@ HexMesh three_leaf_hexmesh(const TreeT& tree, std::span<const std::int32_t> hand
 }  // namespace detail
 
 template <class TreeT>
-ConformResult conform_three_refinement(const TreeT& tree, std::span<const std::int32_t> refine_once, const ConformOptions& opt = {}) {
+ConformResult conform_three_refinement(const TreeT& tree, std::span<const std::int32_t> refine_once, const ConformOptions& opt = {},
+                                       bool complete_faces = true) {
     std::vector<Index> cells;
     const HexMesh m = detail::three_leaf_hexmesh(tree, refine_once, cells);
-    return three_refinement(m, cells, opt);
+    return three_refinement(m, cells, opt, complete_faces);
 }
 template <class TreeT>
 ConformResult conform_three_refinement_pillowed(const TreeT& tree, std::span<const std::int32_t> refine_once, const ConformOptions& opt = {}) {

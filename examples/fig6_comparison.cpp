@@ -1,0 +1,33 @@
+// fig6_comparison: the paper's Fig. 6 table on decimated-max.obj (or a given closed surface): a uniform
+// octree, the eyes and the nose refined once, conformed by 2-refinement + pillowing, 3-refinement and
+// 3-refinement + pillowing (conform/three_refinement_comparison.hpp documents the counting).
+// Usage: fig6_comparison [surface.obj] [cell_edge=9.15] [threads=1]
+// (cell edge 9.15 gives about 7,500 leaves inside the head; a fourth row shows the literal all-8 rule.)
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+
+#include <hexgen/conform/three_refinement_comparison.hpp>
+#include <hexgen/io/read_surface.hpp>
+
+int main(int argc, char** argv) {
+    try {
+        const std::string path = argc > 1 ? argv[1] : std::string(HEXGEN_DATA_DIR) + "/decimated-max.obj";
+        const double edge = argc > 2 ? std::atof(argv[2]) : 9.15;
+        const int threads = argc > 3 ? std::atoi(argv[3]) : 1;
+        const hexgen::SurfaceMesh s = hexgen::read_surface(path);
+        const auto res = hexgen::refinement_comparison(s, edge, hexgen::max_planck_face_regions(), threads, true);
+        std::printf("initial head mesh: %lld hexes, %lld vertices (uniform tree of %lld leaves, cell edge %g)\n",
+                    (long long)res.initial_hexes, (long long)res.initial_vertices, (long long)res.tree_leaves, edge);
+        std::printf("| scheme | vertices | hexes | ratio | refined requested | refined propagated | min SJ | mean SJ | valid | time s |\n");
+        std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
+        for (const auto& r : res.rows)
+            std::printf("| %s | %lld | %lld | %.2f | %lld | %lld | %.3f | %.3f | %s | %.3f |\n", r.scheme.c_str(), (long long)r.vertices,
+                        (long long)r.hexes, r.ratio, (long long)r.requested, (long long)r.propagated, r.min_sj, r.mean_sj,
+                        r.valid ? "yes" : "NO", r.seconds);
+        return 0;
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "fig6_comparison: %s\n", e.what());
+        return 1;
+    }
+}
