@@ -1,9 +1,12 @@
 // Tree benchmarks, templated over both cell policies (CubeCell octree, RhombicCell RD tree):
-//   BM_RefineBalance   error-function refinement + strong balance on bunny.obj / armadillo.obj at rising levels
+//   BM_RefineBalance   error-function refinement + strong balance on bunny.obj / armadillo.obj at rising levels;
+//                      counters: refine_s (refine alone), the tree's distance queries (Tree::last_refine_stats:
+//                      centre_q unsigned at cell centres, stencil_q signed at new stencil points, sign_q sign only)
 //   BM_Balance         balance alone on a large unbalanced tree (analytic refinement), leaves/s
 //   BM_IsBalanced      the public predicate on the balanced tree
 //   BM_DistanceShare   single-threaded error-function refinement on bunny.obj with a timing field wrapper:
-//                      counter distance_share = time inside distance queries / refinement time
+//                      counter distance_share = time inside distance queries / refinement time; the wrapper has
+//                      no batch calls, so this measures the cache (point queries) without the batch speed-up
 // Run: ./bench/bench_tree --benchmark_counters_tabular=true
 #include <benchmark/benchmark.h>
 
@@ -61,14 +64,24 @@ void BM_RefineBalance(benchmark::State& state, const char* name) {
     }
     const int level = static_cast<int>(state.range(0)) + level_offset<P>();
     std::size_t leaves = 0;
+    RefineStats st;
+    double refine_s = 0;
     for (auto _ : state) {
         Tree<P> tree(policy_for<P>(index->bounding_box()), TreeOptions{.max_level = level, .max_cells = 50'000'000});
+        const auto t0 = std::chrono::steady_clock::now();
         tree.refine(error_function(*index, {.tolerance = 0.02}));
+        refine_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        st = tree.last_refine_stats();
         tree.balance();
         leaves = tree.num_leaves();
         benchmark::DoNotOptimize(leaves);
     }
     state.counters["leaves"] = static_cast<double>(leaves);
+    state.counters["refine_s"] = refine_s / static_cast<double>(state.iterations());
+    state.counters["queries"] = static_cast<double>(st.unsigned_queries + st.signed_queries + st.sign_queries);
+    state.counters["centre_q"] = static_cast<double>(st.unsigned_queries);
+    state.counters["stencil_q"] = static_cast<double>(st.signed_queries);
+    state.counters["sign_q"] = static_cast<double>(st.sign_queries);
     state.counters["leaves/s"] = benchmark::Counter(static_cast<double>(leaves) * state.iterations(), benchmark::Counter::kIsRate);
     state.SetComplexityN(static_cast<std::int64_t>(leaves));
 }

@@ -24,11 +24,19 @@
 //   InBox / InSphere  the cell's bounding box meets the region, below the region's level.
 //   SizeField       cell size > size(centre) for a user callable point -> target edge length.
 // Any callable with the signature is a criterion too (concept Criterion in cell_view.hpp).
+//
+// Sampled evaluation: ErrorFunction, NearSurface, ThinFeature and any_of / all_of of them model
+// SampledCriterion (cell_view.hpp): Tree::refine evaluates |f(centre)| of every candidate and, for the cells
+// whose needs_samples() says so (ErrorFunction: inside the band), the 27 stencil values, as cached batches, and
+// passes them as CellSamples; the criteria then make no point queries of their own (ErrorFunction needs the
+// gradient norm too: 1 for fields with unit_gradient_field<F> true, such as SurfaceIndex, else the tree
+// evaluates it with the value). Called as c(view) they query the field themselves, as before.
 #pragma once
 #include <algorithm>
 #include <cmath>
 #include <memory>
 #include <tuple>
+#include <type_traits>
 #include <utility>
 
 #include "../core/types.hpp"
@@ -89,11 +97,36 @@ struct ErrorFunction {
         }
         return sum;
     }
+    /// The error sum from tree-evaluated samples (s.full).
+    double error(const CellView& c, const CellSamples& s) const {
+        const std::array<double, 8> fc = s.corner_values();
+        double sum = 0;
+        for (const auto& st : detail::stencil19) {
+            const double u = 0.5 * st[0], v = 0.5 * st[1], w = 0.5 * st[2];
+            const int q = CellSamples::index(st[0], st[1], st[2]);
+            const double f = s.value[q];
+            const double gn = std::max(s.grad_norm[q], 1e-12);
+            sum += std::abs(CellView::interpolate(fc, u, v, w) - f) / gn;
+        }
+        return sum;
+    }
     bool operator()(const CellView& c) const {
         if (c.level >= options.max_level) return false;
         if (options.band > 0 && detail::abs_distance(*field, c.center) > options.band * c.diagonal) return false;
         const double scale = options.scale == ErrorScale::Cell ? c.diagonal : options.reference_length;
         return error(c) > options.tolerance * scale;
+    }
+    // SampledCriterion
+    const Field* sample_source() const { return field; }
+    bool needs_samples(const CellView& c, double abs_centre) const {
+        return c.level < options.max_level && (options.band <= 0 || abs_centre <= options.band * c.diagonal);
+    }
+    bool operator()(const CellView& c, const CellSamples& s) const {
+        if (s.field != static_cast<const void*>(field)) return (*this)(c);
+        if (c.level >= options.max_level) return false;
+        if (options.band > 0 && s.centre > options.band * c.diagonal) return false;
+        const double scale = options.scale == ErrorScale::Cell ? c.diagonal : options.reference_length;
+        return (s.full ? error(c, s) : error(c)) > options.tolerance * scale;
     }
 };
 template <class Field>
@@ -107,6 +140,13 @@ struct NearSurface {
     int level = 64;  ///< split cells below this level only
     bool operator()(const CellView& c) const {
         return c.level < level && detail::abs_distance(*field, c.center) < 0.5 * c.diagonal;
+    }
+    // SampledCriterion: uses |f(centre)| only
+    const Field* sample_source() const { return field; }
+    bool needs_samples(const CellView&, double) const { return false; }
+    bool operator()(const CellView& c, const CellSamples& s) const {
+        if (s.field != static_cast<const void*>(field)) return (*this)(c);
+        return c.level < level && s.centre < 0.5 * c.diagonal;
     }
 };
 template <class Field>
@@ -123,6 +163,18 @@ struct ThinFeature {
         if (c.level >= level) return false;
         // only cells near the surface can hold a thin feature
         if (detail::abs_distance(*field, c.center) > c.diagonal) return false;
+        return near_cell(c);
+    }
+    // SampledCriterion: the tree's |f(centre)| replaces the early-out query; the diagonal tests query the field
+    const Field* sample_source() const { return field; }
+    bool needs_samples(const CellView&, double) const { return false; }
+    bool operator()(const CellView& c, const CellSamples& s) const {
+        if (s.field != static_cast<const void*>(field)) return (*this)(c);
+        if (c.level >= level || s.centre > c.diagonal) return false;
+        return near_cell(c);
+    }
+    /// The test after the band early-out.
+    bool near_cell(const CellView& c) const {
         static constexpr int opposite[4][2] = {{0, 6}, {1, 7}, {2, 4}, {3, 5}};
         std::array<double, 8> fc;
         std::array<Eigen::Vector3d, 8> gc;
@@ -200,20 +252,77 @@ SizeField<SizeFn> size_field(SizeFn f) {
     return SizeField<SizeFn>{std::move(f)};
 }
 
-/// True if any criterion says split (short-circuit, left to right).
+namespace detail {
+template <class C>
+concept HasSampleSource = requires(const C& c) { c.sample_source(); };
+/// sample_source() of the first part that has one.
+template <std::size_t I, class Tuple>
+auto first_sample_source(const Tuple& t) {
+    using P = std::tuple_element_t<I, Tuple>;
+    if constexpr (HasSampleSource<P>)
+        return std::get<I>(t).sample_source();
+    else
+        return first_sample_source<I + 1>(t);
+}
+template <class P>
+bool part_needs_samples(const P& p, const CellView& v, double d, const void* source) {
+    if constexpr (SampledCriterion<P>)
+        return static_cast<const void*>(p.sample_source()) == source && p.needs_samples(v, d);
+    else
+        return false;
+}
+template <class P>
+bool part_eval(const P& p, const CellView& v, const CellSamples& s) {
+    if constexpr (SampledCriterion<P>)
+        return static_cast<bool>(p(v, s));
+    else
+        return static_cast<bool>(p(v));
+}
+}  // namespace detail
+
+/// True if any criterion says split (short-circuit, left to right). Sampled if any part is (the first
+/// sampled part's field is the one the tree samples).
 template <class... Cs>
 struct AnyOf {
     std::tuple<Cs...> parts;
     bool operator()(const CellView& c) const {
         return std::apply([&](const auto&... p) { return (static_cast<bool>(p(c)) || ...); }, parts);
     }
+    auto sample_source() const
+        requires(detail::HasSampleSource<Cs> || ...)
+    {
+        return detail::first_sample_source<0>(parts);
+    }
+    bool needs_samples(const CellView& c, double d) const
+        requires(detail::HasSampleSource<Cs> || ...)
+    {
+        const void* src = sample_source();
+        return std::apply([&](const auto&... p) { return (detail::part_needs_samples(p, c, d, src) || ...); }, parts);
+    }
+    bool operator()(const CellView& c, const CellSamples& s) const {
+        return std::apply([&](const auto&... p) { return (detail::part_eval(p, c, s) || ...); }, parts);
+    }
 };
-/// True if every criterion says split (short-circuit, left to right).
+/// True if every criterion says split (short-circuit, left to right). Sampled if any part is.
 template <class... Cs>
 struct AllOf {
     std::tuple<Cs...> parts;
     bool operator()(const CellView& c) const {
         return std::apply([&](const auto&... p) { return (static_cast<bool>(p(c)) && ...); }, parts);
+    }
+    auto sample_source() const
+        requires(detail::HasSampleSource<Cs> || ...)
+    {
+        return detail::first_sample_source<0>(parts);
+    }
+    bool needs_samples(const CellView& c, double d) const
+        requires(detail::HasSampleSource<Cs> || ...)
+    {
+        const void* src = sample_source();
+        return std::apply([&](const auto&... p) { return (detail::part_needs_samples(p, c, d, src) || ...); }, parts);
+    }
+    bool operator()(const CellView& c, const CellSamples& s) const {
+        return std::apply([&](const auto&... p) { return (detail::part_eval(p, c, s) && ...); }, parts);
     }
 };
 template <class... Cs>

@@ -41,6 +41,7 @@
 #include "../core/types.hpp"
 #include "cell_policy.hpp"
 #include "cell_view.hpp"
+#include "detail/field_batch.hpp"
 #include "detail/morton.hpp"
 #include "leaf_mesh.hpp"
 
@@ -55,6 +56,16 @@ struct TreeOptions {
     std::size_t max_cells = 20'000'000;  ///< leaf budget: growing past it throws hexgen::Error; default 2e7
     Progress progress{};                 ///< progress / cancel callback; default none
     int threads = 0;                     ///< threads for criterion evaluation (<= 0: all hardware threads)
+};
+
+/// Counters of one Tree::refine call.
+struct RefineStats {
+    std::size_t evaluated = 0;         ///< criterion evaluations (candidates below max_level)
+    std::size_t sampled = 0;           ///< cells given the 27-point stencil values
+    std::size_t unsigned_queries = 0;  ///< unsigned distance queries the tree made (cell centres)
+    std::size_t signed_queries = 0;    ///< signed distance queries the tree made (new stencil points)
+    std::size_t sign_queries = 0;      ///< sign-only queries (stencil points whose |f| was already known)
+    std::size_t cache_hits = 0;        ///< stencil points whose signed value was already known
 };
 
 /// One leaf of the linear tree: root index, level, Morton code of its anchor (local corner 0) at full depth.
@@ -350,35 +361,202 @@ public:
     /// Refines with a criterion until no leaf below TreeOptions::max_level satisfies it. Level by level: the
     /// criterion is evaluated on the current candidates in parallel (TreeOptions::threads, deterministic),
     /// the marked ones split, and their children become the next candidates. Returns the number of splits.
+    ///
+    /// A SampledCriterion (cell_view.hpp; ErrorFunction, NearSurface, ThinFeature, any_of / all_of of them) gets
+    /// its distance values from the tree: per level, |f(centre)| of every candidate, then the 27 stencil values
+    /// of the candidates whose needs_samples() is true, each distinct lattice point evaluated once per refine()
+    /// (a parent's 27 points are its children's corners) and each level's new points as one batch of the
+    /// field (detail/field_batch.hpp: SurfaceIndex::closest_points / signed_distances on TreeOptions::threads).
+    /// Results do not depend on the thread count. last_refine_stats() counts the queries.
     template <class C>
         requires Criterion<C>
     std::size_t refine(const C& criterion) {
+        stats_ = RefineStats{};
+        if constexpr (SampledCriterion<C>) {
+            if (criterion.sample_source() != nullptr) return refine_sampled(criterion, *criterion.sample_source());
+        }
+        return refine_levels([&](std::span<const std::int32_t> cand, std::vector<std::uint8_t>& m) {
+            parallel_for(cand.size(), options_.threads, [&](std::size_t i) {
+                const TreeCell& c = cells_[cand[i]];
+                if (c.level >= options_.max_level) return;
+                m[i] = criterion(view(c)) ? 1 : 0;
+            }, 64);
+            for (std::size_t i = 0; i < cand.size(); ++i) stats_.evaluated += cells_[cand[i]].level < options_.max_level;
+        });
+    }
+
+    /// Counters of the last refine() (distance queries are the tree's own, for sampled criteria).
+    const RefineStats& last_refine_stats() const { return stats_; }
+
+private:
+    /// The level loop of refine(): mark(candidates, marks) fills marks (1 = split) for the current candidates.
+    template <class Mark>
+    std::size_t refine_levels(Mark&& mark) {
         std::vector<std::int32_t> cand(cells_.size());
         for (std::size_t i = 0; i < cand.size(); ++i) cand[i] = static_cast<std::int32_t>(i);
         std::size_t splits = 0;
         options_.progress.report("tree.refine", 0.0);
         while (!cand.empty()) {
             std::vector<std::uint8_t> m(cand.size(), 0);
-            parallel_for(cand.size(), options_.threads, [&](std::size_t i) {
-                const TreeCell& c = cells_[cand[i]];
-                if (c.level >= options_.max_level) return;
-                m[i] = criterion(view(c)) ? 1 : 0;
-            }, 64);
-            std::vector<std::uint8_t> mark(cells_.size(), 0);
+            mark(std::span<const std::int32_t>(cand), m);
+            std::vector<std::uint8_t> split_mark(cells_.size(), 0);
             std::size_t count = 0;
             for (std::size_t i = 0; i < cand.size(); ++i)
                 if (m[i]) {
-                    mark[cand[i]] = 1;
+                    split_mark[cand[i]] = 1;
                     ++count;
                 }
             if (count == 0) break;
             splits += count;
-            split_marked(mark, &cand);
+            split_marked(split_mark, &cand);
             options_.progress.report("tree.refine", std::min(1.0, double(max_level_) / std::max(1, options_.max_level)));
         }
         options_.progress.report("tree.refine", 1.0);
         return splits;
     }
+
+    /// refine() for a SampledCriterion: cached, batched distance samples (see refine()).
+    template <class C, class Field>
+    std::size_t refine_sampled(const C& criterion, const Field& field) {
+        const void* source = static_cast<const void*>(&field);
+        // value cache by exact global key; state: 0 unknown, 1 |f| known, 2 f known, 3/4 queued for 1/2
+        detail::KeyIndex keys(std::size_t{1} << 14);
+        constexpr bool unit = unit_gradient_field<Field>::value;
+        std::vector<double> val, gnorm, gtmp;  // gnorm: |grad f| (fields without unit gradient only)
+        std::vector<std::uint8_t> state;
+        auto slot_of = [&](std::int32_t root, const Local& k) {
+            bool inserted = false;
+            const std::int32_t s = keys.find_or_insert(global_key(root, k), static_cast<std::int32_t>(val.size()), inserted);
+            if (inserted) {
+                val.push_back(0.0);
+                state.push_back(0);
+                if constexpr (!unit) gnorm.push_back(1.0);
+            }
+            return s;
+        };
+        std::vector<Point> pts, sign_pts;
+        std::vector<std::int32_t> ids, sign_ids, centre, stencil, first;
+        std::vector<double> tmp;
+        std::vector<std::uint8_t> need;
+        const int threads = options_.threads;
+        return refine_levels([&](std::span<const std::int32_t> cand, std::vector<std::uint8_t>& m) {
+            const std::size_t n = cand.size();
+            // 1. |f| at the centres
+            centre.assign(n, -1);
+            pts.clear();
+            ids.clear();
+            for (std::size_t i = 0; i < n; ++i) {
+                const TreeCell& c = cells_[cand[i]];
+                if (c.level >= options_.max_level) continue;
+                const Local a = anchor(c);
+                const std::int64_t h = edge(c.level) / 2;
+                const Local k{a[0] + h, a[1] + h, a[2] + h};
+                const std::int32_t s = slot_of(c.root, k);
+                centre[i] = s;
+                if (state[s] == 0) {
+                    state[s] = 3;
+                    ids.push_back(s);
+                    pts.push_back(world(c.root, k));
+                }
+            }
+            tmp.resize(pts.size());
+            detail::batch_unsigned(field, std::span<const Point>(pts), std::span<double>(tmp), threads);
+            for (std::size_t j = 0; j < ids.size(); ++j) {
+                val[ids[j]] = tmp[j];
+                state[ids[j]] = 1;
+            }
+            stats_.unsigned_queries += pts.size();
+            // 2. which cells need the 27-point stencil
+            need.assign(n, 0);
+            parallel_for(n, threads, [&](std::size_t i) {
+                if (centre[i] < 0) return;
+                need[i] = criterion.needs_samples(view(cells_[cand[i]]), std::abs(val[centre[i]])) ? 1 : 0;
+            }, 256);
+            // 3. the stencil slots; new points queued for a signed query, known |f| for the sign only
+            first.assign(n, -1);
+            stencil.clear();
+            pts.clear();
+            ids.clear();
+            sign_pts.clear();
+            sign_ids.clear();
+            for (std::size_t i = 0; i < n; ++i) {
+                if (!need[i]) continue;
+                const TreeCell& c = cells_[cand[i]];
+                const Local a = anchor(c);
+                const std::int64_t h = edge(c.level) / 2;
+                first[i] = static_cast<std::int32_t>(stencil.size());
+                for (int kz = 0; kz < 3; ++kz)
+                    for (int ky = 0; ky < 3; ++ky)
+                        for (int kx = 0; kx < 3; ++kx) {
+                            const Local k{a[0] + kx * h, a[1] + ky * h, a[2] + kz * h};
+                            const std::int32_t s = slot_of(c.root, k);
+                            stencil.push_back(s);
+                            if (state[s] == 0) {
+                                state[s] = 4;
+                                ids.push_back(s);
+                                pts.push_back(world(c.root, k));
+                            } else if (state[s] == 1) {
+                                state[s] = 4;
+                                sign_ids.push_back(s);
+                                sign_pts.push_back(world(c.root, k));
+                            } else {
+                                ++stats_.cache_hits;
+                            }
+                        }
+                ++stats_.sampled;
+            }
+            if constexpr (!unit) {
+                // the gradient norm is needed too: points with a known |f| are queried again, with gradient
+                for (std::size_t j = 0; j < sign_ids.size(); ++j) {
+                    ids.push_back(sign_ids[j]);
+                    pts.push_back(sign_pts[j]);
+                }
+                sign_ids.clear();
+                sign_pts.clear();
+            }
+            tmp.resize(pts.size());
+            if constexpr (unit) {
+                detail::batch_signed(field, std::span<const Point>(pts), std::span<double>(tmp), threads);
+            } else {
+                gtmp.resize(pts.size());
+                detail::batch_signed_gradient(field, std::span<const Point>(pts), std::span<double>(tmp),
+                                              std::span<double>(gtmp), threads);
+                for (std::size_t j = 0; j < ids.size(); ++j) gnorm[ids[j]] = gtmp[j];
+            }
+            for (std::size_t j = 0; j < ids.size(); ++j) {
+                val[ids[j]] = tmp[j];
+                state[ids[j]] = 2;
+            }
+            tmp.resize(sign_ids.size());
+            for (std::size_t j = 0; j < sign_ids.size(); ++j) tmp[j] = val[sign_ids[j]];
+            detail::batch_sign(field, std::span<const Point>(sign_pts), std::span<double>(tmp), threads);
+            for (std::size_t j = 0; j < sign_ids.size(); ++j) {
+                val[sign_ids[j]] = tmp[j];
+                state[sign_ids[j]] = 2;
+            }
+            stats_.signed_queries += pts.size();
+            stats_.sign_queries += sign_pts.size();
+            // 4. the decisions
+            parallel_for(n, threads, [&](std::size_t i) {
+                if (centre[i] < 0) return;
+                CellSamples s;
+                s.field = source;
+                s.centre = std::abs(val[centre[i]]);
+                if (need[i]) {
+                    s.full = true;
+                    for (int q = 0; q < 27; ++q) {
+                        const std::int32_t k = stencil[first[i] + q];
+                        s.value[q] = val[k];
+                        s.grad_norm[q] = unit ? 1.0 : gnorm[k];
+                    }
+                }
+                m[i] = criterion(view(cells_[cand[i]]), s) ? 1 : 0;
+            }, 64);
+            for (std::size_t i = 0; i < n; ++i) stats_.evaluated += centre[i] >= 0;
+        });
+    }
+
+public:
 
     /// Splits every leaf until all leaves are at least at `level` (<= max_level).
     void refine_uniform(int level) {
@@ -683,6 +861,7 @@ private:
     std::vector<TreeCell> cells_;
     std::vector<std::size_t> root_begin_;
     int max_level_ = 0;
+    RefineStats stats_{};
 };
 
 /// Public balance predicate (see Tree::is_balanced).
