@@ -17,7 +17,8 @@
 // topologically (the copy at a pillow edge, the two copies of a pillow side face, a slot) so both sides use
 // one node. Optional (ConformOptions::smoothing_sweeps): local optimisation of the new nodes around hexes
 // below ConformOptions::smoothing_threshold (boundary nodes slide in their box plane).
-// Octree (CubeCell) leaves only; the RD tree is not handled yet (throws: cells are not axis-aligned cubes).
+// Octree (CubeCell) leaves take the axis-pattern path below; any other parallelepiped tree (RhombicCell) takes the
+// topological + geometric path of two_refinement_generic.hpp (chosen at run time: leaves not axis cubes).
 // Measured (tests/conform): every 2x2x2 pattern inside a coarse neighbourhood and at a domain corner, 1000
 // random 4-level forests: all valid; worst min scaled Jacobian 0.139 (0.215 with 8 optimisation sweeps).
 #pragma once
@@ -29,6 +30,7 @@
 #include "conform.hpp"
 #include "pairing.hpp"
 #include "pillow.hpp"
+#include "two_refinement_generic.hpp"
 #include "two_refinement_template.hpp"
 
 HEXGEN_NAMESPACE_BEGIN
@@ -143,6 +145,24 @@ inline void optimise_new_nodes(HexMesh& mesh, Index first_new, const Box& domain
             }
         }
     }
+}
+
+/// Min / mean scaled Jacobian and inverted count of the output into the report.
+inline void fill_quality(const HexMesh& mesh, const ConformOptions& opt, ConformReport& rep) {
+    const auto t0 = std::chrono::steady_clock::now();
+    std::vector<double> sj(mesh.hexes.size());
+    parallel_for(sj.size(), opt.threads, [&](std::size_t i) { sj[i] = scaled_jacobian(mesh.corners(static_cast<Index>(i))); });
+    double mn = 1.0, sum = 0.0;
+    std::int64_t bad = 0;
+    for (double q : sj) {
+        mn = std::min(mn, q);
+        sum += q;
+        bad += q <= 0.0;
+    }
+    rep.min_scaled_jacobian = sj.empty() ? 0.0 : mn;
+    rep.mean_scaled_jacobian = sj.empty() ? 0.0 : sum / static_cast<double>(sj.size());
+    rep.inverted_hexes = bad;
+    rep.time_quality_s += seconds_since(t0);
 }
 
 }  // namespace detail
@@ -322,10 +342,48 @@ struct TwoRefinement {
             counter += static_cast<std::int64_t>(cells.size());
         };
         balance();
+        bool generic = false;
         for (int it = 0;; ++it) {
             if (it >= opt.max_iterations)
                 throw Error("conform_two_refinement: no fixed point of pairing / pillowability after " + std::to_string(it) + " rounds");
             LeafMesh lm = tree.leaf_mesh();
+            if (it == 0) generic = !detail::is_axis_cube_mesh(lm);
+            if (generic) {
+                // parallelepiped (RD) tree: topological + geometric rules of two_refinement_generic.hpp
+                const detail::ParentGroups G(lm);
+                std::vector<Index> s = detail::generic_sibling_splits(lm, G);
+                if (!s.empty()) {
+                    split(lm, s, rep.pairing_splits);
+                    balance();
+                    ++rep.iterations;
+                    continue;
+                }
+                const auto ta = std::chrono::steady_clock::now();
+                detail::GenericAttempt A = detail::build_generic_two_refinement(lm, G, opt);
+                if (!A.split.empty()) {
+                    rep.time_analysis_s += detail::seconds_since(ta);
+                    split(lm, detail::with_siblings(std::move(A.split), G), rep.non_manifold_splits);
+                    balance();
+                    ++rep.iterations;
+                    continue;
+                }
+                rep.time_templates_s += detail::seconds_since(ta);
+                rep.time_prepare_s = detail::seconds_since(t0) - rep.time_analysis_s - rep.time_templates_s;
+                rep.leaves = lm.num_leaves();
+                HexMesh mesh = std::move(A.mesh);
+                rep.template_hexes = A.transition_faces * two_refinement_template::num_hexes;
+                rep.pillow_nodes = A.pillow_nodes;
+                rep.hexes_out = mesh.num_hexes();
+                rep.vertices_out = mesh.num_points();
+                rep.transition_faces = A.transition_faces;
+                rep.transition_nodes = A.transition_nodes;
+                rep.non_manifold_nodes = 0;
+                for (const auto& si : A.interfaces) rep.non_manifold_nodes += si.non_manifold_nodes;
+                rep.interfaces = std::move(A.interfaces);
+                if (opt.compute_quality) detail::fill_quality(mesh, opt, rep);
+                rep.time_total_s = detail::seconds_since(t_all);
+                return mesh;
+            }
             const detail::SiblingGroups groups(lm);
             std::vector<Index> s = sibling_rule_splits(lm, groups);
             if (!s.empty()) {
