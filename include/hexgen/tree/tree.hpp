@@ -21,6 +21,13 @@
 // Colleagues across roots are found through the shared root corners: the uniform refinement of a conforming
 // root tessellation is conforming, so touching same-level cells share a vertex.
 //
+// Sampled refinement: for a SampledCriterion (error_function, near_surface, thin_feature, any_of / all_of of
+// them) refine() evaluates the distance samples itself: |f| at every candidate's centre, then the 27-point
+// stencil of the candidates the criterion asks for (ErrorFunction: inside its band), each distinct lattice key
+// once per refine() (a parent's 27 points are its children's corners) and each level's new points as one
+// batch (SurfaceIndex::closest_points / signed_distances, fixed chunks on TreeOptions::threads, so the result
+// is the same on any thread count). last_refine_stats() reports the query counts.
+//
 // Resource guards: TreeOptions::max_cells (throws hexgen::Error "cell budget of N exceeded ..." before growing
 // past it) and TreeOptions::progress (cancel / progress callback, stages "tree.refine" and "tree.balance").
 #pragma once
