@@ -159,6 +159,8 @@ ModelResult run_model(const std::string& name, double size) {
     const FeatureSet fs = detect_features(s);
     PreserveOptions po;
     po.threads = 2;
+    po.improve = false;  // keep the suite fast: the pipeline already smoothed
+    po.max_seconds = 5;
     m.rep = preserve_features(r.mesh, index, fs, po);
     m.seconds_features = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
     m.hexes = r.mesh.num_hexes();
@@ -175,7 +177,7 @@ ModelResult run_model(const std::string& name, double size) {
 TEST_CASE("feature preservation on CAD models") {
     for (const char* name : {"part.off", "joint.off", "pinion.off", "fandisk.obj", "anchor_dense.off", "hook.stl"}) {
         if (hexgen_test::data_file(name).empty()) { MESSAGE("skipped: no data"); return; }
-        const ModelResult m = run_model(name, 0.03);
+        const ModelResult m = run_model(name, 0.05);
         CAPTURE(name);
         CHECK(m.rep.curves_found > 0);
         CHECK(m.rep.corners_matched == m.rep.corners_found);

@@ -55,6 +55,7 @@ struct PreserveOptions {
     bool improve = true;            ///< run improve_quality afterwards with feature nodes locked (no pillowing). Default on.
     int hausdorff_samples = 4;      ///< samples per segment (both polylines) for the Hausdorff distance. Default 4.
     int threads = 0;                ///< threads for the quality calls (<= 0: all hardware threads). Default 0.
+    double max_seconds = 20.0;      ///< safety-net time budget of each untangle / quality call (<= 0: none). Default 20.
 };
 
 /// One preserved curve.
@@ -341,6 +342,7 @@ inline FeatureReport preserve_features(HexMesh& mesh, const SurfaceIndex& surfac
         UntangleOptions uo;
         uo.locked = locked;
         uo.threads = opt.threads;
+        uo.max_seconds = opt.max_seconds;
         untangle(mesh, surface, uo);
     }
     std::vector<std::uint8_t> backed(np, 0);
@@ -360,6 +362,7 @@ inline FeatureReport preserve_features(HexMesh& mesh, const SurfaceIndex& surfac
             UntangleOptions uo;
             uo.locked = locked;
             uo.threads = opt.threads;
+        uo.max_seconds = opt.max_seconds;
             untangle(mesh, surface, uo);
         }
     }
@@ -371,6 +374,7 @@ inline FeatureReport preserve_features(HexMesh& mesh, const SurfaceIndex& surfac
         io.pillow = PillowMode::never;
         io.locked = locked;
         io.threads = opt.threads;
+        io.max_seconds = opt.max_seconds;
         improve_quality(mesh, surface, io);
     }
 
