@@ -39,6 +39,8 @@ const char* const usage_text =
     "  --size S               finest edge relative to the bounding-box diagonal (default 0.02)\n"
     "  --size-abs S           finest edge in model units (overrides --size)\n"
     "  --buffer-layers 1|2    hex layers between core and surface (default 1)\n"
+    "  --band-margin M        inner width of the finest surface band beyond the crossing cells, in finest edges (default 3)\n"
+    "  --thin-levels N        extra levels for cells where the surface folds back (thin parts) (default 0)\n"
     "  --no-smoothing         skip the quality improvement stage\n"
     "  --stage tree|conform|core|final   stop after this stage (default final)\n"
     "  --threads N            worker threads (default: all cores)\n"
@@ -177,6 +179,12 @@ int main(int argc, char** argv) {
             } else if (a == "--buffer-layers") {
                 opt.buffer_layers = parse_number<int>(a, value());
                 if (opt.buffer_layers != 1 && opt.buffer_layers != 2) throw UsageError{"--buffer-layers must be 1 or 2"};
+            } else if (a == "--band-margin") {
+                opt.band_margin = parse_number<double>(a, value());
+                if (!(opt.band_margin >= 0)) throw UsageError{"--band-margin must be >= 0"};
+            } else if (a == "--thin-levels") {
+                opt.thin_levels = parse_number<int>(a, value());
+                if (opt.thin_levels < 0 || opt.thin_levels > 3) throw UsageError{"--thin-levels must be 0..3"};
             } else if (a == "--no-smoothing") {
                 opt.smoothing = false;
             } else if (a == "--stage") {

@@ -44,10 +44,11 @@ TEST_CASE("mesh() on the builtin torus: valid, conforming, same topology, close 
     CHECK(rep.topology_matches);
     CHECK(rep.output_topology.euler_total() == 0);
     CHECK(rep.fidelity.computed);
-    // target is 1% of the diagonal; the folding guard still leaves a few boundary vertices between core and
-    // surface (see the report), so the Hausdorff bound asserted here is what is reached today
-    CHECK(rep.fidelity.hausdorff_relative < 0.05);
-    CHECK(rep.fidelity.mean_distance_relative < 0.003);
+    // target is 1% of the diagonal: with the uniform surface band the torus (no thin part, no sharp edge)
+    // reaches it (measured 0.54% at the default size 0.02)
+    MESSAGE("hausdorff_relative " << rep.fidelity.hausdorff_relative);
+    CHECK(rep.fidelity.hausdorff_relative < 0.012);
+    CHECK(rep.fidelity.mean_distance_relative < 0.001);
     CHECK(rep.fidelity.relative_volume_difference < 0.05);
     CHECK(rep.quality.below_0 == 0);
     CHECK(rep.stages.size() >= 7);

@@ -47,6 +47,7 @@
 #include "../geometry/surface_index.hpp"
 #include "../quality/improve.hpp"
 #include "../quality/quality_summary.hpp"
+#include "../quality/untangle.hpp"
 #include "../tree/criteria.hpp"
 #include "../tree/cube_cell.hpp"
 #include "../tree/rhombic_cell.hpp"
@@ -222,13 +223,7 @@ struct TreeStage {
     /// Cells of the surface band go to finest level - this (>= 0). Default 0: the band is uniform at the
     /// finest level, so the core boundary is made of plain cubes (no transition template gets projected).
     int near_surface_offset = 0;
-    /// Inner width of the band beyond half the cell diagonal, in finest edges. Default 3 (measured: the
-    /// buffer zone clears up to ~1.5 edges, the core boundary cells and their inner neighbours stay plain).
-    double band_margin = 3.0;
-    /// Cells where the surface folds back inside the cell (thin walls, limbs, slots) are refined up to this
-    /// many levels below the finest level, so that the core reaches into thin parts. Default 0 (off: it
-    /// would put transition templates back on the core boundary).
-    int thin_extra_levels = 0;
+    // band width and thin-part refinement: MeshOptions::band_margin, MeshOptions::thin_levels
     static const char* name() { return "tree"; }
     static MeshStage completes() { return MeshStage::tree; }
     static bool is_prefix() { return false; }
@@ -242,7 +237,7 @@ struct TreeStage {
         int level = 0;
         Policy policy = detail::make_policy<Policy>(box, s.options, diag, level);
         if (level > 20) throw Error("mesh: max_level " + std::to_string(level) + " is too deep (at most 20)");
-        const int thin_level = std::min(20, level + std::max(0, thin_extra_levels));
+        const int thin_level = std::min(20, level + std::max(0, s.options.thin_levels));
         TreeOptions to;
         to.max_level = thin_level;
         to.max_cells = s.options.max_cells;
@@ -261,7 +256,7 @@ struct TreeStage {
         eo.tolerance = s.options.error_tol;
         eo.max_level = level;
         const int near_level = std::max(min_level, level - std::max(0, near_surface_offset));
-        const SurfaceBand<SurfaceIndex> band{&idx, near_level, std::max(0.0, band_margin) * s.report.finest_size};
+        const SurfaceBand<SurfaceIndex> band{&idx, near_level, std::max(0.0, s.options.band_margin) * s.report.finest_size};
         if (thin_level > level)
             tree.refine(any_of(MinLevel{min_level}, band, error_function(idx, eo), thin_feature(idx, thin_level, 4)));
         else if (near_level < level)
@@ -387,6 +382,46 @@ struct SmoothStage {
 /// hexes allow (boundary/buffer_layer.hpp, snap_to_surface).
 struct SnapStage {
     SnapOptions snap{};
+    /// Vertices the guarded snap could not move: move them all onto the surface anyway and untangle the
+    /// hexes that fold (interior vertices move; boundary vertices only along the surface); the vertices of
+    /// hexes still inverted afterwards go back where they were. Default off (measured on bunny, spot,
+    /// fandisk: every vertex ends on the surface, but min SJ drops from 0.05 to 0.002 and the Hausdorff
+    /// distance, dominated by unresolved thin parts and sharp edges, barely changes).
+    bool force = false;
+    /// The forced move and the untangling; returns the boundary vertices still off the surface.
+    template <class Surface>
+    static Index force_onto_surface(HexMesh& mesh, const Surface& surface, int threads) {
+        const double tol = 1e-6 * mesh.bounding_box().diagonal();
+        const std::vector<Point> saved = mesh.points;
+        std::vector<Index> bv;
+        for (const auto& q : mesh.boundary)
+            for (Index v : q.nodes) bv.push_back(v);
+        std::sort(bv.begin(), bv.end());
+        bv.erase(std::unique(bv.begin(), bv.end()), bv.end());
+        for (Index v : bv) mesh.points[v] = surface.closest_point(saved[v]).point;
+        UntangleOptions uo;
+        uo.allow_off_surface = false;
+        uo.threads = threads;
+        uo.max_seconds = 20;
+        UntangleReport ur = untangle(mesh, surface, uo);
+        for (int it = 0; it < 4 && ur.inverted_remaining > 0; ++it) {
+            // put the vertices of the hexes still inverted back (their old positions were valid)
+            for (Index h = 0; h < mesh.num_hexes(); ++h) {
+                const HexJacobian J = hex_jacobian(mesh.corners(h));
+                if (J.degenerate || !(J.scaled_jacobian > 0))
+                    for (Index v : mesh.hexes[h]) mesh.points[v] = saved[v];
+            }
+            ur.inverted_remaining = 0;
+            for (Index h = 0; h < mesh.num_hexes(); ++h) {
+                const HexJacobian J = hex_jacobian(mesh.corners(h));
+                ur.inverted_remaining += J.degenerate || !(J.scaled_jacobian > 0);
+            }
+        }
+        if (ur.inverted_remaining > 0) mesh.points = saved;
+        Index left = 0;
+        for (Index v : bv) left += (surface.closest_point(mesh.points[v]).point - mesh.points[v]).norm() > tol;
+        return left;
+    }
     static const char* name() { return "snap"; }
     static MeshStage completes() { return MeshStage::final; }
     static bool is_prefix() { return false; }
@@ -396,6 +431,10 @@ struct SnapStage {
         const SnapReport r = snap_to_surface(s.mesh, *s.index, snap);
         st.message = std::to_string(r.off_before) + " boundary vertices off the surface, " + std::to_string(r.snapped) +
                      " snapped, " + std::to_string(r.off_after) + " left";
+        if (r.off_after > 0 && force) {
+            const Index left = force_onto_surface(s.mesh, *s.index, s.options.threads);
+            st.message += "; forced with untangling: " + std::to_string(left) + " left";
+        }
     }
 };
 
@@ -437,6 +476,9 @@ private:
         } catch (const std::bad_alloc&) {
             st.ok = false;
             st.message = "out of memory";
+        } catch (const std::exception& e) {  // an invariant of a stage failed (InvariantError) or a library threw
+            st.ok = false;
+            st.message = std::string("stage ") + Stage::name() + " failed: " + e.what();
         }
         st.seconds = detail::pipeline_seconds(t);
         st.hexes = s.mesh.hexes.size();

@@ -39,6 +39,13 @@ struct MeshOptions {
     double error_tol = 0.01;  ///< surface error function tolerance (x cell size) for the finest level. Default 0.01.
     double size = 0.02;       ///< finest edge relative to the bounding-box diagonal. Default 0.02.
     double size_abs = 0.0;    ///< finest edge in world units (> 0 overrides size). Default 0 (off).
+    /// Surface band (cells refined to the finest level): cells the surface may cross, and inside cells whose
+    /// centre is within half their diagonal + band_margin finest edges of the surface. Default 3.
+    double band_margin = 3.0;
+    /// Extra levels below the finest for cells where the surface folds back inside the cell (thin walls,
+    /// ears, slots), so that the core reaches into thin parts. Default 0 (such cells bring transition
+    /// templates to the core boundary).
+    int thin_levels = 0;
     int buffer_layers = 1;    ///< 1 or 2 hex layers between the core and the surface. Default 1.
     bool smoothing = true;    ///< run the quality stage (untangle, geometric flow, optimisation). Default on.
     bool fidelity = true;     ///< measure Hausdorff distance and volume difference for the report. Default on.
