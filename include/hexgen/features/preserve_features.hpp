@@ -10,7 +10,8 @@
 // Method: (1) each corner is mapped to a nearby boundary node: among the nodes within half a mean boundary edge
 //   of the nearest one, the node whose boundary edges best align with the corner's incident curves; (2) curves,
 //   longest first, are joined between their joint points by a shortest path over boundary edges (Dijkstra;
-//   edge weight = length x (1 + penalty x distance to the curve / mean edge)), nodes used by a previous curve or
+//   edge weight = length x (1 + penalty x distance to the curve / mean edge), searched first inside a corridor of
+//   1, 2, 4 mean boundary edges around the curve so that the path cannot short-cut it), nodes used by a previous curve or
 //   by a corner are not reused (except the path's own ends); closed curves without corners get three anchors;
 //   (3) chain nodes move onto their curve (closest point), corners onto the corner; inverted hexes are then
 //   untangled with the feature nodes locked (quality/untangle.hpp), and where that fails the offending feature
@@ -258,39 +259,44 @@ inline FeatureReport preserve_features(HexMesh& mesh, const SurfaceIndex& surfac
         for (std::size_t s = 0; ok && s + 1 < joints.size(); ++s) {
             const Index src = joints[s], dst = joints[s + 1];
             if (src == dst) { ok = false; break; }
-            // Dijkstra (stamp marks the nodes seen in this search)
-            ++stamp_id;
-            using QE = std::pair<double, Index>;
-            std::priority_queue<QE, std::vector<QE>, std::greater<QE>> pq;
-            auto visit = [&](Index v) {
-                if (stamp[v] != stamp_id) { stamp[v] = stamp_id; done[v] = 0; dist[v] = std::numeric_limits<double>::infinity(); }
-            };
-            visit(src);
-            dist[src] = 0;
-            prev[src] = invalid_index;
-            pq.push({0, src});
+            // Dijkstra inside a corridor around the curve (1, 2, 4 mean edges, then anywhere)
             bool reached = false;
-            while (!pq.empty()) {
-                const auto [d, u] = pq.top();
-                pq.pop();
-                if (done[u] || d > dist[u]) continue;
-                done[u] = 1;
-                if (u == dst) { reached = true; break; }
-                for (Index j = first[u]; j < first[u + 1]; ++j) {
-                    const Index w = adj[j];
-                    if (w != dst && (used[w] || inchain[w] == ci + 1)) continue;
-                    visit(w);
-                    if (done[w]) continue;
-                    const Point mid = 0.5 * (mesh.points[u] + mesh.points[w]);
-                    const double dm = closest_point_on_polyline(mid, c.points).distance;
-                    const double wgt = (mesh.points[u] - mesh.points[w]).norm() *
-                                       (1 + opt.distance_penalty * (dcurve(u) + dcurve(w) + 2 * dm) / (4 * h));
-                    if (d + wgt < dist[w]) {
-                        dist[w] = d + wgt;
-                        prev[w] = u;
-                        pq.push({dist[w], w});
+            for (const double rf : {1.0, 2.0, 4.0, std::numeric_limits<double>::infinity()}) {
+                const double radius = rf * h;
+                // Dijkstra (stamp marks the nodes seen in this search)
+                ++stamp_id;
+                using QE = std::pair<double, Index>;
+                std::priority_queue<QE, std::vector<QE>, std::greater<QE>> pq;
+                auto visit = [&](Index v) {
+                    if (stamp[v] != stamp_id) { stamp[v] = stamp_id; done[v] = 0; dist[v] = std::numeric_limits<double>::infinity(); }
+                };
+                visit(src);
+                dist[src] = 0;
+                prev[src] = invalid_index;
+                pq.push({0, src});
+                while (!pq.empty()) {
+                    const auto [d, u] = pq.top();
+                    pq.pop();
+                    if (done[u] || d > dist[u]) continue;
+                    done[u] = 1;
+                    if (u == dst) { reached = true; break; }
+                    for (Index j = first[u]; j < first[u + 1]; ++j) {
+                        const Index w = adj[j];
+                        if (w != dst && (used[w] || inchain[w] == ci + 1 || dcurve(w) > radius)) continue;
+                        visit(w);
+                        if (done[w]) continue;
+                        const Point mid = 0.5 * (mesh.points[u] + mesh.points[w]);
+                        const double dm = closest_point_on_polyline(mid, c.points).distance;
+                        const double wgt = (mesh.points[u] - mesh.points[w]).norm() *
+                                           (1 + opt.distance_penalty * (dcurve(u) + dcurve(w) + 2 * dm) / (4 * h));
+                        if (d + wgt < dist[w]) {
+                            dist[w] = d + wgt;
+                            prev[w] = u;
+                            pq.push({dist[w], w});
+                        }
                     }
                 }
+                if (reached) break;
             }
             if (!reached) { ok = false; break; }
             std::vector<Index> path;
@@ -365,6 +371,13 @@ inline FeatureReport preserve_features(HexMesh& mesh, const SurfaceIndex& surfac
         uo.max_seconds = opt.max_seconds;
             untangle(mesh, surface, uo);
         }
+    }
+    // last resort: feature nodes still next to an inverted hex go back to where they were
+    for (Index v = 0; v < np; ++v) {
+        if (!has_target[v]) continue;
+        bool bad = false;
+        for (Index j = vh_first[v]; j < vh_first[v + 1] && !bad; ++j) bad = sj(vh[j]) <= 0;
+        if (bad) mesh.points[v] = old[v], backed[v] = 1;
     }
     for (Index v = 0; v < np; ++v) r.feature_nodes_backed_off += backed[v];
 
