@@ -480,9 +480,9 @@ inline GenericAttempt build_generic_two_refinement(const LeafMesh& lm, const Par
     }
     if (!R.split.empty()) return R;
 
-    // pillow; a hex that comes out inverted first halves the offsets of the copies it uses (up to
+    // pillow; a hex that comes out inverted first scales the offsets of the copies it uses by 3/4 (up to
     // shrink_rounds times), then its coarse leaf is split
-    constexpr int shrink_rounds = 4;
+    constexpr int shrink_rounds = 8;
     Index total_copies = 0;
     for (std::size_t i = 0; i < nn; ++i) total_copies += static_cast<Index>(comps[i].size());
     std::vector<double> factor(total_copies, 1.0);
@@ -611,7 +611,7 @@ inline GenericAttempt build_generic_two_refinement(const LeafMesh& lm, const Par
                 for (Index q : mesh.hexes[i])
                     if (q >= nv && q < nv + ncopy) shrink[q - nv] = 1;
         for (Index q = 0; q < ncopy; ++q)
-            if (shrink[q]) factor[q] *= 0.5;
+            if (shrink[q]) factor[q] *= 0.75;
         continue;
     }
     for (std::size_t i = 0; i < bad.size(); ++i)
