@@ -511,6 +511,19 @@ private:
             r.validated = true;
             r.valid = v.ok();
             r.conforming = v.conforming();
+            const std::pair<const char*, std::size_t> problems[] = {
+                {"overshared_faces", v.overshared_faces}, {"misoriented_interior_faces", v.misoriented_interior_faces},
+                {"hanging_nodes", v.hanging_nodes}, {"coincident_vertices", v.coincident_vertices},
+                {"open_boundary_edges", v.open_boundary_edges}, {"nonmanifold_boundary_edges", v.nonmanifold_boundary_edges},
+                {"inconsistent_boundary_edges", v.inconsistent_boundary_edges},
+                {"nonmanifold_boundary_vertices", v.nonmanifold_boundary_vertices},
+                {"stored_boundary_not_boundary", v.stored_boundary_not_boundary},
+                {"stored_boundary_inward", v.stored_boundary_inward}, {"stored_boundary_missing", v.stored_boundary_missing},
+                {"inverted_hexes", v.inverted_hexes}, {"degenerate_hexes", v.degenerate_hexes},
+                {"duplicate_hexes", v.duplicate_hexes}, {"unused_points", v.unused_points}};
+            for (const auto& [name, n] : problems)
+                if (n > 0) r.validity_problems += (r.validity_problems.empty() ? "" : ", ") + std::string(name) + " " + std::to_string(n);
+            if (!r.valid && r.validity_problems.empty()) r.validity_problems = "volumes do not match";
         }
         if (s.options.fidelity && s.index && s.options.stop_after != MeshStage::tree && s.options.stop_after != MeshStage::conform) {
             const auto t = std::chrono::steady_clock::now();

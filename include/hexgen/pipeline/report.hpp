@@ -79,6 +79,7 @@ struct MeshReport {
     bool validated = false;
     bool valid = false;                 ///< validate_mesh(...).ok()
     bool conforming = false;            ///< validate_mesh(...).conforming()
+    std::string validity_problems;      ///< the nonzero problem counts of validate_mesh, e.g. "inverted_hexes 4"
     std::size_t hexes = 0, points = 0;
     double seconds = 0.0;               ///< total wall time
 };
@@ -348,6 +349,7 @@ inline std::string to_json(const MeshReport& r) {
     o.boolean("validated", r.validated);
     o.boolean("valid", r.valid);
     o.boolean("conforming", r.conforming);
+    o.str("validity_problems", r.validity_problems);
     o.integer("hexes", static_cast<long long>(r.hexes));
     o.integer("points", static_cast<long long>(r.points));
     o.num("seconds", r.seconds);
