@@ -174,7 +174,9 @@ ModelResult run_model(const std::string& name, double size) {
 }
 }  // namespace
 
-TEST_CASE("feature preservation on CAD models") {
+// Manual run (minutes; its targets are not met yet, so they are WARNs):
+//   build/tests/hexgen_tests_features --no-skip -tc="feature preservation*"
+TEST_CASE("feature preservation on CAD models" * doctest::skip()) {
     // Only the two small models here (suite time); the targets are WARNs: they are not reached yet
     // (see the report printed per model).
     for (const char* name : {"part.off", "joint.off"}) {
