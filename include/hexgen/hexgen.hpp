@@ -9,9 +9,10 @@
 //   io/        read_surface, write_surface, read_mesh, write_mesh (vtu vtk msh mesh inp)
 //   geometry/  SurfaceIndex (closest point, fast winding number, signed distance), diagnose_surface
 //   tree/      Tree<CubeCell>, Tree<RhombicCell>, refinement criteria, 2:1 balance
-//   conform/   conform<TwoRefinement> (pillowing + templates), validate_mesh / is_conforming
+//   conform/   conform<TwoRefinement> (pillowing + templates), ThreeRefinement baselines, validate_mesh
 //   boundary/  buffer-zone clearance, projection and buffer layers
 //   quality/   scaled Jacobian, quality summary, untangling, smoothing, boundary pillowing
+//   features/  sharp-feature detection, feature files, preservation
 //   pipeline/  hexgen::mesh(surface, options) -> MeshResult, report, pictures, inspect
 //
 // Usage:
@@ -37,10 +38,17 @@
 #include "tree/rhombic_cell.hpp"
 #include "tree/tree.hpp"
 
+#include "conform/three_refinement.hpp"
 #include "conform/two_refinement.hpp"
 #include "conform/validate.hpp"
 
+#include "features/detect_features.hpp"
+#include "features/feature_file.hpp"
+#include "features/feature_set.hpp"
+#include "features/preserve_features.hpp"
+
 #include "quality/hex_metrics.hpp"
+#include "quality/improve.hpp"
 #include "quality/quality_summary.hpp"
 #include "quality/scaled_jacobian.hpp"
 

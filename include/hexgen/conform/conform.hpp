@@ -17,11 +17,15 @@
 // mesh carries the cell attribute "level" (the tree level the hex comes from; template hexes carry the
 // coarse level of their interface), "transition" (1 for template hexes) and boundary quads.
 #pragma once
+#include <algorithm>
+#include <chrono>
 #include <cstdint>
 #include <string>
 #include <vector>
 
 #include "../core/hex_mesh.hpp"
+#include "../core/parallel.hpp"
+#include "../quality/scaled_jacobian.hpp"
 #include "transition_analysis.hpp"
 
 HEXGEN_NAMESPACE_BEGIN
@@ -80,5 +84,29 @@ ConformResult conform(TreeT& tree, const ConformOptions& options = {}) {
     r.mesh = ConformPolicy::run(tree, options, r.report);
     return r;
 }
+
+namespace detail {
+inline double seconds_since(std::chrono::steady_clock::time_point t0) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+/// Min / mean scaled Jacobian and inverted count of a conform policy's output into its report.
+inline void fill_quality(const HexMesh& mesh, const ConformOptions& opt, ConformReport& rep) {
+    const auto t0 = std::chrono::steady_clock::now();
+    std::vector<double> sj(mesh.hexes.size());
+    parallel_for(sj.size(), opt.threads, [&](std::size_t i) { sj[i] = scaled_jacobian(mesh.corners(static_cast<Index>(i))); });
+    double mn = 1.0, sum = 0.0;
+    std::int64_t bad = 0;
+    for (double q : sj) {
+        mn = std::min(mn, q);
+        sum += q;
+        bad += q <= 0.0;
+    }
+    rep.min_scaled_jacobian = sj.empty() ? 0.0 : mn;
+    rep.mean_scaled_jacobian = sj.empty() ? 0.0 : sum / static_cast<double>(sj.size());
+    rep.inverted_hexes = bad;
+    rep.time_quality_s += seconds_since(t0);
+}
+}  // namespace detail
 
 HEXGEN_NAMESPACE_END

@@ -51,10 +51,6 @@ struct ThreeNodeKey {
     bool operator==(const ThreeNodeKey& o) const { return a == o.a && b == o.b && c == o.c && d == o.d; }
 };
 
-inline double three_seconds(std::chrono::steady_clock::time_point t0) {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-
 /// Node marking with propagation: returns the mask of each hex at the fixed point; counts propagated hexes.
 /// complete_faces: a non-template pattern lying in one face marks that face (else all 8 nodes).
 inline std::vector<std::uint8_t> three_marking(const HexMesh& m, std::span<const Index> refine, bool propagate,
@@ -210,21 +206,7 @@ inline HexMesh three_apply_templates(const HexMesh& m, const std::vector<std::ui
 inline void three_quality(const HexMesh& mesh, const ConformOptions& opt, ConformReport& rep) {
     rep.hexes_out = mesh.num_hexes();
     rep.vertices_out = mesh.num_points();
-    if (!opt.compute_quality) return;
-    const auto t0 = std::chrono::steady_clock::now();
-    std::vector<double> sj(mesh.hexes.size());
-    parallel_for(sj.size(), opt.threads, [&](std::size_t i) { sj[i] = scaled_jacobian(mesh.corners(static_cast<Index>(i))); });
-    double mn = 1.0, sum = 0.0;
-    std::int64_t bad = 0;
-    for (double q : sj) {
-        mn = std::min(mn, q);
-        sum += q;
-        bad += q <= 0.0;
-    }
-    rep.min_scaled_jacobian = sj.empty() ? 0.0 : mn;
-    rep.mean_scaled_jacobian = sj.empty() ? 0.0 : sum / static_cast<double>(sj.size());
-    rep.inverted_hexes = bad;
-    rep.time_quality_s += three_seconds(t0);
+    if (opt.compute_quality) fill_quality(mesh, opt, rep);
 }
 
 /// Pillow layer around the region `in_region` (one flag per hex): returns the new mesh (region hexes first
@@ -314,14 +296,14 @@ inline ConformResult three_refinement(const HexMesh& mesh, std::span<const Index
     rep.requested_splits = static_cast<std::int64_t>(refine.size());
     auto t0 = std::chrono::steady_clock::now();
     const auto mask = detail::three_marking(mesh, refine, true, rep.balance_splits, rep.iterations, opt.max_iterations, complete_faces);
-    rep.time_prepare_s = detail::three_seconds(t0);
+    rep.time_prepare_s = detail::seconds_since(t0);
     t0 = std::chrono::steady_clock::now();
     r.mesh = detail::three_apply_templates(mesh, mask, rep);
     compute_boundary(r.mesh);
-    rep.time_templates_s = detail::three_seconds(t0);
+    rep.time_templates_s = detail::seconds_since(t0);
     for (auto k : mask) rep.leaves += k == 0xFF ? 27 : 1;
     detail::three_quality(r.mesh, opt, rep);
-    rep.time_total_s = detail::three_seconds(t_all);
+    rep.time_total_s = detail::seconds_since(t_all);
     return r;
 }
 
@@ -366,18 +348,18 @@ inline ConformResult three_refinement_pillowed(const HexMesh& mesh, std::span<co
     }
     std::vector<Index> region;
     HexMesh pillowed = detail::three_pillow(mesh, in, opt.pillow_distance, region, rep.pillow_nodes);
-    rep.time_pillow_s = detail::three_seconds(t0);
+    rep.time_pillow_s = detail::seconds_since(t0);
     t0 = std::chrono::steady_clock::now();
     std::int64_t none = 0;
     const auto mask = detail::three_marking(pillowed, region, false, none, rep.iterations, opt.max_iterations);
-    rep.time_prepare_s = detail::three_seconds(t0);
+    rep.time_prepare_s = detail::seconds_since(t0);
     t0 = std::chrono::steady_clock::now();
     r.mesh = detail::three_apply_templates(pillowed, mask, rep);
     compute_boundary(r.mesh);
-    rep.time_templates_s = detail::three_seconds(t0);
+    rep.time_templates_s = detail::seconds_since(t0);
     for (auto k : mask) rep.leaves += k == 0xFF ? 27 : 1;
     detail::three_quality(r.mesh, opt, rep);
-    rep.time_total_s = detail::three_seconds(t_all);
+    rep.time_total_s = detail::seconds_since(t_all);
     return r;
 }
 

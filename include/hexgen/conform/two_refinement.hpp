@@ -42,10 +42,6 @@ struct SideKey {
     bool operator==(const SideKey& o) const { return a == o.a && b == o.b && slot == o.slot; }
 };
 
-inline double seconds_since(std::chrono::steady_clock::time_point t0) {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-
 inline Point lerp(const Point& a, const Point& b, double t) { return a + t * (b - a); }
 
 /// Determinant sign of the permutation (u, w, k) of (0, 1, 2).
@@ -147,23 +143,6 @@ inline void optimise_new_nodes(HexMesh& mesh, Index first_new, const Box& domain
     }
 }
 
-/// Min / mean scaled Jacobian and inverted count of the output into the report.
-inline void fill_quality(const HexMesh& mesh, const ConformOptions& opt, ConformReport& rep) {
-    const auto t0 = std::chrono::steady_clock::now();
-    std::vector<double> sj(mesh.hexes.size());
-    parallel_for(sj.size(), opt.threads, [&](std::size_t i) { sj[i] = scaled_jacobian(mesh.corners(static_cast<Index>(i))); });
-    double mn = 1.0, sum = 0.0;
-    std::int64_t bad = 0;
-    for (double q : sj) {
-        mn = std::min(mn, q);
-        sum += q;
-        bad += q <= 0.0;
-    }
-    rep.min_scaled_jacobian = sj.empty() ? 0.0 : mn;
-    rep.mean_scaled_jacobian = sj.empty() ? 0.0 : sum / static_cast<double>(sj.size());
-    rep.inverted_hexes = bad;
-    rep.time_quality_s += seconds_since(t0);
-}
 
 }  // namespace detail
 
