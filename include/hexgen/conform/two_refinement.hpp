@@ -271,22 +271,7 @@ inline HexMesh build_two_refinement_mesh(const LeafMesh& lm, const detail::LeafI
     rep.non_manifold_nodes = 0;
     for (const auto& s : A.interfaces) rep.non_manifold_nodes += s.non_manifold_nodes;
     rep.interfaces = A.interfaces;
-    if (opt.compute_quality) {
-        t0 = std::chrono::steady_clock::now();
-        std::vector<double> sj(mesh.hexes.size());
-        parallel_for(sj.size(), opt.threads, [&](std::size_t i) { sj[i] = scaled_jacobian(mesh.corners(static_cast<Index>(i))); });
-        double mn = 1.0, sum = 0.0;
-        std::int64_t bad = 0;
-        for (double q : sj) {
-            mn = std::min(mn, q);
-            sum += q;
-            bad += q <= 0.0;
-        }
-        rep.min_scaled_jacobian = sj.empty() ? 0.0 : mn;
-        rep.mean_scaled_jacobian = sj.empty() ? 0.0 : sum / static_cast<double>(sj.size());
-        rep.inverted_hexes = bad;
-        rep.time_quality_s += detail::seconds_since(t0);
-    }
+    if (opt.compute_quality) detail::fill_quality(mesh, opt, rep);
     return mesh;
 }
 
