@@ -1,0 +1,40 @@
+// hexgen/pipeline/pipeline_state.hpp
+// What the pipeline stages share: PipelineState<CellPolicy> (surface, options, index, tree, mesh, report)
+// and MeshResult, the pipeline's output (mesh + report).
+#pragma once
+#include <chrono>
+#include <memory>
+
+#include "../core/hex_mesh.hpp"
+#include "../core/surface_mesh.hpp"
+#include "../geometry/surface_index.hpp"
+#include "../tree/tree.hpp"
+#include "options.hpp"
+#include "report.hpp"
+
+HEXGEN_NAMESPACE_BEGIN
+
+struct MeshResult {
+    HexMesh mesh;
+    MeshReport report;
+};
+
+/// What the stages share. CellPolicyT is CubeCell or RhombicCell.
+template <class CellPolicyT>
+struct PipelineState {
+    using policy_type = CellPolicyT;
+    const SurfaceMesh* surface = nullptr;
+    MeshOptions options;
+    std::unique_ptr<SurfaceIndex> index;
+    std::unique_ptr<Tree<CellPolicyT>> tree;
+    HexMesh mesh;
+    MeshReport report;
+};
+
+namespace detail {
+inline double pipeline_seconds(std::chrono::steady_clock::time_point t) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+}  // namespace detail
+
+HEXGEN_NAMESPACE_END

@@ -1,0 +1,48 @@
+// hexgen/pipeline/stages/conform_stage.hpp
+// ConformStage<Policy>: hanging-node removal with a conform policy; UniformRefinement, the exact
+// non-adaptive fallback policy.
+#pragma once
+#include <algorithm>
+
+#include "../../conform/conform.hpp"
+#include "../pipeline_state.hpp"
+
+HEXGEN_NAMESPACE_BEGIN
+
+/// Conform policy that makes any balanced tree conforming by refining every leaf to the finest level
+/// (a uniform grid is conforming). Exact but not adaptive: a fallback, and a reference in tests.
+struct UniformRefinement {
+    template <class TreeT>
+    static HexMesh run(TreeT& tree, const ConformOptions&, ConformReport& report) {
+        int finest = 0;
+        for (const auto& c : tree.leaves()) finest = std::max<int>(finest, c.level);
+        tree.refine_uniform(finest);
+        report.policy = "uniform";
+        report.leaves = static_cast<std::int64_t>(tree.num_leaves());
+        HexMesh m = to_hex_mesh(tree);
+        compute_boundary(m);
+        report.hexes_out = m.num_hexes();
+        report.vertices_out = m.num_points();
+        return m;
+    }
+};
+
+/// Hanging-node removal with a conform policy (TwoRefinement, ThreeRefinement, UniformRefinement).
+template <class ConformPolicy>
+struct ConformStage {
+    static const char* name() { return "conform"; }
+    static MeshStage completes() { return MeshStage::conform; }
+    static bool is_prefix() { return false; }
+    template <class State>
+    void run(State& s, StageReport& st) const {
+        ConformOptions co;
+        co.threads = s.options.threads;
+        ConformResult r = conform<ConformPolicy>(*s.tree, co);
+        s.mesh = std::move(r.mesh);
+        if (s.mesh.boundary.empty()) compute_boundary(s.mesh);
+        st.cells = s.tree->num_leaves();
+        s.tree.reset();  // the tree is not needed any more: free its memory
+    }
+};
+
+HEXGEN_NAMESPACE_END

@@ -1,0 +1,33 @@
+// hexgen/pipeline/stages/core_stage.hpp
+// CoreStage: buffer-zone clearance (boundary/buffer_zone.hpp).
+#pragma once
+#include <string>
+
+#include "../../boundary/buffer_zone.hpp"
+#include "../pipeline_state.hpp"
+
+HEXGEN_NAMESPACE_BEGIN
+
+/// Buffer-zone clearance.
+struct CoreStage {
+    BufferZoneOptions zone{};  ///< threads and progress are taken from MeshOptions
+    static const char* name() { return "core"; }
+    static MeshStage completes() { return MeshStage::core; }
+    static bool is_prefix() { return false; }
+    template <class State>
+    void run(State& s, StageReport& st) const {
+        BufferZoneOptions zo = zone;
+        zo.threads = s.options.threads;
+        if (zo.keep_components == 0 && s.report.input.num_components > 0) zo.keep_components = s.report.input.num_components;
+        zo.progress = s.options.progress;
+        st.cells = s.mesh.hexes.size();
+        BufferZoneResult z = clear_buffer_zone(s.mesh, *s.index, zo);
+        s.report.buffer_zone = z.report;
+        if (z.core.hexes.empty())
+            throw Error("no hex lies inside the surface: it encloses nothing, or it is thinner than the cells "
+                        "(finest edge " + detail::general_number(s.report.finest_size, 4) + "; try a smaller --size)");
+        s.mesh = std::move(z.core);
+    }
+};
+
+HEXGEN_NAMESPACE_END

@@ -1,0 +1,75 @@
+// hexgen/pipeline/stages/snap_stage.hpp
+// SnapStage: boundary vertices left off the surface are moved onto it where the hexes allow.
+#pragma once
+#include <algorithm>
+#include <string>
+#include <vector>
+
+#include "../../boundary/buffer_layer.hpp"
+#include "../../quality/scaled_jacobian.hpp"
+#include "../../quality/untangle.hpp"
+#include "../pipeline_state.hpp"
+
+HEXGEN_NAMESPACE_BEGIN
+
+/// Moves boundary vertices left off the surface (by the folding guard or the smoothing) onto it where the
+/// hexes allow (boundary/buffer_layer.hpp, snap_to_surface).
+struct SnapStage {
+    SnapOptions snap{};
+    /// Vertices the guarded snap could not move: move them all onto the surface anyway and untangle the
+    /// hexes that fold (interior vertices move; boundary vertices only along the surface); the vertices of
+    /// hexes still inverted afterwards go back where they were. Default off (measured on bunny, spot,
+    /// fandisk: every vertex ends on the surface, but min SJ drops from 0.05 to 0.002 and the Hausdorff
+    /// distance, dominated by unresolved thin parts and sharp edges, barely changes).
+    bool force = false;
+    /// The forced move and the untangling; returns the boundary vertices still off the surface.
+    template <class Surface>
+    static Index force_onto_surface(HexMesh& mesh, const Surface& surface, int threads) {
+        const double tol = 1e-6 * mesh.bounding_box().diagonal();
+        const std::vector<Point> saved = mesh.points;
+        std::vector<Index> bv;
+        for (const auto& q : mesh.boundary)
+            for (Index v : q.nodes) bv.push_back(v);
+        std::sort(bv.begin(), bv.end());
+        bv.erase(std::unique(bv.begin(), bv.end()), bv.end());
+        for (Index v : bv) mesh.points[v] = surface.closest_point(saved[v]).point;
+        UntangleOptions uo;
+        uo.allow_off_surface = false;
+        uo.threads = threads;
+        uo.max_seconds = 20;
+        UntangleReport ur = untangle(mesh, surface, uo);
+        for (int it = 0; it < 4 && ur.inverted_remaining > 0; ++it) {
+            // put the vertices of the hexes still inverted back (their old positions were valid)
+            for (Index h = 0; h < mesh.num_hexes(); ++h) {
+                const HexJacobian J = hex_jacobian(mesh.corners(h));
+                if (J.degenerate || !(J.scaled_jacobian > 0))
+                    for (Index v : mesh.hexes[h]) mesh.points[v] = saved[v];
+            }
+            ur.inverted_remaining = 0;
+            for (Index h = 0; h < mesh.num_hexes(); ++h) {
+                const HexJacobian J = hex_jacobian(mesh.corners(h));
+                ur.inverted_remaining += J.degenerate || !(J.scaled_jacobian > 0);
+            }
+        }
+        if (ur.inverted_remaining > 0) mesh.points = saved;
+        Index left = 0;
+        for (Index v : bv) left += (surface.closest_point(mesh.points[v]).point - mesh.points[v]).norm() > tol;
+        return left;
+    }
+    static const char* name() { return "snap"; }
+    static MeshStage completes() { return MeshStage::final; }
+    static bool is_prefix() { return false; }
+    template <class State>
+    void run(State& s, StageReport& st) const {
+        st.cells = s.mesh.hexes.size();
+        const SnapReport r = snap_to_surface(s.mesh, *s.index, snap);
+        st.message = std::to_string(r.off_before) + " boundary vertices off the surface, " + std::to_string(r.snapped) +
+                     " snapped, " + std::to_string(r.off_after) + " left";
+        if (r.off_after > 0 && force) {
+            const Index left = force_onto_surface(s.mesh, *s.index, s.options.threads);
+            st.message += "; forced with untangling: " + std::to_string(left) + " left";
+        }
+    }
+};
+
+HEXGEN_NAMESPACE_END

@@ -1,0 +1,147 @@
+// hexgen/pipeline/stages/tree_stage.hpp
+// TreeStage: the adaptive tree (min level, surface band, error function, thin parts) and its 2:1 balance;
+// SurfaceBand, the band criterion; detail::make_policy, the root cells for a target size.
+#pragma once
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "../../core/error.hpp"
+#include "../../tree/criteria.hpp"
+#include "../../tree/cube_cell.hpp"
+#include "../../tree/rhombic_cell.hpp"
+#include "../../tree/tree.hpp"
+#include "../pipeline_state.hpp"
+
+HEXGEN_NAMESPACE_BEGIN
+
+namespace detail {
+/// Finest level for a target edge h given the root edge.
+inline int level_for(double root_edge, double h) {
+    if (!(h > 0) || !(root_edge > 0)) throw Error("mesh: the target cell size must be > 0");
+    const double l = std::ceil(std::log2(root_edge / h) - 1e-9);
+    return static_cast<int>(std::clamp(l, 0.0, 20.0));
+}
+inline double target_size(const MeshOptions& o, double diagonal) {
+    if (o.size_abs > 0) return o.size_abs;
+    if (!(o.size > 0)) throw Error("mesh: size must be > 0 (relative to the bounding-box diagonal)");
+    return o.size * diagonal;
+}
+template <class P>
+P make_policy(const Box& box, const MeshOptions& o, double diagonal, int& level);
+
+template <>
+inline CubeCell make_policy<CubeCell>(const Box& box, const MeshOptions& o, double diagonal, int& level) {
+    CubeCellOptions co;
+    co.max_roots = 27;
+    if (o.max_level >= 0) {
+        level = o.max_level;
+        co.finest_level = level;
+        return CubeCell(box, co);
+    }
+    const double h = target_size(o, diagonal);
+    level = level_for(CubeCell(box, co).unit(), h);
+    co.finest_level = level;
+    for (int it = 0; it < 3; ++it) {  // the margin grows by one finest cell: settle the level
+        const int l2 = level_for(CubeCell(box, co).unit(), h);
+        if (l2 == level) break;
+        level = co.finest_level = l2;
+    }
+    return CubeCell(box, co);
+}
+template <>
+inline RhombicCell make_policy<RhombicCell>(const Box& box, const MeshOptions& o, double diagonal, int& level) {
+    RhombicCellOptions ro;
+    RhombicCell p(box, ro);
+    if (o.max_level >= 0)
+        level = o.max_level;
+    else
+        level = level_for(std::sqrt(3.0) * p.unit(), target_size(o, diagonal));
+    // widen the margin by one finest cell so that the buffer zone never touches the tree's outer boundary
+    ro.margin = 0.05 + 2.0 * std::sqrt(3.0) * p.unit() / std::ldexp(1.0, level) / std::max(diagonal, 1e-300);
+    return RhombicCell(box, ro);
+}
+}  // namespace detail
+
+/// Surface band criterion: split cells below `level` whose centre is within half the cell diagonal of the
+/// surface (the surface may cross the cell), or inside the surface within half the diagonal + margin.
+/// With level = the finest level and margin a few finest edges, the cells the buffer zone clears and the
+/// cells of the core boundary (and their inner neighbours) are all plain finest cubes: the 2-refinement
+/// transition templates stay deeper inside, away from the projected boundary.
+template <class Field>
+struct SurfaceBand {
+    const Field* field = nullptr;
+    int level = 64;       ///< split cells below this level only
+    double margin = 0.0;  ///< world length added to half the diagonal on the inside
+    bool test(const CellView& c, double abs_d) const {
+        if (c.level >= level) return false;
+        const double half = 0.5 * c.diagonal;
+        if (abs_d < half) return true;
+        if (abs_d >= half + margin) return false;
+        return field->signed_distance(c.center) < 0;
+    }
+    bool operator()(const CellView& c) const { return test(c, std::abs(field->signed_distance(c.center))); }
+    const Field* sample_source() const { return field; }
+    bool needs_samples(const CellView&, double) const { return false; }
+    bool operator()(const CellView& c, const CellSamples& s) const {
+        if (s.field != static_cast<const void*>(field)) return (*this)(c);
+        return test(c, s.centre);
+    }
+};
+
+/// Builds and refines the tree: every cell to min_level, cells the surface may cross to finest-1, and to the
+/// finest level where the error function exceeds error_tol; then strong (vertex) 2:1 balance.
+struct TreeStage {
+    /// Cells of the surface band go to finest level - this (>= 0). Default 0: the band is uniform at the
+    /// finest level, so the core boundary is made of plain cubes (no transition template gets projected).
+    int near_surface_offset = 0;
+    // band width and thin-part refinement: MeshOptions::band_margin, MeshOptions::thin_levels
+    static const char* name() { return "tree"; }
+    static MeshStage completes() { return MeshStage::tree; }
+    static bool is_prefix() { return false; }
+    template <class State>
+    void run(State& s, StageReport& st) const {
+        using Policy = typename State::policy_type;
+        const SurfaceIndex& idx = *s.index;
+        const Box box = idx.bounding_box();
+        const double diag = idx.diagonal();
+        if (!(diag > 0)) throw Error("mesh: the surface has an empty bounding box");
+        int level = 0;
+        Policy policy = detail::make_policy<Policy>(box, s.options, diag, level);
+        if (level > 20) throw Error("mesh: max_level " + std::to_string(level) + " is too deep (at most 20)");
+        const int thin_level = std::min(20, level + std::max(0, s.options.thin_levels));
+        TreeOptions to;
+        to.max_level = thin_level;
+        to.max_cells = s.options.max_cells;
+        to.progress = s.options.progress;
+        to.threads = s.options.threads;
+        s.tree = std::make_unique<Tree<Policy>>(std::move(policy), to);
+        auto& tree = *s.tree;
+        s.report.finest_level = level;
+        {
+            const auto& leaf0 = tree.leaves().front();
+            const auto view = tree.view(leaf0);
+            s.report.finest_size = view.size / std::ldexp(1.0, level - view.level);
+        }
+        const int min_level = std::clamp(s.options.min_level, 0, level);
+        ErrorFunctionOptions eo;
+        eo.tolerance = s.options.error_tol;
+        eo.max_level = level;
+        const int near_level = std::max(min_level, level - std::max(0, near_surface_offset));
+        const SurfaceBand<SurfaceIndex> band{&idx, near_level, std::max(0.0, s.options.band_margin) * s.report.finest_size};
+        if (thin_level > level)
+            tree.refine(any_of(MinLevel{min_level}, band, error_function(idx, eo), thin_feature(idx, thin_level, 4)));
+        else if (near_level < level)
+            tree.refine(any_of(MinLevel{min_level}, band, error_function(idx, eo)));
+        else
+            tree.refine(any_of(MinLevel{min_level}, band));
+        tree.balance(Connect::Vertex);
+        st.cells = tree.num_leaves();
+        if (s.options.stop_after == MeshStage::tree) {
+            s.mesh = to_hex_mesh(tree);
+            compute_boundary(s.mesh);
+        }
+    }
+};
+
+HEXGEN_NAMESPACE_END
