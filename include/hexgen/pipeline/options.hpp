@@ -54,6 +54,16 @@ struct MeshOptions {
     std::size_t max_cells = 20'000'000;  ///< cell budget of the tree; exceeding it is an error. Default 2e7.
     Progress progress{};      ///< progress / cancel callback (stage names "index", "tree", ...). Default none.
     MeshStage stop_after = MeshStage::final;  ///< last stage to run. Default final.
+    // --- sharp features (features/, pipeline/stages/feature_stage.hpp) ---------------------------------
+    /// Sharp-feature preservation: feature curves become chains of mesh edges, corners mesh vertices.
+    struct Features {
+        enum class Mode { none, detect, file };
+        Mode mode = Mode::none;     ///< none, detected by dihedral angle, or read from `file`. Default none.
+        std::string file;           ///< feature file (features/feature_file.hpp) when mode == file
+        double angle_degrees = 30;  ///< detection: an edge is sharp when its faces' normals differ by more. Default 30.
+    };
+    Features features{};      ///< sharp features. Default none.
+    // ---------------------------------------------------------------------------------------------------
 };
 
 HEXGEN_NAMESPACE_END
