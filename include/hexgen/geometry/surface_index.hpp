@@ -5,7 +5,8 @@
 // Input: a SurfaceMesh (any triangle soup: holes, self-intersections, several components and inconsistent
 // orientation are allowed). The constructor copies it, marks degenerate (zero-area) and duplicate triangles
 // as unused, repairs the orientation (orientation_repair.hpp) and builds
-//   - a BVH over the used triangles (detail/triangle_bvh.hpp) for exact closest points,
+//   - a BVH over the used triangles (detail/triangle_bvh.hpp) for exact closest points: a 4-wide float-box
+//     traversal (SSE where available), nearest child first, from the previous batch answer as first bound,
 //   - per-node dipole + second-order moments for the fast winding number (detail/fast_winding.hpp),
 //   - a nanoflann kd-tree over the vertices of used triangles (built on first use): nearest_vertex(), and,
 //     when SurfaceIndexOptions::seed_with_nearest_vertex is set, the starting bound of closest-point searches.
@@ -26,6 +27,7 @@
 #pragma once
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <memory>
@@ -158,7 +160,7 @@ public:
             const std::int32_t leaf = closest_leaf(in[i], std::numeric_limits<double>::infinity(), prev);
             out[i] = result_of(in[i], leaf);
             return leaf;
-        });
+        }, out.data());
     }
     /// Batch signed distances (out.size() == in.size()); threads = 0 uses options().threads.
     void signed_distances(std::span<const Point> in, std::span<double> out, int threads = 0) const {
@@ -168,7 +170,7 @@ public:
             const double d = result_of(in[i], leaf).distance;
             out[i] = inside(in[i]) ? -d : d;
             return leaf;
-        });
+        }, out.data());
     }
     /// Batch winding numbers (out.size() == in.size()); threads = 0 uses options().threads.
     void winding_numbers(std::span<const Point> in, std::span<double> out, int threads = 0) const {
@@ -176,7 +178,7 @@ public:
         coherent_batch(in, threads, [&](std::size_t i, std::int32_t) {
             out[i] = winding_number(in[i]);
             return std::int32_t{-1};
-        });
+        }, out.data());
     }
 
     /// Unit normal of triangle t, outward after repair (zero for a degenerate triangle).
@@ -231,40 +233,59 @@ private:
                 best = seed;
             }
         }
-        struct Entry {
-            std::int32_t node;
-            double d2;
+        // 4-wide traversal, nearest child first, float box distances. A float distance can exceed the exact
+        // one by rounding (the query point is rounded to float, then a few float operations): boxes are pruned
+        // against the bound inflated by slack_ (1e-6 of the coordinate magnitude, > 10x the rounding) and a
+        // relative 1e-5, so no box holding a triangle within the bound is ever pruned.
+        const double mag = std::max({box_mag_, std::abs(p[0]), std::abs(p[1]), std::abs(p[2])});
+        const double slack = 1e-6 * mag;
+        auto inflate = [slack](double b2) {
+            if (!(b2 < std::numeric_limits<double>::infinity())) return std::numeric_limits<float>::infinity();
+            const double r = std::sqrt(b2) + slack;
+            return static_cast<float>(r * r * (1 + 1e-5));
         };
-        Entry stack[detail::bvh_max_stack];
+        float thr = inflate(best2);
+        struct Entry {
+            std::int32_t ref, count;  ///< count > 0: leaf range; 0: wide node
+            float d2;
+        };
+        Entry stack[detail::bvh_max_stack * 3];
         int top = 0;
-        const detail::BvhNode* nodes = bvh_.nodes.data();
-        const double r2 = nodes[0].distance2(p);
-        if (r2 <= best2) stack[top++] = {0, r2};
+        const detail::BvhNode4* wide = bvh_.wide.data();
+        const float px = static_cast<float>(p[0]), py = static_cast<float>(p[1]), pz = static_cast<float>(p[2]);
+        stack[top++] = {0, 0, 0.0f};
         while (top > 0) {
             const Entry e = stack[--top];
-            if (e.d2 > best2) continue;
-            const detail::BvhNode& nd = nodes[e.node];
-            if (nd.leaf()) {
-                for (std::int32_t j = nd.index; j < nd.index + nd.count; ++j) {
+            if (e.d2 > thr) continue;
+            if (e.count > 0) {
+                for (std::int32_t j = e.ref; j < e.ref + e.count; ++j) {
                     const auto& c = bvh_.corners[j];
-                    const double h = plane_[j].dot(p - c[0]);  // distance to the plane: a lower bound
+                    const double h = c.normal.dot(p - c[0]);  // distance to the plane: a lower bound
                     if (h * h > best2 * (1 + 1e-12)) continue;
                     const double d2 = detail::triangle_distance2(p, c[0], c[1], c[2]);
                     if (d2 < best2 || (d2 == best2 && j < best)) {
+                        if (d2 < best2) thr = inflate(d2);
                         best2 = d2;
                         best = j;
                     }
                 }
                 continue;
             }
-            const std::int32_t a = nd.index, b = nd.index + 1;
-            const double da = nodes[a].distance2(p), db = nodes[b].distance2(p);
-            if (da <= db) {
-                if (db <= best2) stack[top++] = {b, db};
-                if (da <= best2) stack[top++] = {a, da};
-            } else {
-                if (da <= best2) stack[top++] = {a, da};
-                if (db <= best2) stack[top++] = {b, db};
+            const detail::BvhNode4& nd = wide[e.ref];
+            float d2[4];
+            int mask = nd.distance2(px, py, pz, thr, d2);
+            // the children within the bound go on the stack sorted, farthest first (the nearest is popped next)
+            const int base = top;
+            while (mask) {
+                const int k = std::countr_zero(static_cast<unsigned>(mask));
+                mask &= mask - 1;
+                const Entry x{nd.child[k], nd.count[k], d2[k]};
+                int i = top++;
+                while (i > base && stack[i - 1].d2 < x.d2) {
+                    stack[i] = stack[i - 1];
+                    --i;
+                }
+                stack[i] = x;
             }
         }
         return best;
@@ -284,9 +305,10 @@ private:
 
     /// Runs body(i, previous_leaf) for every point, visiting large batches in Morton order of the points so that
     /// consecutive queries are close (cache reuse, and the previous answer is a tight starting bound).
-    /// body returns the leaf it found (or -1).
-    template <class Body>
-    void coherent_batch(std::span<const Point> in, int threads, Body&& body) const {
+    /// body returns the leaf it found (or -1). in[i] and out[i] are prefetched a few queries ahead (the Morton
+    /// order visits them out of index order).
+    template <class Body, class Out>
+    void coherent_batch(std::span<const Point> in, int threads, Body&& body, Out* out) const {
         const std::size_t n = in.size();
         const int t = threads != 0 ? threads : options_.threads;
         if (n < 4096) {
@@ -321,7 +343,16 @@ private:
         }
         parallel_blocks(n, t, [&](std::size_t b, std::size_t e, int) {
             std::int32_t prev = -1;
-            for (std::size_t k = b; k < e; ++k) prev = body(static_cast<std::size_t>(key[k] & 0xffffffffu), prev);
+            for (std::size_t k = b; k < e; ++k) {
+                if (k + 8 < e) {
+                    const std::size_t ahead = static_cast<std::size_t>(key[k + 8] & 0xffffffffu);
+#if defined(__GNUC__) || defined(__clang__)
+                    __builtin_prefetch(in.data() + ahead);
+                    __builtin_prefetch(out + ahead, 1);
+#endif
+                }
+                prev = body(static_cast<std::size_t>(key[k] & 0xffffffffu), prev);
+            }
         }, 256);
     }
 
@@ -401,8 +432,7 @@ private:
         for (Index t = 0; t < nt; ++t)
             if (used_[t]) ids.push_back(t);
         bvh_.build(surface_.points, surface_.triangles, ids, options_.threads);
-        plane_.resize(bvh_.corners.size());
-        for (std::size_t j = 0; j < bvh_.corners.size(); ++j) plane_[j] = normals_[bvh_.order[j]];
+        box_mag_ = std::max(box_.lo.cwiseAbs().maxCoeff(), box_.hi.cwiseAbs().maxCoeff());
         winding_ = detail::build_winding_nodes(bvh_, options_.threads);
 
         // nearest-vertex cloud (its kd-tree is built on first use)
@@ -425,11 +455,11 @@ private:
     SurfaceIndexOptions options_;
     SurfaceReport report_;
     Box box_;
+    double box_mag_ = 0;  ///< largest absolute coordinate of the surface (scale of float rounding)
     std::vector<std::uint8_t> used_;
     std::vector<Vec3> normals_;
     detail::TriangleBvh bvh_;
     std::vector<detail::WindingNode> winding_;
-    std::vector<Vec3> plane_;  ///< unit normals in BVH leaf order
     std::shared_ptr<detail::VertexSeeds> seeds_;
 };
 

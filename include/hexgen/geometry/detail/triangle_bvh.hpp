@@ -8,7 +8,12 @@
 //              the index of the first of two adjacent children (count == 0). Node 0 is the root; children
 //              always have larger indices than their parent.
 //   order      leaf order -> triangle id
-//   corners    leaf order -> the three corners (a, b, c), contiguous
+//   corners    leaf order -> the three corners (a, b, c) and the unit normal (b - a) x (c - a) / |.|, contiguous
+//              (one 96-byte record per triangle: the closest-point inner loop reads one record)
+//   wide       the same tree collapsed to 4-wide nodes (BvhNode4, 128 bytes: the four child boxes as float
+//              structure-of-arrays, so the closest-point traversal tests four boxes at once), built from the
+//              binary nodes by opening the child of largest surface area until four children are collected.
+//              Its leaves are exactly the binary leaves (same triangle ranges).
 // Split: 12-bin SAH along the longest axis of the centroid box; a node of at most 4 triangles, or of at most
 // 8 whose best split does not beat the leaf cost, is a leaf. Past depth 40, or when all centroids coincide,
 // the split is the object median (so the depth stays below 40 + log2(n) and the query stacks are bounded).
@@ -20,6 +25,10 @@
 #include <limits>
 #include <span>
 #include <vector>
+#if defined(__SSE2__) || defined(_M_X64)
+#include <immintrin.h>
+#define HEXGEN_BVH_SSE 1
+#endif
 
 #include "../../core/config.hpp"
 #include "../../core/parallel.hpp"
@@ -49,6 +58,48 @@ struct BvhNode {
 static_assert(sizeof(BvhNode) == 32, "BVH nodes are 32 bytes");
 
 inline constexpr int bvh_max_stack = 128;  ///< depth bound is 40 + 31 + 1
+
+/// 4-wide node: child k has box (lo[.][k], hi[.][k]); count[k] > 0: a leaf range [child[k], child[k] +
+/// count[k]) of leaf-ordered triangles; count[k] == 0: the wide node child[k]; count[k] < 0: empty slot (its box
+/// is empty: lo = +inf, hi = -inf, so its distance is +inf).
+struct alignas(64) BvhNode4 {
+    float lo[3][4];
+    float hi[3][4];
+    std::int32_t child[4];
+    std::int32_t count[4];
+    /// Squared float distances from (px, py, pz) to the four child boxes (0 inside, +inf for empty slots);
+    /// returns the bit mask of the children with d2 <= thr.
+    int distance2(float px, float py, float pz, float thr, float* d2) const {
+#ifdef HEXGEN_BVH_SSE
+        const __m128 zero = _mm_setzero_ps();
+        const __m128 x = _mm_set1_ps(px), y = _mm_set1_ps(py), z = _mm_set1_ps(pz);
+        const __m128 dx = _mm_max_ps(_mm_max_ps(_mm_sub_ps(_mm_load_ps(lo[0]), x), _mm_sub_ps(x, _mm_load_ps(hi[0]))), zero);
+        const __m128 dy = _mm_max_ps(_mm_max_ps(_mm_sub_ps(_mm_load_ps(lo[1]), y), _mm_sub_ps(y, _mm_load_ps(hi[1]))), zero);
+        const __m128 dz = _mm_max_ps(_mm_max_ps(_mm_sub_ps(_mm_load_ps(lo[2]), z), _mm_sub_ps(z, _mm_load_ps(hi[2]))), zero);
+        const __m128 d = _mm_add_ps(_mm_add_ps(_mm_mul_ps(dx, dx), _mm_mul_ps(dy, dy)), _mm_mul_ps(dz, dz));
+        _mm_storeu_ps(d2, d);
+        return _mm_movemask_ps(_mm_cmple_ps(d, _mm_set1_ps(thr)));
+#else
+        int mask = 0;
+        for (int k = 0; k < 4; ++k) {
+            const float dx = std::max(std::max(lo[0][k] - px, px - hi[0][k]), 0.0f);
+            const float dy = std::max(std::max(lo[1][k] - py, py - hi[1][k]), 0.0f);
+            const float dz = std::max(std::max(lo[2][k] - pz, pz - hi[2][k]), 0.0f);
+            d2[k] = dx * dx + dy * dy + dz * dz;
+            if (d2[k] <= thr) mask |= 1 << k;
+        }
+        return mask;
+#endif
+    }
+};
+static_assert(sizeof(BvhNode4) == 128, "wide BVH nodes are 128 bytes");
+
+/// A triangle in leaf order: corners c[0], c[1], c[2] and its unit normal (zero if degenerate).
+struct LeafTriangle {
+    Point v[3];
+    Vec3 normal;
+    const Point& operator[](int k) const { return v[k]; }
+};
 
 /// Build-time triangle reference: float box (rounded outward), float centroid, index into the id list.
 struct PrimRef {
@@ -83,8 +134,9 @@ struct TriangleBvh {
     };
 
     std::vector<BvhNode> nodes;
+    std::vector<BvhNode4> wide;
     std::vector<Index> order;
-    std::vector<std::array<Point, 3>> corners;
+    std::vector<LeafTriangle> corners;
 
     void build(const std::vector<Point>& pts, const std::vector<Tri>& tris, std::span<const Index> ids, int threads = 1) {
         const std::size_t m = ids.size();
@@ -242,8 +294,87 @@ struct TriangleBvh {
         parallel_for(m, threads, [&](std::size_t i) {
             order[i] = ids[prim[i].id];
             const Tri& tr = tris[order[i]];
-            corners[i] = {pts[tr[0]], pts[tr[1]], pts[tr[2]]};
+            LeafTriangle& lt = corners[i];
+            lt.v[0] = pts[tr[0]];
+            lt.v[1] = pts[tr[1]];
+            lt.v[2] = pts[tr[2]];
+            const Vec3 n = (lt.v[1] - lt.v[0]).cross(lt.v[2] - lt.v[0]);
+            lt.normal = n.norm() > 0 ? Vec3(n.normalized()) : Vec3::Zero();
         });
+        collapse_wide();
+    }
+
+    /// Builds `wide` from `nodes` (depth first, so a subtree's wide nodes are contiguous).
+    void collapse_wide() {
+        wide.clear();
+        if (nodes.empty()) return;
+        wide.reserve(nodes.size() / 3 + 1);
+        struct Job {
+            std::int32_t binary, slot;
+        };
+        std::vector<Job> jobs;
+        jobs.push_back({0, 0});
+        wide.emplace_back();
+        while (!jobs.empty()) {
+            const Job job = jobs.back();
+            jobs.pop_back();
+            std::int32_t list[4];
+            int n = 0;
+            const BvhNode& b = nodes[job.binary];
+            if (b.leaf()) {
+                list[n++] = job.binary;
+            } else {
+                list[n++] = b.index;
+                list[n++] = b.index + 1;
+            }
+            while (n < 4) {  // open the internal entry of largest surface area
+                int pick = -1;
+                double area = -1;
+                for (int k = 0; k < n; ++k) {
+                    const BvhNode& c = nodes[list[k]];
+                    if (c.leaf()) continue;
+                    double d[3];
+                    for (int a = 0; a < 3; ++a) d[a] = static_cast<double>(c.hi[a]) - c.lo[a];
+                    const double h = d[0] * d[1] + d[1] * d[2] + d[2] * d[0];
+                    if (h > area) {
+                        area = h;
+                        pick = k;
+                    }
+                }
+                if (pick < 0) break;
+                const std::int32_t first = nodes[list[pick]].index;
+                list[pick] = first;
+                list[n++] = first + 1;
+            }
+            BvhNode4 w;
+            for (int k = 0; k < 4; ++k) {
+                if (k >= n) {
+                    for (int a = 0; a < 3; ++a) {
+                        w.lo[a][k] = std::numeric_limits<float>::infinity();
+                        w.hi[a][k] = -std::numeric_limits<float>::infinity();
+                    }
+                    w.child[k] = 0;
+                    w.count[k] = -1;
+                    continue;
+                }
+                const BvhNode& c = nodes[list[k]];
+                for (int a = 0; a < 3; ++a) {
+                    w.lo[a][k] = c.lo[a];
+                    w.hi[a][k] = c.hi[a];
+                }
+                if (c.leaf()) {
+                    w.child[k] = c.index;
+                    w.count[k] = c.count;
+                } else {
+                    w.child[k] = static_cast<std::int32_t>(wide.size());
+                    w.count[k] = 0;
+                    wide.emplace_back();
+                }
+            }
+            for (int k = n; k-- > 0;)
+                if (w.count[k] == 0) jobs.push_back({list[k], w.child[k]});
+            wide[job.slot] = w;
+        }
     }
 
 private:
