@@ -82,6 +82,33 @@ struct MeshReport {
     std::string validity_problems;      ///< the nonzero problem counts of validate_mesh, e.g. "inverted_hexes 4"
     std::size_t hexes = 0, points = 0;
     double seconds = 0.0;               ///< total wall time
+    // --- quality stage (pipeline/stages/smooth_stage.hpp, quality/improve.hpp) --------------------------
+    /// Scaled-Jacobian quality after each step of the smoothing stage (issue 7 item 6).
+    struct SmoothingStep {
+        std::string name;          ///< "before", "fit", "pillow", "untangle", "flow", "optimize", "max_min", "polish", "repair"
+        bool ran = false;          ///< false: skipped (quality as after the previous step)
+        double min = 0.0;          ///< minimum scaled Jacobian after the step
+        double mean = 0.0;         ///< mean scaled Jacobian after the step
+        std::size_t inverted = 0;  ///< inverted or degenerate hexes after the step
+        std::size_t below_0_2 = 0; ///< hexes below 0.2
+        std::size_t below_0_5 = 0; ///< hexes below 0.5
+        double seconds = 0.0;      ///< wall time of the step
+    };
+    struct Smoothing {
+        std::vector<SmoothingStep> steps;     ///< in order, "before" first
+        std::size_t vertices_fitted = 0;      ///< boundary vertices put onto the surface by the fit step
+        bool fit_reverted = false;            ///< the fit made hexes it could not untangle and was undone
+        std::size_t hexes_pillowed = 0;       ///< hexes added by boundary pillowing
+        std::size_t hexes_untangled = 0;      ///< inverted hexes repaired
+        std::size_t vertices_moved = 0;       ///< vertices whose position changed
+        std::size_t locked_vertices = 0;      ///< vertices held fixed (sharp boundary turns, caller's locks)
+        std::size_t off_surface_vertices = 0; ///< boundary vertices left off the surface
+        double deviation_before = 0.0;        ///< max distance of boundary samples to the surface on entry (world)
+        double deviation_after = 0.0;         ///< ... on exit
+        bool time_budget_hit = false;         ///< a step stopped on the time safety net
+    };
+    Smoothing smoothing{};
+    // ---------------------------------------------------------------------------------------------------
 };
 
 namespace detail {
@@ -353,6 +380,38 @@ inline std::string to_json(const MeshReport& r) {
     o.integer("hexes", static_cast<long long>(r.hexes));
     o.integer("points", static_cast<long long>(r.points));
     o.num("seconds", r.seconds);
+    {  // quality stage steps
+        JsonOut p;
+        p.s = "{";
+        const MeshReport::Smoothing& m = r.smoothing;
+        std::string a = "[";
+        for (std::size_t i = 0; i < m.steps.size(); ++i) {
+            const MeshReport::SmoothingStep& st = m.steps[i];
+            JsonOut q;
+            q.s = "{";
+            q.str("name", st.name);
+            q.boolean("ran", st.ran);
+            q.num("min", st.min);
+            q.num("mean", st.mean);
+            q.integer("inverted", static_cast<long long>(st.inverted));
+            q.integer("below_0_2", static_cast<long long>(st.below_0_2));
+            q.integer("below_0_5", static_cast<long long>(st.below_0_5));
+            q.num("seconds", st.seconds);
+            a += (i ? "," : "") + q.s + "}";
+        }
+        p.raw("steps", a + "]");
+        p.integer("vertices_fitted", static_cast<long long>(m.vertices_fitted));
+        p.boolean("fit_reverted", m.fit_reverted);
+        p.integer("hexes_pillowed", static_cast<long long>(m.hexes_pillowed));
+        p.integer("hexes_untangled", static_cast<long long>(m.hexes_untangled));
+        p.integer("vertices_moved", static_cast<long long>(m.vertices_moved));
+        p.integer("locked_vertices", static_cast<long long>(m.locked_vertices));
+        p.integer("off_surface_vertices", static_cast<long long>(m.off_surface_vertices));
+        p.num("deviation_before", m.deviation_before);
+        p.num("deviation_after", m.deviation_after);
+        p.boolean("time_budget_hit", m.time_budget_hit);
+        o.raw("smoothing", p.s + "}");
+    }
     return o.s + "}\n";
 }
 
