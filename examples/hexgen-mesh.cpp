@@ -42,6 +42,8 @@ const char* const usage_text =
     "  --band-margin M        inner width of the finest surface band beyond the crossing cells, in finest edges (default 3)\n"
     "  --thin-levels N        extra levels for cells where the surface folds back (thin parts) (default 0)\n"
     "  --no-smoothing         skip the quality improvement stage\n"
+    "  --features none|auto|FILE  sharp features: none, detected, or a feature file (default none)\n"
+    "  --feature-angle DEG    detection: dihedral angle away from flat that makes an edge sharp (default 30)\n"
     "  --stage tree|conform|core|final   stop after this stage (default final)\n"
     "  --threads N            worker threads (default: all cores)\n"
     "  --max-cells N          tree cell budget (default 20000000)\n"
@@ -185,6 +187,16 @@ int main(int argc, char** argv) {
             } else if (a == "--thin-levels") {
                 opt.thin_levels = parse_number<int>(a, value());
                 if (opt.thin_levels < 0 || opt.thin_levels > 3) throw UsageError{"--thin-levels must be 0..3"};
+            } else if (a == "--features") {
+                const std::string v(value());
+                if (v == "none") opt.features.mode = MeshOptions::Features::Mode::none;
+                else if (v == "auto") opt.features.mode = MeshOptions::Features::Mode::detect;
+                else if (v.empty()) throw UsageError{"--features must be none, auto or a feature file"};
+                else opt.features.mode = MeshOptions::Features::Mode::file, opt.features.file = v;
+            } else if (a == "--feature-angle") {
+                opt.features.angle_degrees = parse_number<double>(a, value());
+                if (!(opt.features.angle_degrees > 0 && opt.features.angle_degrees < 180))
+                    throw UsageError{"--feature-angle must be in (0, 180)"};
             } else if (a == "--no-smoothing") {
                 opt.smoothing = false;
             } else if (a == "--stage") {
@@ -245,6 +257,8 @@ int main(int argc, char** argv) {
     if (!quiet) opt.progress = Progress{&on_progress, &progress};
     try {
         const SurfaceMesh surface = input ? read_surface(*input) : builtin_surface();
+        if (opt.features.mode == MeshOptions::Features::Mode::file)
+            (void)FeatureStage::feature_set_of(surface, opt);  // a bad feature file fails before meshing
         MeshResult r = try_mesh(surface, opt);
         if (progress.tty && !progress.stage.empty() && !quiet) std::fputc('\n', stderr);
         r.report.input_name = input ? input->string() : "builtin bumpy torus";

@@ -2,6 +2,7 @@
 #include <doctest/doctest.h>
 
 #include <chrono>
+#include <cmath>
 #include <fstream>
 
 #include <hexgen/features/detect_features.hpp>
@@ -136,59 +137,116 @@ TEST_CASE("fandisk: a written feature file gives the same features as detection"
 }
 
 namespace {
-struct ModelResult {
-    FeatureReport rep;
-    double seconds_plain = 0, seconds_features = 0;
-    Index hexes = 0;
-};
-ModelResult run_model(const std::string& name, double size) {
-    ModelResult m;
-    const auto path = hexgen_test::data_file(name);
-    if (path.empty()) return m;
-    const SurfaceMesh s = read_surface(path);
+// the box, turned off the tree axes (20 degrees about z, 12 about x), so that its edges cross the cells
+SurfaceMesh turned_box() {
+    SurfaceMesh s = box_surface(1, 1.5, 2);
+    const double a = 20 * 3.14159265358979323846 / 180, b = 12 * 3.14159265358979323846 / 180;
+    for (Point& p : s.points) {
+        const Point q(std::cos(a) * p.x() - std::sin(a) * p.y(), std::sin(a) * p.x() + std::cos(a) * p.y(), p.z());
+        p = Point(q.x(), std::cos(b) * q.y() - std::sin(b) * q.z(), std::sin(b) * q.y() + std::cos(b) * q.z());
+    }
+    return s;
+}
+MeshOptions box_options() {
     MeshOptions o;
-    o.size = size;
+    o.size = 0.06;
     o.threads = 2;
-    o.fidelity = false;
-    o.validate = false;
-    const auto t0 = std::chrono::steady_clock::now();
-    MeshResult r = mesh(s, o);
-    m.seconds_plain = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    const auto t1 = std::chrono::steady_clock::now();
-    const SurfaceIndex index(s);
-    const FeatureSet fs = detect_features(s);
-    PreserveOptions po;
-    po.threads = 2;
-    po.improve = false;  // keep the suite fast: the pipeline already smoothed
-    po.max_seconds = 5;
-    m.rep = preserve_features(r.mesh, index, fs, po);
-    m.seconds_features = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
-    m.hexes = r.mesh.num_hexes();
-    MESSAGE(name << ": curves " << m.rep.curves_found << " preserved " << m.rep.curves_preserved << ", corners "
-                 << m.rep.corners_found << " matched " << m.rep.corners_matched << ", max Hausdorff/diag "
-                 << m.rep.max_hausdorff_relative << ", min SJ " << m.rep.min_scaled_jacobian << ", inverted "
-                 << m.rep.inverted_after << ", hexes " << m.hexes << ", backed off " << m.rep.feature_nodes_backed_off
-                 << ", over-curve hexes " << m.rep.hexes_over_curve << ", over-patch hexes " << m.rep.hexes_over_patch
-                 << ", mesh " << m.seconds_plain << " s, features " << m.seconds_features << " s");
-    return m;
+    return o;
 }
 }  // namespace
 
-// Manual run (minutes; its targets are not met yet, so they are WARNs):
+TEST_CASE("pipeline with features off: the feature stage does nothing") {
+    const MeshResult r = mesh(turned_box(), box_options());
+    CHECK(!r.report.features.ran);
+    bool has_stage = false;
+    for (const auto& st : r.report.stages) has_stage |= st.name == "features";
+    CHECK(has_stage);
+}
+
+TEST_CASE("pipeline with detected features on a turned box: edges become mesh edge chains, corners mesh vertices") {
+    MeshOptions o = box_options();
+    const MeshResult plain = mesh(turned_box(), o);
+    o.features.mode = MeshOptions::Features::Mode::detect;
+    const MeshResult r = mesh(turned_box(), o);
+    const auto& f = r.report.features;
+    MESSAGE("turned box: " << f.curves_preserved << "/" << f.curves_found << " curves, " << f.corners_matched << "/"
+                           << f.corners_found << " corners, max distance " << 100 * f.max_distance << "% (plain min SJ "
+                           << plain.report.quality.min << ", features min SJ " << r.report.quality.min << ", reverted "
+                           << f.reverted << ", " << f.seconds << " s)");
+    CHECK(f.ran);
+    CHECK(f.curves_found == 12);
+    CHECK(f.corners_found == 8);
+    CHECK(!f.reverted);
+    CHECK(f.curves_preserved == 12);
+    REQUIRE(f.curve_distance.size() == 12);
+    for (const double d : f.curve_distance) CHECK(d >= 0);
+    CHECK(f.max_distance < 0.2);
+    // the guarded moves never invert a hex and the locked quality stage never lowers the minimum
+    CHECK(r.report.quality.below_0 == 0);
+    CHECK(r.report.quality.min >= plain.report.quality.min - 1e-9);
+    // the targets, not reached yet on this mesh (see the message)
+    WARN(f.corners_matched == 8);
+    WARN(f.max_distance <= 0.002);
+    WARN(f.curves_within_tolerance == 12);
+    CHECK(r.report.valid);
+    CHECK(r.report.topology_matches);
+    // the JSON report carries the block
+    const std::string j = to_json(r.report);
+    CHECK(j.find("\"features\":{\"ran\":true") != std::string::npos);
+    CHECK(j.find("\"curve_distance_relative\":[") != std::string::npos);
+}
+
+TEST_CASE("pipeline: a feature file gives the same mesh as detection; a bad file fails with file:line") {
+    const SurfaceMesh s = turned_box();
+    MeshOptions o = box_options();
+    o.fidelity = false;
+    o.features.mode = MeshOptions::Features::Mode::detect;
+    const MeshResult det = mesh(s, o);
+    const std::string p = hexgen_test::tmp_file("turned_box.feat").string();
+    write_feature_file(p, detect_features(s));
+    o.features.mode = MeshOptions::Features::Mode::file;
+    o.features.file = p;
+    const MeshResult fil = mesh(s, o);
+    CHECK(fil.report.features.curves_found == det.report.features.curves_found);
+    CHECK(fil.report.features.curves_preserved == det.report.features.curves_preserved);
+    CHECK(fil.report.features.max_distance == det.report.features.max_distance);
+    CHECK(fil.mesh.points == det.mesh.points);
+    CHECK(fil.mesh.hexes == det.mesh.hexes);
+
+    o.features.file = write_text("turned_box_bad.feat", "0 1\n1 3\n# fine so far\n3 99\n");
+    const MeshResult bad = try_mesh(s, o);
+    CHECK(!bad.report.ok);
+    CHECK(bad.report.message.find("turned_box_bad.feat:4:") != std::string::npos);
+    CHECK(bad.report.message.find("out of range") != std::string::npos);
+    CHECK(bad.mesh.hexes.empty());
+}
+
+// Manual run over the CAD models through the pipeline (minutes; targets not all met yet: WARNs):
 //   build/tests/hexgen_tests_features --no-skip -tc="feature preservation*"
 TEST_CASE("feature preservation on CAD models" * doctest::skip()) {
-    // Only the two small models here (suite time); the targets are WARNs: they are not reached yet
-    // (see the report printed per model).
-    for (const char* name : {"part.off", "joint.off"}) {
-        if (hexgen_test::data_file(name).empty()) { MESSAGE("skipped: no data"); return; }
-        const ModelResult m = run_model(name, 0.05);
+    for (const char* name : {"fandisk.obj", "joint.off", "part.off", "anchor_dense.off", "pinion.off", "hook.stl"}) {
+        const auto path = hexgen_test::data_file(name);
+        if (path.empty()) { MESSAGE("skipped: no data"); return; }
+        const SurfaceMesh s = read_surface(path);
+        MeshOptions o;
+        o.threads = 2;
+        const MeshResult plain = try_mesh(s, o);
+        o.features.mode = MeshOptions::Features::Mode::detect;
+        const MeshResult r = try_mesh(s, o);
         CAPTURE(name);
-        CHECK(m.rep.curves_found > 0);
-        CHECK(m.rep.curves_preserved > 0);
-        CHECK(m.rep.chains.size() == static_cast<std::size_t>(m.rep.curves_found));
-        WARN(m.rep.corners_matched == m.rep.corners_found);
-        WARN(m.rep.inverted_after == 0);
-        WARN(m.rep.max_hausdorff_relative <= 0.002);
-        WARN(m.rep.min_scaled_jacobian >= 0.3);
+        REQUIRE(r.report.ok);
+        const auto& f = r.report.features;
+        MESSAGE(name << ": curves " << f.curves_preserved << "/" << f.curves_found << " (" << f.curves_within_tolerance
+                     << " within 0.2%), corners " << f.corners_matched << "/" << f.corners_found << ", max distance "
+                     << 100 * f.max_distance << "%, min SJ " << r.report.quality.min << " (plain " << plain.report.quality.min
+                     << "), inverted " << r.report.quality.below_0 << ", reverted " << f.reverted << ", time "
+                     << r.report.seconds << " s (plain " << plain.report.seconds << " s)");
+        CHECK(f.curves_found > 0);
+        CHECK(r.report.quality.below_0 <= plain.report.quality.below_0);
+        WARN(f.curves_preserved == f.curves_found);
+        WARN(f.corners_matched == f.corners_found);
+        WARN(f.max_distance <= 0.002);
+        WARN(r.report.quality.min >= 0.3);
+        WARN(r.report.seconds <= 1.5 * plain.report.seconds);
     }
 }

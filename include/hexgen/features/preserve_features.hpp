@@ -13,9 +13,12 @@
 //   edge weight = length x (1 + penalty x distance to the curve / mean edge), searched first inside a corridor of
 //   1, 2, 4 mean boundary edges around the curve so that the path cannot short-cut it), nodes used by a previous curve or
 //   by a corner are not reused (except the path's own ends); closed curves without corners get three anchors;
-//   (3) chain nodes move onto their curve (closest point), corners onto the corner; inverted hexes are then
-//   untangled with the feature nodes locked (quality/untangle.hpp), and where that fails the offending feature
-//   nodes are moved back part of the way; (4) optionally the quality stage runs with feature nodes locked.
+//   (3) targets: corners at the corner, chain nodes of open curves at increasing arc length along the curve
+//   (their projections, kept in order and apart), of closed curves at their projection; (4) guarded moves: each
+//   feature node goes to its target, its free neighbours following (interior fully, boundary by half and back
+//   onto the surface), when the hexes around keep a scaled Jacobian >= min(quality_floor, their value before),
+//   else half or a quarter of the way, else not; passes alternate with improve_quality on the vertices near the
+//   features, feature nodes locked. No hex gets inverted; nodes refused everywhere stay short of their curve.
 // Output: mesh.points moved in place (topology unchanged), and a FeatureReport with per-curve chains, per-vertex
 // constraints (what a smoothing stage must honour), Hausdorff distances curve <-> chain, quality, timings.
 // Deterministic: no threads in the matching; the quality calls are deterministic on any thread count.
@@ -51,12 +54,19 @@ enum class VertexConstraint : std::uint8_t {
 struct PreserveOptions {
     double distance_penalty = 4.0;  ///< Dijkstra edge weight = length x (1 + this x distance-to-curve / mean edge). Default 4.
     double corner_window = 0.5;     ///< corner candidates: within this x mean boundary edge of the nearest node. Default 0.5.
-    int backoff_steps = 6;          ///< halvings of a feature node's move when its hexes stay inverted. Default 6.
-    bool untangle = true;           ///< untangle inverted hexes after the move (feature nodes locked). Default on.
+    double quality_floor = 0.2;     ///< a feature node moves only when the hexes around stay >= min(this, before). Default 0.2.
+    int move_passes = 2;            ///< guarded-move passes over the feature nodes per round. Default 2.
+    int move_rounds = 2;            ///< rounds of (passes, locked quality stage). Default 2.
     bool improve = true;            ///< run improve_quality afterwards with feature nodes locked (no pillowing). Default on.
     int hausdorff_samples = 4;      ///< samples per segment (both polylines) for the Hausdorff distance. Default 4.
     int threads = 0;                ///< threads for the quality calls (<= 0: all hardware threads). Default 0.
     double max_seconds = 20.0;      ///< safety-net time budget of each untangle / quality call (<= 0: none). Default 20.
+    bool monotone_targets = true;   ///< open chains: nodes at increasing arc length along the curve. Default on.
+    double min_gap = 0.25;          ///< ... at least this x (curve length / chain edges) apart. Default 0.25.
+    int drag_rings = 1;             ///< 1: the free neighbours of a moved feature node follow it (interior fully,
+                                    ///< boundary by half, back onto the surface); 0: none. Default 1.
+    int quality_rings = 3;          ///< the quality stage moves only vertices within this many rings of a feature
+                                    ///< node (<= 0: all). Default 3.
 };
 
 /// One preserved curve.
@@ -83,6 +93,9 @@ struct FeatureReport {
     Index hexes_over_curve = 0;           ///< hexes with more than two edges on one curve (need feature pillowing)
     Index hexes_over_patch = 0;           ///< hexes with more than one boundary face on one patch
     double seconds = 0.0;
+    double seconds_match = 0.0;           ///< corner matching and chains
+    double seconds_move = 0.0;            ///< moving, untangling, backing off
+    double seconds_improve = 0.0;         ///< the locked quality stage
     /// Locked flags (curve and corner vertices = 1) in the form the quality stage takes.
     std::vector<std::uint8_t> locked() const {
         std::vector<std::uint8_t> l(constraint.size(), 0);
@@ -323,10 +336,69 @@ inline FeatureReport preserve_features(HexMesh& mesh, const SurfaceIndex& surfac
         }
     }
 
-    // (3) move, untangle with feature nodes locked, back off where still inverted
-    std::vector<Point> old = mesh.points;
-    for (Index v = 0; v < np; ++v)
-        if (has_target[v]) mesh.points[v] = target[v];
+    // (3a) open chains: targets at monotone arc-length positions along the curve (projections of neighbouring
+    // chain nodes may otherwise cross or coincide, which folds the quads between them)
+    if (opt.monotone_targets)
+        for (std::size_t ci = 0; ci < fs.curves.size(); ++ci) {
+            const FeatureCurve& c = fs.curves[ci];
+            const std::vector<Index>& nodes = r.chains[ci].nodes;
+            if (!r.chains[ci].preserved || c.closed || nodes.size() < 3 || c.points.size() < 2) continue;
+            std::vector<double> cum(c.points.size(), 0.0);
+            for (std::size_t k = 1; k < c.points.size(); ++k) cum[k] = cum[k - 1] + (c.points[k] - c.points[k - 1]).norm();
+            const double L = cum.back();
+            if (!(L > 0)) continue;
+            const std::size_t n = nodes.size();
+            std::vector<double> sp(n);
+            sp[0] = 0, sp[n - 1] = L;
+            for (std::size_t i = 1; i + 1 < n; ++i) {
+                const CurvePoint q = closest_point_on_polyline(mesh.points[nodes[i]], c.points);
+                sp[i] = cum[q.segment] + q.t * (cum[q.segment + 1] - cum[q.segment]);
+            }
+            const double gap = opt.min_gap * L / static_cast<double>(n - 1);
+            for (std::size_t i = 1; i + 1 < n; ++i) sp[i] = std::max(sp[i], sp[i - 1] + gap);
+            for (std::size_t i = n - 2; i >= 1; --i) sp[i] = std::min(sp[i], sp[i + 1] - gap);
+            bool mono = true;
+            for (std::size_t i = 1; i < n; ++i) mono = mono && sp[i] > sp[i - 1];
+            if (!mono)
+                for (std::size_t i = 1; i + 1 < n; ++i) sp[i] = L * static_cast<double>(i) / static_cast<double>(n - 1);
+            for (std::size_t i = 1; i + 1 < n; ++i) {
+                const Index v = nodes[i];
+                if (used[v] == 2) continue;
+                const std::size_t k = static_cast<std::size_t>(
+                    std::clamp<std::ptrdiff_t>(std::upper_bound(cum.begin(), cum.end(), sp[i]) - cum.begin() - 1, 0,
+                                               static_cast<std::ptrdiff_t>(cum.size()) - 2));
+                const double seg = cum[k + 1] - cum[k];
+                const double t = seg > 0 ? std::clamp((sp[i] - cum[k]) / seg, 0.0, 1.0) : 0.0;
+                target[v] = c.points[k] + t * (c.points[k + 1] - c.points[k]);
+            }
+        }
+
+    // (3) guarded moves: each feature node goes to its target (its interior neighbours follow, boundary
+    // neighbours follow by half and return to the surface) when the hexes around stay at least
+    // min(quality_floor, their quality before); else half / quarter of the way; else it stays. Passes
+    // alternate with the locked quality stage (4), so that nodes refused at first move later. No hex is ever
+    // inverted by this step and the minimum scaled Jacobian of the touched hexes never drops below the floor.
+    const auto t_move = std::chrono::steady_clock::now();
+    r.seconds_match = std::chrono::duration<double>(t_move - t0).count();
+    const std::vector<Point> old = mesh.points;
+    // vertex neighbours over hex edges (CSR), vertex -> hexes (CSR)
+    std::vector<Index> nb_first(np + 1, 0), nb;
+    {
+        std::vector<std::array<Index, 2>> he;
+        he.reserve(mesh.hexes.size() * 12);
+        for (const Hex& hx : mesh.hexes)
+            for (const auto& e : hex_topology::edges) {
+                const Index a = hx[e[0]], b = hx[e[1]];
+                he.push_back({std::min(a, b), std::max(a, b)});
+            }
+        std::sort(he.begin(), he.end());
+        he.erase(std::unique(he.begin(), he.end()), he.end());
+        for (const auto& e : he) ++nb_first[e[0] + 1], ++nb_first[e[1] + 1];
+        for (Index v = 0; v < np; ++v) nb_first[v + 1] += nb_first[v];
+        nb.resize(nb_first[np]);
+        std::vector<Index> fill(nb_first.begin(), nb_first.end() - 1);
+        for (const auto& e : he) nb[fill[e[0]]++] = e[1], nb[fill[e[1]]++] = e[0];
+    }
     std::vector<Index> vh_first(np + 1, 0), vh;
     for (const Hex& hx : mesh.hexes)
         for (const Index v : hx) ++vh_first[v + 1];
@@ -338,58 +410,97 @@ inline FeatureReport preserve_features(HexMesh& mesh, const SurfaceIndex& surfac
             for (const Index v : mesh.hexes[hI]) vh[fill[v]++] = hI;
     }
     auto sj = [&](Index hI) { return scaled_jacobian(mesh.corners(hI)); };
-    auto count_inverted = [&]() {
-        Index n = 0;
-        for (Index hI = 0; hI < mesh.num_hexes(); ++hI) n += sj(hI) <= 0 ? 1 : 0;
-        return n;
+    const std::vector<std::uint8_t> locked = r.locked();
+    std::vector<Index> order_nodes;  // corners first, then chain nodes in curve order (longest curves first)
+    for (const Index v : r.corner_nodes)
+        if (v != invalid_index) order_nodes.push_back(v);
+    for (const Index ci : order)
+        for (const Index v : r.chains[ci].nodes)
+            if (has_target[v] && r.constraint[v] == VertexConstraint::curve) order_nodes.push_back(v);
+    const double eps = 1e-12 * (surface.diagonal() > 0 ? surface.diagonal() : 1.0);
+    std::vector<Index> moved, hexes_touched;
+    std::vector<Point> saved;
+    std::vector<Index> hstamp(mesh.hexes.size(), 0);
+    Index hstamp_id = 0;
+    auto try_move = [&](Index v) -> bool {
+        const Vec3 full = target[v] - mesh.points[v];
+        if (full.norm() <= eps) return true;
+        // the vertices that move and the hexes they touch
+        moved.assign(1, v);
+        for (Index j = nb_first[v]; j < nb_first[v + 1]; ++j) {
+            const Index w = nb[j];
+            if (!locked[w] && opt.drag_rings > 0) moved.push_back(w);
+        }
+        ++hstamp_id;
+        hexes_touched.clear();
+        for (const Index x : moved)
+            for (Index j = vh_first[x]; j < vh_first[x + 1]; ++j)
+                if (hstamp[vh[j]] != hstamp_id) hstamp[vh[j]] = hstamp_id, hexes_touched.push_back(vh[j]);
+        double before = std::numeric_limits<double>::infinity();
+        for (const Index hI : hexes_touched) before = std::min(before, sj(hI));
+        const double need = std::min(opt.quality_floor, before);
+        saved.clear();
+        for (const Index x : moved) saved.push_back(mesh.points[x]);
+        for (const double f : {1.0, 0.5, 0.25}) {
+            const Vec3 d = f * full;
+            mesh.points[v] = saved[0] + d;
+            for (std::size_t k = 1; k < moved.size(); ++k) {
+                const Index x = moved[k];
+                if (r.constraint[x] == VertexConstraint::surface)
+                    mesh.points[x] = surface.closest_point(Point(saved[k] + 0.5 * d)).point;
+                else
+                    mesh.points[x] = saved[k] + d;
+            }
+            double after = std::numeric_limits<double>::infinity();
+            for (const Index hI : hexes_touched) after = std::min(after, sj(hI));
+            if (after > 0 && after >= need) return f == 1.0;
+        }
+        for (std::size_t k = 0; k < moved.size(); ++k) mesh.points[moved[k]] = saved[k];
+        return false;
     };
-    std::vector<std::uint8_t> locked = r.locked();
-    if (opt.untangle && count_inverted() > 0) {
-        UntangleOptions uo;
-        uo.locked = locked;
-        uo.threads = opt.threads;
-        uo.max_seconds = opt.max_seconds;
-        untangle(mesh, surface, uo);
-    }
-    std::vector<std::uint8_t> backed(np, 0);
-    for (int step = 0; step < opt.backoff_steps; ++step) {
-        bool any = false;
-        for (Index v = 0; v < np; ++v) {
-            if (!has_target[v]) continue;
-            bool bad = false;
-            for (Index j = vh_first[v]; j < vh_first[v + 1] && !bad; ++j) bad = sj(vh[j]) <= 0;
-            if (!bad) continue;
-            mesh.points[v] = 0.5 * (mesh.points[v] + old[v]);
-            backed[v] = 1;
-            any = true;
-        }
-        if (!any) break;
-        if (opt.untangle && count_inverted() > 0) {
-            UntangleOptions uo;
-            uo.locked = locked;
-            uo.threads = opt.threads;
-        uo.max_seconds = opt.max_seconds;
-            untangle(mesh, surface, uo);
-        }
-    }
-    // last resort: feature nodes still next to an inverted hex go back to where they were
-    for (Index v = 0; v < np; ++v) {
-        if (!has_target[v]) continue;
-        bool bad = false;
-        for (Index j = vh_first[v]; j < vh_first[v + 1] && !bad; ++j) bad = sj(vh[j]) <= 0;
-        if (bad) mesh.points[v] = old[v], backed[v] = 1;
-    }
-    for (Index v = 0; v < np; ++v) r.feature_nodes_backed_off += backed[v];
-
-    // (4) quality stage with feature nodes locked
-    if (opt.improve) {
+    auto improve_locked = [&]() {
         ImproveOptions io;
         io.pillow = PillowMode::never;
         io.locked = locked;
+        if (opt.quality_rings > 0) {
+            std::vector<int> depth(np, -1);
+            std::vector<Index> front;
+            for (Index v = 0; v < np; ++v)
+                if (has_target[v]) depth[v] = 0, front.push_back(v);
+            for (int k = 1; k <= opt.quality_rings && !front.empty(); ++k) {
+                std::vector<Index> next;
+                for (const Index u : front)
+                    for (Index j = nb_first[u]; j < nb_first[u + 1]; ++j)
+                        if (depth[nb[j]] < 0) depth[nb[j]] = k, next.push_back(nb[j]);
+                front = std::move(next);
+            }
+            for (Index v = 0; v < np; ++v)
+                if (depth[v] < 0) io.locked[v] = 1;
+        }
         io.threads = opt.threads;
         io.max_seconds = opt.max_seconds;
         improve_quality(mesh, surface, io);
+    };
+    double t_improve = 0;
+    for (int round = 0; round < std::max(1, opt.move_rounds); ++round) {
+        Index left = 0;
+        for (int pass = 0; pass < std::max(1, opt.move_passes); ++pass) {
+            left = 0;
+            for (const Index v : order_nodes) left += try_move(v) ? 0 : 1;
+            if (left == 0) break;
+        }
+        if (opt.improve) {
+            const auto ti = std::chrono::steady_clock::now();
+            improve_locked();
+            t_improve += std::chrono::duration<double>(std::chrono::steady_clock::now() - ti).count();
+        }
+        if (left == 0) break;
     }
+    for (const Index v : order_nodes)
+        if ((mesh.points[v] - target[v]).norm() > eps) ++r.feature_nodes_backed_off;
+    r.seconds_improve = t_improve;
+    r.seconds_move = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_move).count() - t_improve;
+    (void)old;
 
     // report
     const double diag = surface.diagonal() > 0 ? surface.diagonal() : 1.0;

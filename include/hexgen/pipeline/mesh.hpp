@@ -32,6 +32,7 @@
 #include "stages/buffer_stage.hpp"
 #include "stages/conform_stage.hpp"
 #include "stages/core_stage.hpp"
+#include "stages/feature_stage.hpp"
 #include "stages/index_stage.hpp"
 #include "stages/smooth_stage.hpp"
 #include "stages/snap_stage.hpp"
@@ -44,7 +45,7 @@ HEXGEN_NAMESPACE_BEGIN
 namespace detail {
 template <class Policy, class Conform>
 MeshResult run_default_pipeline(const SurfaceMesh& surface, const MeshOptions& options) {
-    Pipeline<Policy, IndexStage, TreeStage, ConformStage<Conform>, CoreStage, BufferStage, SmoothStage, SnapStage> p;
+    Pipeline<Policy, IndexStage, TreeStage, ConformStage<Conform>, CoreStage, BufferStage, SmoothStage, FeatureStage, SnapStage> p;
     return p.run(surface, options);
 }
 template <class Policy>

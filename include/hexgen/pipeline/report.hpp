@@ -82,6 +82,27 @@ struct MeshReport {
     std::string validity_problems;      ///< the nonzero problem counts of validate_mesh, e.g. "inverted_hexes 4"
     std::size_t hexes = 0, points = 0;
     double seconds = 0.0;               ///< total wall time
+    // --- sharp features (pipeline/stages/feature_stage.hpp) ---------------------------------------------
+    /// What the feature stage did (MeshOptions::features); distances are relative to the input's diagonal.
+    struct Features {
+        bool ran = false;                     ///< the feature stage ran (mode != none)
+        std::string source;                   ///< "detect" or the feature file's path
+        std::size_t curves_found = 0;         ///< feature curves of the input
+        std::size_t curves_preserved = 0;     ///< curves represented by a chain of mesh edges
+        std::size_t corners_found = 0;        ///< feature corners of the input
+        std::size_t corners_matched = 0;      ///< corners that are mesh vertices at the corner's position
+        std::vector<double> curve_distance;   ///< per curve, two-sided Hausdorff curve <-> chain / diagonal (-1: no chain)
+        double max_distance = 0.0;            ///< max of curve_distance over preserved curves
+        std::size_t curves_within_tolerance = 0;  ///< preserved curves with distance <= tolerance
+        double tolerance = 0.0;               ///< the stage's distance target (relative)
+        std::size_t nodes_backed_off = 0;     ///< feature nodes left short of their curve to keep hexes valid
+        std::size_t hexes_over_curve = 0;     ///< hexes with more than two edges on one curve
+        std::size_t hexes_over_patch = 0;     ///< hexes with more than one boundary face on one surface patch
+        bool reverted = false;                ///< preservation left inverted hexes: the mesh before it was kept
+        double seconds = 0.0;                 ///< wall time of the stage
+    };
+    Features features{};
+    // ---------------------------------------------------------------------------------------------------
     // --- quality stage (pipeline/stages/smooth_stage.hpp, quality/improve.hpp) --------------------------
     /// Scaled-Jacobian quality after each step of the smoothing stage (issue 7 item 6).
     struct SmoothingStep {
@@ -380,6 +401,29 @@ inline std::string to_json(const MeshReport& r) {
     o.integer("hexes", static_cast<long long>(r.hexes));
     o.integer("points", static_cast<long long>(r.points));
     o.num("seconds", r.seconds);
+    {  // sharp features
+        JsonOut p;
+        p.s = "{";
+        const MeshReport::Features& f = r.features;
+        p.boolean("ran", f.ran);
+        p.str("source", f.source);
+        p.integer("curves_found", static_cast<long long>(f.curves_found));
+        p.integer("curves_preserved", static_cast<long long>(f.curves_preserved));
+        p.integer("corners_found", static_cast<long long>(f.corners_found));
+        p.integer("corners_matched", static_cast<long long>(f.corners_matched));
+        std::string d = "[";
+        for (std::size_t i = 0; i < f.curve_distance.size(); ++i) d += (i ? "," : "") + detail::json_number(f.curve_distance[i]);
+        p.raw("curve_distance_relative", d + "]");
+        p.num("max_distance_relative", f.max_distance);
+        p.integer("curves_within_tolerance", static_cast<long long>(f.curves_within_tolerance));
+        p.num("tolerance_relative", f.tolerance);
+        p.integer("nodes_backed_off", static_cast<long long>(f.nodes_backed_off));
+        p.integer("hexes_over_curve", static_cast<long long>(f.hexes_over_curve));
+        p.integer("hexes_over_patch", static_cast<long long>(f.hexes_over_patch));
+        p.boolean("reverted", f.reverted);
+        p.num("seconds", f.seconds);
+        o.raw("features", p.s + "}");
+    }
     {  // quality stage steps
         JsonOut p;
         p.s = "{";
@@ -435,6 +479,12 @@ inline std::string summary_text(const MeshReport& r) {
         s += "  boundary: " + std::to_string(r.output_topology.components) + " components, chi " +
              std::to_string(r.output_topology.euler_total()) + " (input " + std::to_string(r.input_topology.components) +
              ", chi " + std::to_string(r.input_topology.euler_total()) + ")" + (r.topology_matches ? "" : " MISMATCH") + "\n";
+    if (r.features.ran)
+        s += "  features: " + std::to_string(r.features.curves_preserved) + " of " + std::to_string(r.features.curves_found) +
+             " curves preserved (" + std::to_string(r.features.curves_within_tolerance) + " within " +
+             fmt(100 * r.features.tolerance, 3) + "%, max " + fmt(100 * r.features.max_distance, 3) + "% of diagonal), " +
+             std::to_string(r.features.corners_matched) + " of " + std::to_string(r.features.corners_found) + " corners" +
+             (r.features.reverted ? ", REVERTED (would invert hexes)" : "") + "\n";
     for (const auto& w : r.warnings) s += "  warning: " + w + "\n";
     return s;
 }

@@ -1,0 +1,119 @@
+// hexgen/pipeline/stages/feature_stage.hpp
+// FeatureStage: sharp-feature preservation inside the pipeline (MeshOptions::features).
+//
+// Input: the pipeline state after the buffer layers and smoothing (boundary vertices on the surface), the
+// input surface and its SurfaceIndex. Features come from detect_features (mode detect, angle from the options)
+// or read_feature_file (mode file; a malformed or out-of-range file fails the stage with file:line).
+// Method: boundary pillowing first when a hex still has two or more boundary faces (such a hex cannot follow a
+// sharp edge), then preserve_features (features/preserve_features.hpp): corners -> mesh vertices, curves ->
+// Dijkstra chains of boundary edges projected onto the curve, untangling and quality improvement with the
+// feature vertices locked. Guard: when the preservation leaves inverted hexes that the mesh did not have
+// before, the stage keeps the mesh as it was (report.features.reverted) - features never cost validity.
+// Output: s.mesh (points moved; topology changed only by the pillow layer), report.features filled.
+#pragma once
+#include <algorithm>
+#include <limits>
+#include <string>
+
+#include "../../features/detect_features.hpp"
+#include "../../features/feature_file.hpp"
+#include "../../features/preserve_features.hpp"
+#include "../../quality/boundary_pillow.hpp"
+#include "../pipeline_state.hpp"
+
+HEXGEN_NAMESPACE_BEGIN
+
+/// Sharp-feature preservation (skipped when MeshOptions::features.mode is none).
+struct FeatureStage {
+    PreserveOptions preserve = [] {  ///< threads are taken from MeshOptions
+        PreserveOptions o;
+        o.max_seconds = 10;
+        return o;
+    }();
+    double tolerance = 0.002;  ///< distance target curve <-> chain, relative to the diagonal (report only). Default 0.2%.
+    bool pillow = true;        ///< insert a boundary pillow layer first when some hex has >= 2 boundary faces. Default on.
+    static const char* name() { return "features"; }
+    static MeshStage completes() { return MeshStage::final; }
+    static bool is_prefix() { return false; }
+
+    /// The feature set the options ask for (detected or read from the file); throws hexgen::Error on a bad file.
+    static FeatureSet feature_set_of(const SurfaceMesh& surface, const MeshOptions& options) {
+        FeatureOptions fo;
+        fo.angle_degrees = options.features.angle_degrees;
+        if (options.features.mode == MeshOptions::Features::Mode::file)
+            return read_feature_file(options.features.file, surface, fo);
+        return detect_features(surface, fo);
+    }
+
+    template <class State>
+    void run(State& s, StageReport& st) const {
+        st.cells = s.mesh.hexes.size();
+        using Mode = MeshOptions::Features::Mode;
+        if (s.options.features.mode == Mode::none) {
+            st.message = "off";
+            return;
+        }
+        MeshReport::Features& fr = s.report.features;
+        fr.ran = true;
+        fr.source = s.options.features.mode == Mode::file ? s.options.features.file : std::string("detect");
+        fr.tolerance = tolerance;
+        const auto t0 = std::chrono::steady_clock::now();
+        // feature ids refer to the input's vertices; the index keeps them (it repairs orientation only)
+        const FeatureSet fs = feature_set_of(*s.surface, s.options);
+        fr.curves_found = fs.curves.size();
+        fr.corners_found = fs.corners.size();
+        if (fs.curves.empty() && fs.corners.empty()) {
+            st.message = "no features";
+            fr.seconds = detail::pipeline_seconds(t0);
+            return;
+        }
+        if (s.mesh.boundary.empty()) compute_boundary(s.mesh);
+        const HexMesh before = s.mesh;
+        auto inverted = [](const HexMesh& m) {
+            Index n = 0;
+            for (Index h = 0; h < m.num_hexes(); ++h) n += scaled_jacobian(m.corners(h)) <= 0 ? 1 : 0;
+            return n;
+        };
+        const Index inverted_before = inverted(before);
+        if (pillow && count_multi_boundary_hexes(s.mesh) > 0) {
+            PillowOptions po;
+            po.threads = s.options.threads;
+            pillow_boundary(s.mesh, po);
+        }
+        PreserveOptions po = preserve;
+        po.threads = s.options.threads;
+        const FeatureReport r = preserve_features(s.mesh, *s.index, fs, po);
+        if (r.inverted_after > inverted_before) {
+            s.mesh = before;
+            fr.reverted = true;
+            s.report.warnings.push_back("feature preservation left " + std::to_string(r.inverted_after) +
+                                        " inverted hexes; the mesh without features was kept");
+        }
+        fr.curves_preserved = fr.reverted ? 0 : static_cast<std::size_t>(r.curves_preserved);
+        fr.corners_matched = fr.reverted ? 0 : static_cast<std::size_t>(r.corners_matched);
+        const double diag = s.index->diagonal() > 0 ? s.index->diagonal() : 1.0;
+        fr.curve_distance.assign(fs.curves.size(), -1.0);
+        fr.max_distance = 0;
+        fr.curves_within_tolerance = 0;
+        if (!fr.reverted) {
+            for (std::size_t i = 0; i < r.chains.size(); ++i) {
+                if (!r.chains[i].preserved) continue;
+                fr.curve_distance[i] = r.chains[i].hausdorff / diag;
+                fr.max_distance = std::max(fr.max_distance, fr.curve_distance[i]);
+                fr.curves_within_tolerance += fr.curve_distance[i] <= tolerance ? 1 : 0;
+            }
+        }
+        fr.nodes_backed_off = static_cast<std::size_t>(r.feature_nodes_backed_off);
+        fr.hexes_over_curve = static_cast<std::size_t>(r.hexes_over_curve);
+        fr.hexes_over_patch = static_cast<std::size_t>(r.hexes_over_patch);
+        fr.seconds = detail::pipeline_seconds(t0);
+        st.message = std::to_string(fr.curves_preserved) + " of " + std::to_string(fr.curves_found) + " curves, " +
+                     std::to_string(fr.corners_matched) + " of " + std::to_string(fr.corners_found) + " corners, max distance " +
+                     detail::general_number(100 * fr.max_distance, 3) + "% of diagonal" + (fr.reverted ? ", reverted" : "") +
+                     "; chains " + detail::general_number(r.seconds_match, 3) + " s, move " +
+                     detail::general_number(r.seconds_move, 3) + " s, quality " + detail::general_number(r.seconds_improve, 3) + " s";
+        if (s.mesh.boundary.empty()) compute_boundary(s.mesh);
+    }
+};
+
+HEXGEN_NAMESPACE_END
