@@ -35,7 +35,9 @@
 // snap_to_surface(mesh, surface, options): the last touch after smoothing. Every boundary vertex farther
 // than tolerance from the surface is moved to its closest point, or failing that to 1/2, 1/4 of the way,
 // when all its hexes keep a scaled Jacobian above min_scaled_jacobian (and above their current value when
-// they are already below it); returns how many boundary vertices are still off the surface.
+// they are already below it); failing that, onto the surface with its interior edge neighbours dragged
+// along by drag_fraction of the move (same acceptance over all the hexes touched); returns how many
+// boundary vertices are still off the surface.
 #pragma once
 #include <algorithm>
 #include <cmath>
@@ -67,6 +69,7 @@ struct BufferLayerOptions {
 struct BufferLayerReport {
     Index boundary_vertices = 0;
     Index normal_guided = 0;  ///< vertices that needed level >= 1
+    Index wrong_sheet = 0;    ///< vertices whose closest point faced away from the core normal (started at level 1)
     Index surface_smoothed = 0;  ///< vertices moved by the surface-smoothing fallback
     Index blended = 0;        ///< vertices whose target is off the surface (blending fallback)
     Index folded = 0;         ///< buffer hexes still failing the check after max_level
@@ -86,6 +89,22 @@ concept HasTriangleNormal = requires(const S& s, const Point& p) {
     s.closest_point(p).triangle;
     s.triangle_normal(s.closest_point(p).triangle);
 };
+/// First hit of the ray p + s n (s > 0, 0 < s <= max_s) with the surface by sphere tracing on the unsigned
+/// distance (each step is safe: no surface point is nearer than the distance); the closest point of the
+/// last ray point when it converges, else `fallback`.
+template <class Surface>
+Point ray_first_hit(const Surface& surface, const Point& p, const Vec3& n, double max_s, double tol, const Point& fallback) {
+    double s = 0;
+    for (int k = 0; k < 64; ++k) {
+        const Point y = p + s * n;
+        const Point q = surface.closest_point(y).point;
+        const double d = (q - y).norm();
+        if (d <= tol) return q;
+        s += d;
+        if (s > max_s) break;
+    }
+    return fallback;
+}
 /// Approximate hit of the ray p + s n (s > 0) with the surface (see the header comment, level 1).
 template <class Surface>
 Point ray_target(const Surface& surface, const Point& p, const Vec3& n, const Point& closest) {
@@ -183,8 +202,25 @@ BufferLayerResult add_buffer_layers(const HexMesh& core, const Surface& surface,
     std::vector<Point> t0(nb), t1(nb, Point::Zero()), target(nb);
     std::vector<std::uint8_t> has_t1(nb, 0);
     std::vector<int> level(nb, 0);
-    parallel_for(nb, opt.threads, [&](std::size_t i) { t0[i] = surface.closest_point(C.points[bverts[i]]).point; }, 256);
+    // level 0; a closest point on a sheet facing away from the core normal (the far side of a thin part, or
+    // across a slot) starts at level 1 (the ray along the normal), before any check
+    std::vector<std::uint8_t> wrong_sheet(nb, 0);
+    parallel_for(nb, opt.threads, [&](std::size_t i) {
+        const auto cp = surface.closest_point(C.points[bverts[i]]);
+        t0[i] = cp.point;
+        if constexpr (detail::HasTriangleNormal<Surface>) {
+            if (cp.triangle >= 0 && surface.triangle_normal(cp.triangle).dot(normal[i]) < 0) wrong_sheet[i] = 1;
+        }
+    }, 256);
     target = t0;
+    for (std::size_t i = 0; i < nb; ++i)
+        if (wrong_sheet[i]) {
+            const Point& p = C.points[bverts[i]];
+            const double d = (t0[i] - p).norm();
+            target[i] = detail::ray_first_hit(surface, p, normal[i], 4 * d + 1e-300, 1e-3 * d, t0[i]);
+            level[i] = 1;
+            ++rep.wrong_sheet;
+        }
     opt.progress.report("buffer_layer", 0.4);
 
     auto check = [&](std::size_t qi) {
@@ -302,12 +338,16 @@ struct SnapOptions {
     double tolerance = 0.0;            ///< "on the surface" distance (world); 0: 1e-6 x the mesh's bounding-box diagonal
     double min_scaled_jacobian = 0.05; ///< hexes around a moved vertex must stay above this (or not get worse)
     int rounds = 6;                    ///< passes over the off-surface vertices. Default 6.
+    /// When a vertex cannot move alone, move it with its interior edge neighbours dragged along by
+    /// drag_fraction of its displacement (the buffer hex under it keeps its height). Default 0.5; 0: off.
+    double drag_fraction = 0.5;
 };
 
 struct SnapReport {
     Index off_before = 0;  ///< boundary vertices off the surface on entry
     Index snapped = 0;     ///< moved onto the surface
     Index moved_closer = 0;///< moved part of the way
+    Index dragged = 0;     ///< moved onto the surface with interior neighbours dragged along
     Index off_after = 0;   ///< still off the surface
 };
 
@@ -325,6 +365,12 @@ SnapReport snap_to_surface(HexMesh& mesh, const Surface& surface, const SnapOpti
     std::sort(bv.begin(), bv.end());
     bv.erase(std::unique(bv.begin(), bv.end()), bv.end());
     std::vector<std::uint8_t> off(bv.size(), 0), partial(bv.size(), 0);
+    std::vector<std::uint8_t> on_boundary(mesh.points.size(), 0);
+    for (Index v : bv) on_boundary[v] = 1;
+    static constexpr int hex_edges[12][2] = {{0, 1}, {1, 2}, {2, 3}, {3, 0}, {4, 5}, {5, 6},
+                                             {6, 7}, {7, 4}, {0, 4}, {1, 5}, {2, 6}, {3, 7}};
+    std::vector<Index> inner;
+    std::vector<Point> saved;
     auto worst_around = [&](Index v) {
         double w = 1;
         for (Index h : vh.of(v)) {
@@ -354,6 +400,38 @@ SnapReport snap_to_surface(HexMesh& mesh, const Surface& surface, const SnapOpti
                     if (f == 1.0) off[i] = 0;
                     else partial[i] = 1, off[i] = 1, ++still;
                     break;
+                }
+            }
+            if (!moved && opt.drag_fraction > 0) {
+                // drag the interior edge neighbours along
+                mesh.points[v] = p;
+                inner.clear();
+                for (Index h : vh.of(v)) {
+                    const Hex& H = mesh.hexes[h];
+                    const int k = static_cast<int>(std::find(H.begin(), H.end(), v) - H.begin());
+                    for (const auto& e : hex_edges)
+                        for (int s2 = 0; s2 < 2; ++s2)
+                            if (e[s2] == k && !on_boundary[H[e[1 - s2]]]) inner.push_back(H[e[1 - s2]]);
+                }
+                std::sort(inner.begin(), inner.end());
+                inner.erase(std::unique(inner.begin(), inner.end()), inner.end());
+                double before_all = before;
+                for (Index w : inner) before_all = std::min(before_all, worst_around(w));
+                const double need_all = std::min(before_all, opt.min_scaled_jacobian);
+                saved.clear();
+                for (Index w : inner) saved.push_back(mesh.points[w]);
+                const Vec3 dv = c - p;
+                mesh.points[v] = c;
+                for (Index w : inner) mesh.points[w] += opt.drag_fraction * dv;
+                double after = worst_around(v);
+                for (Index w : inner) after = std::min(after, worst_around(w));
+                if (after > need_all) {
+                    moved = true;
+                    off[i] = 0;
+                    ++r.dragged;
+                } else {
+                    mesh.points[v] = p;
+                    for (std::size_t k = 0; k < inner.size(); ++k) mesh.points[inner[k]] = saved[k];
                 }
             }
             if (!moved) {

@@ -12,6 +12,10 @@
 //     max(size of the hexes sharing v) (size = mean edge length; eps_factor = 1/2 as in the paper).
 //     Every hex with a near vertex is deleted (this also deletes every hex outside the surface), and so is
 //     a hex whose centroid is outside (a thin hole through the middle of a cell).
+//  1b. transitions (clear_transition_rounds > 0, the mesh has a "transition" cell attribute): a kept
+//     transition-template hex with a face on the core boundary is deleted, for at most that many rounds,
+//     so that no 2-refinement template (irregular, poorly shaped) gets projected onto the surface; where the
+//     surface crosses a level change the core boundary then runs along the templates' plain neighbours.
 //  2. weak attachment: a hex sharing at most one face with other kept hexes is deleted (it is attached to
 //     the rest only by a face, an edge or a vertex; Fig. 7 a, b).
 //  3. non-manifold boundary: for every boundary edge used by more than two boundary quads and every
@@ -54,6 +58,10 @@ struct BufferZoneOptions {
     Index keep_components = 0;
     /// ... plus any component with at least this fraction of the largest one's hexes. Default 0.25.
     double keep_fraction = 0.25;
+    /// Rounds of rule 1b (transition templates on the core boundary are deleted). Default 0 (off: measured
+    /// on bunny with a one-level-finer thin part, the stepped core boundary folds more buffer hexes: 364
+    /// instead of 102, 182 inverted after smoothing instead of 3).
+    int clear_transition_rounds = 0;
     /// Safety cap on cleanup rounds (each round removes at least one hex). Default 10000.
     int max_rounds = 10000;
     /// Threads for the distance queries (<= 0: all hardware threads). Default 1.
@@ -65,6 +73,7 @@ struct BufferZoneOptions {
 struct BufferZoneReport {
     Index input_hexes = 0;
     Index removed_near = 0;          ///< rule 1: outside or closer than eps_s
+    Index removed_transition = 0;    ///< rule 1b: transition templates on the core boundary
     Index removed_weak = 0;          ///< rule 2: attached by <= 1 face
     Index removed_non_manifold = 0;  ///< rule 3
     Index removed_small = 0;         ///< rule 4: tiny or surplus components
@@ -192,6 +201,10 @@ BufferZoneResult clear_buffer_zone(const HexMesh& mesh, const Surface& surface, 
     std::vector<std::uint64_t> edge_keys;
     std::vector<std::pair<Index, Index>> vq;  // (vertex, boundary quad)
     std::vector<std::uint8_t> bad_vertex(np, 0);
+    const std::vector<std::int32_t>* transition = nullptr;
+    if (auto it = mesh.cell_attributes.find("transition"); it != mesh.cell_attributes.end() && it->second.size() == static_cast<std::size_t>(nh))
+        transition = &it->second;
+    int transition_rounds = 0;
     for (;;) {
         if (++rep.rounds > opt.max_rounds) throw Error("buffer zone: cleanup did not converge");
         opt.progress.report("buffer_zone", 0.5 + 0.5 * (1.0 - 1.0 / (1 + rep.rounds)));
@@ -214,6 +227,31 @@ BufferZoneResult clear_buffer_zone(const HexMesh& mesh, const Surface& surface, 
             }
         rep.removed_weak += weak;
         if (weak) continue;
+
+        // rule 1b
+        if (transition != nullptr && transition_rounds < opt.clear_transition_rounds) {
+            Index cleared = 0;
+            for (Index h = 0; h < nh; ++h) {
+                if (!keep[h] || (*transition)[h] == 0) continue;
+                for (int f = 0; f < 6; ++f) {
+                    const Index g = nb[6 * h + f];
+                    if (g == invalid_index || !keep[g]) {
+                        kill[h] = 1;
+                        break;
+                    }
+                }
+            }
+            for (Index h = 0; h < nh; ++h)
+                if (kill[h]) {
+                    keep[h] = 0;
+                    kill[h] = 0;
+                    ++cleared;
+                }
+            ++transition_rounds;
+            rep.removed_transition += cleared;
+            if (cleared) continue;
+            transition_rounds = opt.clear_transition_rounds;  // none left on the boundary: done with rule 1b
+        }
 
         // rule 3
         const auto bf = kept_boundary(mesh, nb, keep);
