@@ -33,7 +33,8 @@ HEXGEN_NAMESPACE_BEGIN
 /// Options of the conform stage (all policies; a policy ignores what it does not use).
 struct ConformOptions {
     int threads = 1;                 ///< threads for parallel loops (<= 0: all hardware threads)
-    int max_iterations = 100;        ///< cap on refine/re-balance rounds before giving up (throws)
+    int max_iterations = 0;          ///< cap on refine/re-balance rounds before giving up (throws); 0 = no cap
+                                     ///< (the default: the rounds only add splits, bounded by full refinement)
     double pillow_distance = 0.5;    ///< pillow copy offset, as a fraction of the coarse edge (note: 1/2)
     bool tuned_template = true;      ///< 2-refinement: use the tuned interior node positions of the template
     int smoothing_sweeps = 0;        ///< local optimisation sweeps of the stage's new nodes around poor hexes

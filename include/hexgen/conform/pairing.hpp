@@ -12,7 +12,9 @@
 //                              (non-manifold pinch or twisted screw, node_patterns.hpp), the smallest set of
 //                              coarse octants whose refinement makes it pillowable, each with its 7 siblings.
 // Both lists are sorted and free of duplicates. The caller splits them, re-balances and iterates to a fixed
-// point (see two_refinement.hpp).
+// point. (TwoRefinement on an octree now uses the one-pass closure of detail/refinement_closure.hpp, which
+// generalises the sibling rule to blocks on a shifted grid per level; these round-by-round rules are kept as
+// the reference and for callers that drive the rounds themselves.)
 #pragma once
 #include <algorithm>
 #include <bit>

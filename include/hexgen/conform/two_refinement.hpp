@@ -8,11 +8,14 @@
 //   ConformResult conform<TwoRefinement>(tree, options);                // the common interface (conform.hpp)
 //   HexMesh build_two_refinement_mesh(const LeafMesh&, const ConformOptions&, ConformReport&);
 //
-// Steps of run(): balance; then repeat { sibling rule -> split + balance; transition analysis -> split the
-// smallest set of coarse cells (with siblings) that makes every transition node pillowable + balance } to a
+// Steps of run() on an octree: balance; then the refinement closure of detail/refinement_closure.hpp in one
+// pass on a hash map of cells (strong balance + block rule: the split cells of each level form 2x2x2 blocks on
+// a grid shifted per level by the offset that needs the fewest extra splits, 0 = octree siblings + every
+// transition node pillowable), the closure's splits applied to the tree; the loop around it re-checks and
+// terminates (splits only grow, bounded by full refinement; ConformOptions::max_iterations = 0: no cap) at a
 // fixed point; then build: pillow (pillow.hpp), and replace every pillow hex by the 7-hex quarter template
 // (two_refinement_template.hpp), mirrored so that its macro-face corner and pair direction agree with its
-// 2x2 group. New nodes sit at (1-Z) B(X,Y) + Z T(X,Y), B the piecewise-bilinear map of the 3x3 fine nodes,
+// 2x2 group (groups on the level's shifted block grid). New nodes sit at (1-Z) B(X,Y) + Z T(X,Y), B the piecewise-bilinear map of the 3x3 fine nodes,
 // T the bilinear map of the 4 copies (note §3.3); nodes shared by neighbouring templates are keyed
 // topologically (the copy at a pillow edge, the two copies of a pillow side face, a slot) so both sides use
 // one node. Optional (ConformOptions::smoothing_sweeps): local optimisation of the new nodes around hexes
@@ -30,6 +33,7 @@
 #include "conform.hpp"
 #include "pairing.hpp"
 #include "pillow.hpp"
+#include "detail/refinement_closure.hpp"
 #include "two_refinement_generic.hpp"
 #include "two_refinement_template.hpp"
 
@@ -148,8 +152,11 @@ inline void optimise_new_nodes(HexMesh& mesh, Index first_new, const Box& domain
 
 /// Pillow + templates on a leaf mesh that already satisfies the sibling rule and whose transition nodes are
 /// all pillowable (run() guarantees both). Fills the mesh part of the report.
+/// `offsets` (per level, bit a = axis a): the block offsets the refined cells were paired with (see
+/// detail/refinement_closure.hpp); nullptr or a missing / negative entry means 0 (octree sibling groups).
 inline HexMesh build_two_refinement_mesh(const LeafMesh& lm, const detail::LeafIndex& ix, const TransitionAnalysis& A,
-                                         const ConformOptions& opt, ConformReport& rep) {
+                                         const ConformOptions& opt, ConformReport& rep,
+                                         const detail::BlockOffsets* offsets = nullptr) {
     namespace T = two_refinement_template;
     auto t0 = std::chrono::steady_clock::now();
     PillowLayer P = pillow_coarse_side(lm, A, opt.pillow_distance, opt.threads);
@@ -180,7 +187,9 @@ inline HexMesh build_two_refinement_mesh(const LeafMesh& lm, const detail::LeafI
         const int k = detail::face_axis[f], s = detail::face_sign[f];
         const int u = k == 0 ? 1 : 0, w = k == 2 ? 1 : 2;
         const GridKey& m = lm.keys[lm.hexes[c][0]];
-        const bool lowU = ((m[u] - ix.lo[u]) / h) % 2 == 0, lowW = ((m[w] - ix.lo[w]) / h) % 2 == 0;
+        const int off = offsets && t.level < static_cast<int>(offsets->size()) && (*offsets)[t.level] > 0 ? (*offsets)[t.level] : 0;
+        const bool lowU = ((m[u] - ix.lo[u]) / h + ((off >> u) & 1)) % 2 == 0;
+        const bool lowW = ((m[w] - ix.lo[w]) / h + ((off >> w) & 1)) % 2 == 0;
         const int sX = lowU ? 1 : -1, sY = lowW ? 1 : -1;
         const std::int64_t u0 = lowU ? m[u] : m[u] + h, w0 = lowW ? m[w] : m[w] + h;
         const std::int64_t plane = m[k] + (s > 0 ? h : 0);
@@ -306,13 +315,13 @@ struct TwoRefinement {
             counter += static_cast<std::int64_t>(cells.size());
         };
         balance();
-        bool generic = false;
-        for (int it = 0;; ++it) {
-            if (it >= opt.max_iterations)
-                throw Error("conform_two_refinement: no fixed point of pairing / pillowability after " + std::to_string(it) + " rounds");
-            LeafMesh lm = tree.leaf_mesh();
-            if (it == 0) generic = !detail::is_axis_cube_mesh(lm);
-            if (generic) {
+        LeafMesh lm = tree.leaf_mesh();
+        if (!detail::is_axis_cube_mesh(lm)) {
+            for (int it = 0;; ++it) {
+                if (opt.max_iterations > 0 && it >= opt.max_iterations)
+                    throw Error("conform_two_refinement: no fixed point of pairing / pillowability after " + std::to_string(it) + " rounds");
+                if (it > 0) lm = tree.leaf_mesh();
+                {
                 // parallelepiped (RD) tree: topological + geometric rules of two_refinement_generic.hpp
                 const detail::ParentGroups G(lm);
                 std::vector<Index> s = detail::generic_sibling_splits(lm, G);
@@ -348,28 +357,44 @@ struct TwoRefinement {
                 rep.time_total_s = detail::seconds_since(t_all);
                 return mesh;
             }
-            const detail::SiblingGroups groups(lm);
-            std::vector<Index> s = sibling_rule_splits(lm, groups);
-            if (!s.empty()) {
-                split(lm, s, rep.pairing_splits);
-                balance();
+            }
+        }
+        // octree: the closure of detail/refinement_closure.hpp, applied to the tree, to a fixed point (it is
+        // reached in one pass; the loop re-checks the result and terminates because every pass that does not
+        // return only adds splits, bounded by the full refinement)
+        detail::BlockOffsets offsets;
+        for (int it = 0;; ++it) {
+            if (opt.max_iterations > 0 && it >= opt.max_iterations)
+                throw Error("conform_two_refinement: no fixed point of pairing / pillowability after " + std::to_string(it) + " rounds");
+            detail::RefinementClosure C(lm, offsets, opt.threads);
+            C.run();
+            rep.pairing_splits += C.pairing_splits;
+            rep.non_manifold_splits += C.non_manifold_splits;
+            rep.balance_splits += C.balance_splits;
+            if (C.total_splits() > 0) {
                 ++rep.iterations;
-                continue;
+                std::int64_t applied = 0;
+                split(lm, C.original_splits(), applied);
+                lm = tree.leaf_mesh();
+                while (C.deeper_splits()) {  // cells the closure made and split again
+                    std::vector<Index> more;
+                    for (Index c = 0; c < lm.num_leaves(); ++c)
+                        if (C.is_internal(lm.keys[lm.hexes[c][0]], lm.level[c])) more.push_back(c);
+                    if (more.empty()) break;
+                    split(lm, more, applied);
+                    lm = tree.leaf_mesh();
+                }
             }
             const detail::LeafIndex ix(lm);
             const auto ta = std::chrono::steady_clock::now();
             TransitionAnalysis A = analyze_transitions(lm, ix, opt.threads);
             rep.time_analysis_s += detail::seconds_since(ta);
-            std::vector<Index> n = unpillowable_node_splits(lm, ix, groups, A);
-            if (!n.empty()) {
-                split(lm, n, rep.non_manifold_splits);
-                balance();
-                ++rep.iterations;
-                continue;
-            }
+            bool pillowable = true;
+            for (const auto& si : A.interfaces) pillowable = pillowable && si.unpillowable_nodes == 0;
+            if (!pillowable) continue;  // not expected: the closure checks every changed node
             rep.time_prepare_s = detail::seconds_since(t0) - rep.time_analysis_s;
             rep.leaves = lm.num_leaves();
-            HexMesh mesh = build_two_refinement_mesh(lm, ix, A, opt, rep);
+            HexMesh mesh = build_two_refinement_mesh(lm, ix, A, opt, rep, &offsets);
             rep.time_total_s = detail::seconds_since(t_all);
             return mesh;
         }

@@ -1,0 +1,445 @@
+// hexgen/conform/detail/refinement_closure.hpp  (private)
+// The refinement closure of the octree 2-refinement in one pass, on a hash map of cells instead of the tree:
+// the smallest set of splits (for a fixed pairing offset per level and a fixed processing order) after which
+//   (1) the leaves are strongly (vertex) 2:1 balanced,
+//   (2) the block rule holds: at every level L, the split level-L cells form a union of 2x2x2 blocks of
+//       level-L cells aligned on the grid shifted by offset[L] (a 0/1 shift per axis, in level-L cells); with
+//       offset 0 the blocks are the octree's sibling groups (and 2x2x2 groups of roots), so the transition faces
+//       of every interface come in aligned 2x2 groups, as the block template needs, and
+//   (3) every transition node is pillowable on the coarse side (node_patterns.hpp).
+// Input: a LeafMesh of axis-aligned cube leaves (already strongly balanced: the caller runs tree.balance()),
+// and per level the block offset (-1 = not decided: chosen here, the offset that needs the fewest extra
+// splits for the level's current refined cells; ties -> the lowest code, 0 = octree siblings).
+// Output: the split cells (map state Internal), counts per reason, and the chosen offsets. The caller splits
+// the tree's leaves that the closure split (and, when a split made cell is split again, repeats on the next
+// leaf mesh), then builds the templates.
+// Processing: a stack of "this level-L cell must be split" requests. Splitting a cell requests its block-mates
+// (rule 2) and the coarser cells around it that are more than one level coarser than its children (rule 1);
+// a request for a cell covered by a coarser leaf first requests that leaf. When the stack is empty, the
+// transition nodes whose octants changed are checked one by one; an unpillowable node requests the fewest
+// coarse octants around it that make it pillowable, and the stack is drained again before the next node.
+// Termination: requests only ever add splits; no split creates a level deeper than the leaf mesh's finest
+// (block-mates and node fixes are at a level < finest, balance splits coarser cells), so the number of splits
+// is bounded by the full refinement of the domain to the finest level, where every rule holds trivially.
+#pragma once
+#include <algorithm>
+#include <array>
+#include <bit>
+#include <cstdint>
+#include <vector>
+
+#include "../../core/parallel.hpp"
+#include "../node_patterns.hpp"
+#include "../transition_analysis.hpp"
+#include "key_map.hpp"
+
+HEXGEN_NAMESPACE_BEGIN
+namespace detail {
+
+/// Open-addressing map CellKey -> int32 state with update (FlatKeyMap has insert/find only).
+class CellStateMap {
+public:
+    static constexpr std::int32_t empty = INT32_MIN;
+    static constexpr std::int32_t internal = -1;  ///< the cell is split
+    static constexpr std::int32_t new_leaf = -2;  ///< a leaf made by the closure (>= 0: original leaf index)
+
+    explicit CellStateMap(std::size_t expected = 16) { rehash(expected * 2 + 16); }
+    std::int32_t get(const CellKey& k) const {
+        std::size_t i = WordHash<CellKey>{}(k)&mask_;
+        while (true) {
+            const std::int32_t v = vals_[i];
+            if (v == empty) return empty;
+            if (keys_[i] == k) return v;
+            i = (i + 1) & mask_;
+        }
+    }
+    /// Sets the state of k; returns the previous state (empty if k was absent).
+    std::int32_t set(const CellKey& k, std::int32_t v) {
+        if ((size_ + 1) * 2 > vals_.size()) rehash(vals_.size() * 2);
+        std::size_t i = WordHash<CellKey>{}(k)&mask_;
+        while (true) {
+            if (vals_[i] == empty) {
+                keys_[i] = k;
+                vals_[i] = v;
+                ++size_;
+                return empty;
+            }
+            if (keys_[i] == k) {
+                const std::int32_t old = vals_[i];
+                vals_[i] = v;
+                return old;
+            }
+            i = (i + 1) & mask_;
+        }
+    }
+    std::size_t size() const { return size_; }
+
+private:
+    void rehash(std::size_t want) {
+        std::size_t cap = 16;
+        while (cap < want) cap <<= 1;
+        std::vector<CellKey> ok = std::move(keys_);
+        std::vector<std::int32_t> ov = std::move(vals_);
+        keys_.assign(cap, CellKey{});
+        vals_.assign(cap, empty);
+        mask_ = cap - 1;
+        size_ = 0;
+        for (std::size_t i = 0; i < ov.size(); ++i)
+            if (ov[i] != empty) set(ok[i], ov[i]);
+    }
+    std::vector<CellKey> keys_;
+    std::vector<std::int32_t> vals_;
+    std::size_t mask_ = 0;
+    std::size_t size_ = 0;
+};
+
+/// Block offset of one level: bit a = shift along axis a; -1 = undecided.
+using BlockOffsets = std::vector<std::int8_t>;
+
+class RefinementClosure {
+public:
+    enum class Reason : std::uint8_t { balance, pairing, non_manifold };
+    enum class State : std::uint8_t { leaf, internal, coarser, outside };
+
+    std::int64_t balance_splits = 0, pairing_splits = 0, non_manifold_splits = 0;
+
+    RefinementClosure(const LeafMesh& lm, BlockOffsets& offsets, int threads = 1)
+        : lm_(lm), M_(lm.max_level), cells_(lm.hexes.size() + lm.hexes.size() / 4 + 16), offsets_(offsets), threads_(threads) {
+        lo_ = {INT64_MAX, INT64_MAX, INT64_MAX};
+        hi_ = {INT64_MIN, INT64_MIN, INT64_MIN};
+        for (const GridKey& k : lm.keys)
+            for (int a = 0; a < 3; ++a) {
+                lo_[a] = std::min(lo_[a], k[a]);
+                hi_[a] = std::max(hi_[a], k[a]);
+            }
+        if (static_cast<int>(offsets_.size()) < M_ + 1) offsets_.resize(M_ + 1, -1);
+        internal_by_level_.resize(M_ + 1);
+        const Index nc = lm.num_leaves();
+        for (Index c = 0; c < nc; ++c) {
+            const GridKey& m = lm.keys[lm.hexes[c][0]];
+            const GridKey& X = lm.keys[lm.hexes[c][6]];
+            const int L = lm.level[c];
+            const std::int64_t h = size(L);
+            if (X[0] - m[0] != h || X[1] - m[1] != h || X[2] - m[2] != h)
+                throw Error("conform: leaf is not an axis-aligned cube of its level's size (octree cells expected)",
+                            ErrorLocation{{}, -1, -1, c});
+            cells_.set(key(m, L), static_cast<std::int32_t>(c));
+        }
+        // the internal ancestors of the leaves
+        for (Index c = 0; c < nc; ++c) {
+            GridKey m = lm.keys[lm.hexes[c][0]];
+            for (int L = lm.level[c] - 1; L >= 0; --L) {
+                m = align(m, L);
+                if (cells_.set(key(m, L), CellStateMap::internal) != CellStateMap::empty) break;
+                internal_by_level_[L].push_back(m);
+            }
+        }
+        for (int L = 0; L < M_; ++L)
+            if (offsets_[L] < 0 && !internal_by_level_[L].empty()) offsets_[L] = choose_offset(L);
+    }
+
+    /// Runs the closure to its fixed point.
+    void run() {
+        // rule (2) on the refined cells of the input
+        for (int L = 0; L < M_; ++L)
+            for (const GridKey& m : internal_by_level_[L]) request_block(m, L);
+        drain();
+        // transition nodes of the (partly closed) input: corners of the original leaves' transition faces
+        const Index nc = lm_.num_leaves();
+        std::vector<std::uint8_t> mask(nc, 0);
+        parallel_for(static_cast<std::size_t>(nc), threads_, [&](std::size_t ci) {
+            const Index c = static_cast<Index>(ci);
+            const int L = lm_.level[c];
+            if (L >= M_) return;
+            const GridKey& m = lm_.keys[lm_.hexes[c][0]];
+            if (cells_.get(key(m, L)) == CellStateMap::internal) return;  // split by the closure: its nodes are queued
+            const std::int64_t h = size(L);
+            std::uint8_t bits = 0;
+            for (int f = 0; f < 6; ++f) {
+                GridKey n = m;
+                n[face_axis[f]] += face_sign[f] * h;
+                if (inside(n, h) && cells_.get(key(n, L)) == CellStateMap::internal) bits |= static_cast<std::uint8_t>(1u << f);
+            }
+            mask[c] = bits;
+        }, 1024);
+        for (Index c = 0; c < nc; ++c) {
+            if (!mask[c]) continue;
+            for (int f = 0; f < 6; ++f)
+                if ((mask[c] >> f) & 1)
+                    for (int j = 0; j < 4; ++j) nodes_.push_back({lm_.keys[lm_.hexes[c][hex_topology::faces[f][j]]], lm_.level[c]});
+        }
+        while (!nodes_.empty()) {
+            std::vector<NodeRef> batch;
+            batch.swap(nodes_);
+            std::sort(batch.begin(), batch.end());
+            batch.erase(std::unique(batch.begin(), batch.end()), batch.end());
+            for (const NodeRef& n : batch) {
+                fix_node(n.k, n.level);
+                drain();
+            }
+        }
+    }
+
+    /// True if the level-L cell with min corner m was split (in the input or by the closure).
+    bool is_internal(const GridKey& m, int L) const { return cells_.get(key(m, L)) == CellStateMap::internal; }
+    /// Leaf mesh cells (of the input) that the closure split.
+    std::vector<Index> original_splits() const {
+        std::vector<Index> out;
+        for (Index c = 0; c < lm_.num_leaves(); ++c)
+            if (cells_.get(key(lm_.keys[lm_.hexes[c][0]], lm_.level[c])) == CellStateMap::internal) out.push_back(c);
+        return out;
+    }
+    /// True if a cell made by the closure was split again (the caller needs another pass on the tree).
+    bool deeper_splits() const { return deeper_; }
+    std::int64_t total_splits() const { return balance_splits + pairing_splits + non_manifold_splits; }
+
+private:
+    struct Request {
+        GridKey m;
+        int level;
+        Reason why;
+    };
+    struct NodeRef {
+        GridKey k;
+        int level;
+        bool operator<(const NodeRef& o) const {
+            if (level != o.level) return level < o.level;
+            return k < o.k;
+        }
+        bool operator==(const NodeRef& o) const { return level == o.level && k == o.k; }
+    };
+
+    std::int64_t size(int L) const { return std::int64_t{1} << (M_ - L); }
+    static CellKey key(const GridKey& m, int L) { return CellKey{m[0], m[1], m[2], L}; }
+    GridKey align(const GridKey& p, int L) const {
+        const std::int64_t h = size(L);
+        GridKey m;
+        for (int a = 0; a < 3; ++a) {
+            const std::int64_t d = p[a] - lo_[a];
+            m[a] = lo_[a] + (d >= 0 ? d / h : -((-d + h - 1) / h)) * h;
+        }
+        return m;
+    }
+    bool inside(const GridKey& m, std::int64_t h) const {
+        for (int a = 0; a < 3; ++a)
+            if (m[a] < lo_[a] || m[a] + h > hi_[a]) return false;
+        return true;
+    }
+    /// State of the level-L cell at min corner m; for `coarser`, cm / cl receive the covering leaf.
+    State state(const GridKey& m, int L, GridKey* cm = nullptr, int* cl = nullptr) const {
+        if (!inside(m, size(L))) return State::outside;
+        const std::int32_t s = cells_.get(key(m, L));
+        if (s == CellStateMap::internal) return State::internal;
+        if (s != CellStateMap::empty) return State::leaf;
+        for (int l = L - 1; l >= 0; --l) {
+            const GridKey a = align(m, l);
+            const std::int32_t t = cells_.get(key(a, l));
+            if (t == CellStateMap::empty) continue;
+            HEXGEN_ASSERT(t != CellStateMap::internal, "an internal cell has all its children");
+            if (cm) *cm = a;
+            if (cl) *cl = l;
+            return State::coarser;
+        }
+        HEXGEN_ASSERT(false, "every cell inside the domain is covered by a leaf");
+        return State::outside;
+    }
+    /// Index of the level-L cell with min corner m along axis a, in level-L cells from the domain corner.
+    std::int64_t cell_index(const GridKey& m, int L, int a) const { return (m[a] - lo_[a]) / size(L); }
+
+    int choose_offset(int L) {
+        const auto& cells = internal_by_level_[L];
+        const std::int64_t h = size(L);
+        std::int64_t best_cost = -1;
+        int best = 0;
+        for (int o = 0; o < 8; ++o) {
+            FlatKeyMap<CellKey> blocks(cells.size() / 4 + 16);
+            std::int64_t cost = 0;
+            for (const GridKey& m : cells) {
+                GridKey b;
+                for (int a = 0; a < 3; ++a) b[a] = (cell_index(m, L, a) + ((o >> a) & 1)) >> 1;
+                const CellKey bk{b[0], b[1], b[2], 0};
+                if (blocks.find(bk) != invalid_index) continue;
+                blocks.insert(bk, 0);
+                for (int j = 0; j < 8; ++j) {
+                    GridKey q;
+                    for (int a = 0; a < 3; ++a) q[a] = lo_[a] + (2 * b[a] - ((o >> a) & 1) + ((j >> a) & 1)) * h;
+                    const State s = state(q, L);
+                    cost += s == State::leaf ? 1 : s == State::coarser ? 9 : 0;
+                }
+                if (best_cost >= 0 && cost >= best_cost) break;
+            }
+            if (best_cost < 0 || cost < best_cost) {
+                best_cost = cost;
+                best = o;
+            }
+            if (best_cost == 0) break;
+        }
+        return best;
+    }
+
+    int offset(int L) {
+        if (offsets_[L] < 0) offsets_[L] = 0;
+        return offsets_[L];
+    }
+
+    /// Min corner of the first cell of the level-L block (offset(L)) that contains the cell at m.
+    GridKey block_first(const GridKey& m, int L) {
+        const int o = offset(L);
+        GridKey q;
+        for (int a = 0; a < 3; ++a) {
+            const std::int64_t i = cell_index(m, L, a);
+            q[a] = lo_[a] + (((i + ((o >> a) & 1)) & ~std::int64_t{1}) - ((o >> a) & 1)) * size(L);
+        }
+        return q;
+    }
+    /// Splits the block rule needs to make the block starting at b all split (coarser leaves count 9).
+    int block_cost(const GridKey& b, int L) const {
+        const std::int64_t h = size(L);
+        int c = 0;
+        for (int j = 0; j < 8; ++j) {
+            const GridKey q{b[0] + (j & 1) * h, b[1] + ((j >> 1) & 1) * h, b[2] + ((j >> 2) & 1) * h};
+            const State s = state(q, L);
+            c += s == State::leaf ? 1 : s == State::coarser ? 9 : 0;
+        }
+        return c;
+    }
+
+    void request_block(const GridKey& m, int L) {
+        const GridKey b = block_first(m, L);
+        const std::int64_t h = size(L);
+        for (int j = 0; j < 8; ++j) {
+            const GridKey q{b[0] + (j & 1) * h, b[1] + ((j >> 1) & 1) * h, b[2] + ((j >> 2) & 1) * h};
+            if (q == m) continue;
+            stack_.push_back({q, L, Reason::pairing});
+        }
+    }
+
+    void split(const GridKey& m, int L, Reason why, std::int32_t old) {
+        HEXGEN_ASSERT(L < M_, "the closure never splits a finest cell");
+        cells_.set(key(m, L), CellStateMap::internal);
+        if (old == CellStateMap::new_leaf) deeper_ = true;
+        (why == Reason::balance ? balance_splits : why == Reason::pairing ? pairing_splits : non_manifold_splits) += 1;
+        const std::int64_t h = size(L), c = h / 2;
+        for (int j = 0; j < 8; ++j) {
+            const GridKey q{m[0] + (j & 1) * c, m[1] + ((j >> 1) & 1) * c, m[2] + ((j >> 2) & 1) * c};
+            cells_.set(key(q, L + 1), CellStateMap::new_leaf);
+        }
+        // rule (1): the level-L cells around must exist (children at L+1 see at most level L)
+        for (int d = 0; d < 27; ++d) {
+            if (d == 13) continue;
+            GridKey n{m[0] + (d % 3 - 1) * h, m[1] + ((d / 3) % 3 - 1) * h, m[2] + (d / 9 - 1) * h};
+            GridKey cm;
+            int cl = 0;
+            if (state(n, L, &cm, &cl) == State::coarser) stack_.push_back({cm, cl, Reason::balance});
+        }
+        // rule (2)
+        request_block(m, L);
+        // nodes whose octants changed: the cell's corners (level L) and its children's grid (level L+1)
+        for (int j = 0; j < 8; ++j) nodes_.push_back({GridKey{m[0] + (j & 1) * h, m[1] + ((j >> 1) & 1) * h, m[2] + ((j >> 2) & 1) * h}, L});
+        if (L + 1 < M_)
+            for (int d = 0; d < 27; ++d) {
+                if (d == 13) continue;
+                nodes_.push_back({GridKey{m[0] + (d % 3) * c, m[1] + ((d / 3) % 3) * c, m[2] + (d / 9) * c}, L + 1});
+            }
+    }
+
+    void drain() {
+        while (!stack_.empty()) {
+            const Request r = stack_.back();
+            stack_.pop_back();
+            if (!inside(r.m, size(r.level))) continue;
+            const std::int32_t s = cells_.get(key(r.m, r.level));
+            if (s == CellStateMap::internal) continue;
+            if (s != CellStateMap::empty) {
+                split(r.m, r.level, r.why, s);
+                continue;
+            }
+            GridKey cm;
+            int cl = 0;
+            if (state(r.m, r.level, &cm, &cl) != State::coarser) continue;
+            stack_.push_back(r);
+            stack_.push_back({cm, cl, Reason::balance});
+        }
+    }
+
+    /// Checks the node with key K on interface L; an unpillowable one requests the fewest coarse octants.
+    void fix_node(const GridKey& K, int L) {
+        const std::int64_t h = size(L);
+        std::array<std::int8_t, 8> st{};  // 1 fine, 0 coarse, -1 outside
+        std::array<GridKey, 8> cell{};
+        bool fine = false, coarse = false;
+        for (int o = 0; o < 8; ++o) {
+            GridKey m;
+            for (int a = 0; a < 3; ++a) m[a] = K[a] + (((o >> a) & 1) ? 0 : -h);
+            cell[o] = m;
+            const State s = state(m, L);
+            if (s == State::coarser) return;  // not a node of interface L
+            st[o] = s == State::outside ? -1 : s == State::internal ? 1 : 0;
+            fine = fine || st[o] == 1;
+            coarse = coarse || st[o] == 0;
+        }
+        if (!fine || !coarse) return;
+        std::array<int, 8> src{};
+        for (int o = 0; o < 8; ++o) {
+            src[o] = o;
+            if (st[o] >= 0) continue;
+            for (int a = 0; a < 3; ++a)
+                if (cell[o][a] < lo_[a] || cell[o][a] + h > hi_[a]) src[o] ^= 1 << a;
+            if (st[src[o]] < 0) throw Error("conform: domain too thin for the mirror rule at a boundary node");
+        }
+        auto pattern = [&](unsigned extra) {
+            unsigned p = 0;
+            for (int o = 0; o < 8; ++o)
+                if (st[src[o]] == 1 || ((extra >> src[o]) & 1)) p |= 1u << o;
+            return static_cast<std::uint8_t>(p);
+        };
+        if (node_pattern(pattern(0)).pillowable) return;
+        unsigned coarse_set = 0;
+        std::array<GridKey, 8> block{};
+        std::array<int, 8> cost{};
+        for (int o = 0; o < 8; ++o)
+            if (st[o] == 0) {
+                coarse_set |= 1u << o;
+                block[o] = block_first(cell[o], L);
+                cost[o] = block_cost(block[o], L);
+            }
+        // the cheapest pillowable choice: fewest leaves the block rule then splits (blocks counted once),
+        // then fewest octants, then the lowest octant mask
+        unsigned best = 0;
+        std::int64_t best_cost = INT64_MAX;
+        int best_pop = 99;
+        for (unsigned s = coarse_set; s; s = (s - 1) & coarse_set) {  // subsets of the coarse octants
+            std::int64_t c = 0;
+            for (int o = 0; o < 8; ++o) {
+                if (!((s >> o) & 1)) continue;
+                bool seen = false;
+                for (int q = 0; q < o && !seen; ++q) seen = ((s >> q) & 1) && block[q] == block[o];
+                if (!seen) c += cost[o];
+            }
+            const int pop = std::popcount(s);
+            if (c > best_cost || (c == best_cost && (pop > best_pop || (pop == best_pop && s > best)))) continue;
+            if (node_pattern(pattern(s)).pillowable) {
+                best = s;
+                best_cost = c;
+                best_pop = pop;
+            }
+        }
+        HEXGEN_ASSERT(best != 0, "refining every coarse octant always makes a node pillowable");
+        for (int o = 0; o < 8; ++o)
+            if ((best >> o) & 1) stack_.push_back({cell[o], L, Reason::non_manifold});
+    }
+
+    const LeafMesh& lm_;
+    int M_;
+    GridKey lo_{}, hi_{};
+    CellStateMap cells_;
+    BlockOffsets& offsets_;
+    int threads_;
+    std::vector<std::vector<GridKey>> internal_by_level_;
+    std::vector<Request> stack_;
+    std::vector<NodeRef> nodes_;
+    bool deeper_ = false;
+};
+
+}  // namespace detail
+HEXGEN_NAMESPACE_END
