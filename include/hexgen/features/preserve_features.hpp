@@ -11,14 +11,17 @@
 //   of the nearest one, the node whose boundary edges best align with the corner's incident curves; (2) curves,
 //   longest first, are joined between their joint points by a shortest path over boundary edges (Dijkstra;
 //   edge weight = length x (1 + penalty x distance to the curve / mean edge), searched first inside a corridor of
-//   1, 2, 4 mean boundary edges around the curve so that the path cannot short-cut it), nodes used by a previous curve or
+//   1, 2, 4 mean boundary edges around the curve so that the path cannot short-cut it; no path there: the curve is
+//   not preserved), nodes used by a previous curve or
 //   by a corner are not reused (except the path's own ends); closed curves without corners get three anchors;
 //   (3) targets: corners at the corner, chain nodes of open curves at increasing arc length along the curve
 //   (their projections, kept in order and apart), of closed curves at their projection; (4) guarded moves: each
 //   feature node goes to its target, its free neighbours following (interior fully, boundary by half and back
 //   onto the surface), when the hexes around keep a scaled Jacobian >= min(quality_floor, their value before),
 //   else half or a quarter of the way, else not; passes alternate with improve_quality on the vertices near the
-//   features, feature nodes locked. No hex gets inverted; nodes refused everywhere stay short of their curve.
+//   features, feature nodes locked; at the end the vertices of any hex below min(quality_floor, the minimum on
+//   entry) go back to their entry positions. No hex gets inverted and the minimum scaled Jacobian never drops
+//   below min(quality_floor, its value on entry); nodes refused everywhere stay short of their curve.
 // Output: mesh.points moved in place (topology unchanged), and a FeatureReport with per-curve chains, per-vertex
 // constraints (what a smoothing stage must honour), Hausdorff distances curve <-> chain, quality, timings.
 // Deterministic: no threads in the matching; the quality calls are deterministic on any thread count.
@@ -54,7 +57,9 @@ enum class VertexConstraint : std::uint8_t {
 struct PreserveOptions {
     double distance_penalty = 4.0;  ///< Dijkstra edge weight = length x (1 + this x distance-to-curve / mean edge). Default 4.
     double corner_window = 0.5;     ///< corner candidates: within this x mean boundary edge of the nearest node. Default 0.5.
-    double quality_floor = 0.2;     ///< a feature node moves only when the hexes around stay >= min(this, before). Default 0.2.
+    double quality_floor = 0.05;    ///< a feature node moves only when the hexes around stay >= min(this, before). Default 0.05.
+    int flow_iterations = 3;        ///< geometric-flow sweeps of each locked quality pass. Default 3.
+    int optimize_passes = 3;        ///< worst-hex optimisation passes (hexes below 0.3) of each quality pass. Default 3.
     int move_passes = 2;            ///< guarded-move passes over the feature nodes per round. Default 2.
     int move_rounds = 2;            ///< rounds of (passes, locked quality stage). Default 2.
     bool improve = true;            ///< run improve_quality afterwards with feature nodes locked (no pillowing). Default on.
@@ -272,9 +277,10 @@ inline FeatureReport preserve_features(HexMesh& mesh, const SurfaceIndex& surfac
         for (std::size_t s = 0; ok && s + 1 < joints.size(); ++s) {
             const Index src = joints[s], dst = joints[s + 1];
             if (src == dst) { ok = false; break; }
-            // Dijkstra inside a corridor around the curve (1, 2, 4 mean edges, then anywhere)
+            // Dijkstra inside a corridor around the curve (1, 2, 4 mean edges; no chain beyond: a path farther
+            // away would not represent the curve)
             bool reached = false;
-            for (const double rf : {1.0, 2.0, 4.0, std::numeric_limits<double>::infinity()}) {
+            for (const double rf : {1.0, 2.0, 4.0}) {
                 const double radius = rf * h;
                 // Dijkstra (stamp marks the nodes seen in this search)
                 ++stamp_id;
@@ -410,6 +416,9 @@ inline FeatureReport preserve_features(HexMesh& mesh, const SurfaceIndex& surfac
             for (const Index v : mesh.hexes[hI]) vh[fill[v]++] = hI;
     }
     auto sj = [&](Index hI) { return scaled_jacobian(mesh.corners(hI)); };
+    double min_on_entry = std::numeric_limits<double>::infinity();
+    for (Index hI = 0; hI < mesh.num_hexes(); ++hI) min_on_entry = std::min(min_on_entry, sj(hI));
+    const double floor_bound = std::min(opt.quality_floor, min_on_entry) - 1e-12;
     const std::vector<std::uint8_t> locked = r.locked();
     std::vector<Index> order_nodes;  // corners first, then chain nodes in curve order (longest curves first)
     for (const Index v : r.corner_nodes)
@@ -441,20 +450,23 @@ inline FeatureReport preserve_features(HexMesh& mesh, const SurfaceIndex& surfac
         const double need = std::min(opt.quality_floor, before);
         saved.clear();
         for (const Index x : moved) saved.push_back(mesh.points[x]);
-        for (const double f : {1.0, 0.5, 0.25}) {
-            const Vec3 d = f * full;
-            mesh.points[v] = saved[0] + d;
-            for (std::size_t k = 1; k < moved.size(); ++k) {
-                const Index x = moved[k];
-                if (r.constraint[x] == VertexConstraint::surface)
-                    mesh.points[x] = surface.closest_point(Point(saved[k] + 0.5 * d)).point;
-                else
-                    mesh.points[x] = saved[k] + d;
+        for (const double f : {1.0, 0.5, 0.25})
+            for (const bool drag : {true, false}) {
+                if (drag && moved.size() == 1) continue;
+                const Vec3 d = f * full;
+                mesh.points[v] = saved[0] + d;
+                for (std::size_t k = 1; k < moved.size(); ++k) {
+                    const Index x = moved[k];
+                    if (!drag) mesh.points[x] = saved[k];
+                    else if (r.constraint[x] == VertexConstraint::surface)
+                        mesh.points[x] = surface.closest_point(Point(saved[k] + 0.5 * d)).point;
+                    else
+                        mesh.points[x] = saved[k] + d;
+                }
+                double after = std::numeric_limits<double>::infinity();
+                for (const Index hI : hexes_touched) after = std::min(after, sj(hI));
+                if (after > 0 && after >= need) return f == 1.0;
             }
-            double after = std::numeric_limits<double>::infinity();
-            for (const Index hI : hexes_touched) after = std::min(after, sj(hI));
-            if (after > 0 && after >= need) return f == 1.0;
-        }
         for (std::size_t k = 0; k < moved.size(); ++k) mesh.points[moved[k]] = saved[k];
         return false;
     };
@@ -477,6 +489,10 @@ inline FeatureReport preserve_features(HexMesh& mesh, const SurfaceIndex& surfac
             for (Index v = 0; v < np; ++v)
                 if (depth[v] < 0) io.locked[v] = 1;
         }
+        io.flow.iterations = opt.flow_iterations;
+        io.polish_iterations = 0;
+        io.optimize.threshold = 0.3;
+        io.optimize.max_passes = opt.optimize_passes;
         io.threads = opt.threads;
         io.max_seconds = opt.max_seconds;
         improve_quality(mesh, surface, io);
@@ -495,6 +511,17 @@ inline FeatureReport preserve_features(HexMesh& mesh, const SurfaceIndex& surfac
             t_improve += std::chrono::duration<double>(std::chrono::steady_clock::now() - ti).count();
         }
         if (left == 0) break;
+    }
+    // guard: hexes that ended below min(quality_floor, the mesh minimum on entry) get their vertices back
+    // (the entry positions satisfy the bound, so this ends)
+    for (int round = 0; round < 64; ++round) {
+        bool any = false;
+        for (Index hI = 0; hI < mesh.num_hexes(); ++hI) {
+            if (sj(hI) >= floor_bound) continue;
+            for (const Index v : mesh.hexes[hI])
+                if (mesh.points[v] != old[v]) mesh.points[v] = old[v], any = true;
+        }
+        if (!any) break;
     }
     for (const Index v : order_nodes)
         if ((mesh.points[v] - target[v]).norm() > eps) ++r.feature_nodes_backed_off;

@@ -45,7 +45,7 @@ HEXGEN_NAMESPACE_BEGIN
 namespace detail {
 template <class Policy, class Conform>
 MeshResult run_default_pipeline(const SurfaceMesh& surface, const MeshOptions& options) {
-    Pipeline<Policy, IndexStage, TreeStage, ConformStage<Conform>, CoreStage, BufferStage, SmoothStage, FeatureStage, SnapStage> p;
+    Pipeline<Policy, IndexStage, TreeStage, ConformStage<Conform>, CoreStage, BufferStage, SmoothStage, SnapStage, FeatureStage> p;
     return p.run(surface, options);
 }
 template <class Policy>

@@ -1,7 +1,7 @@
 // hexgen/pipeline/stages/feature_stage.hpp
 // FeatureStage: sharp-feature preservation inside the pipeline (MeshOptions::features).
 //
-// Input: the pipeline state after the buffer layers and smoothing (boundary vertices on the surface), the
+// Input: the pipeline state after the buffer layers, smoothing and snap (boundary vertices on the surface), the
 // input surface and its SurfaceIndex. Features come from detect_features (mode detect, angle from the options)
 // or read_feature_file (mode file; a malformed or out-of-range file fails the stage with file:line).
 // Method: boundary pillowing first when a hex still has two or more boundary faces (such a hex cannot follow a
