@@ -3,7 +3,13 @@
 //   ./bench/bench_surface_index --benchmark_counters_tabular=true
 // Targets: closest point >= 2,000,000 queries/s on 2 threads; signed distance (fast winding number)
 // >= 300,000 queries/s; building the index for igea.ply (268k triangles) < 0.3 s.
+// items_per_second is wall time (UseRealTime). On a loaded machine it is far below what 2 idle cores give, so
+// every benchmark also reports per_cpu_s = items per CPU second of the whole process (all threads, from
+// CLOCK_PROCESS_CPUTIME_ID around the timed loop) and idle_2t = 2 x per_cpu_s, the rate 2 idle cores would give
+// if the work scales (the batches are split in two equal blocks). For BM_build, cpu_s is the process CPU time
+// of one build.
 #include <benchmark/benchmark.h>
+#include <time.h>
 
 #include <filesystem>
 #include <map>
@@ -17,6 +23,18 @@
 using namespace hexgen;
 
 namespace {
+
+double process_cpu_seconds() {
+    timespec t;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+    return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+/// per_cpu_s and idle_2t counters from the items processed and the process CPU seconds they took.
+void cpu_counters(benchmark::State& st, double items, double cpu) {
+    st.counters["per_cpu_s"] = items / cpu;
+    st.counters["idle_2t"] = 2 * items / cpu;
+}
 
 const SurfaceMesh* model(const std::string& name) {
     static std::map<std::string, std::unique_ptr<SurfaceMesh>> cache;
@@ -66,12 +84,14 @@ void BM_build(benchmark::State& st, const std::string& name) {
         st.SkipWithError("data not found");
         return;
     }
+    const double c0 = process_cpu_seconds();
     for (auto _ : st) {
         SurfaceIndex idx(*m, SurfaceIndexOptions{.threads = 2});
         benchmark::DoNotOptimize(idx.diagonal());
     }
     st.SetItemsProcessed(st.iterations() * m->num_triangles());
     st.counters["triangles"] = m->num_triangles();
+    st.counters["cpu_s"] = (process_cpu_seconds() - c0) / static_cast<double>(st.iterations());
 }
 
 void BM_closest_point(benchmark::State& st, const std::string& name, bool seeding) {
@@ -82,11 +102,13 @@ void BM_closest_point(benchmark::State& st, const std::string& name, bool seedin
     }
     const std::vector<Point> pts = near_points(*idx, 200000);
     std::vector<ClosestPoint> out(pts.size());
+    const double c0 = process_cpu_seconds();
     for (auto _ : st) {
         idx->closest_points(pts, out, 2);
         benchmark::DoNotOptimize(out.data());
     }
     st.SetItemsProcessed(st.iterations() * static_cast<std::int64_t>(pts.size()));
+    cpu_counters(st, static_cast<double>(st.iterations()) * static_cast<double>(pts.size()), process_cpu_seconds() - c0);
 }
 
 void BM_signed_distance(benchmark::State& st, const std::string& name) {
@@ -97,11 +119,13 @@ void BM_signed_distance(benchmark::State& st, const std::string& name) {
     }
     const std::vector<Point> pts = near_points(*idx, 50000);
     std::vector<double> out(pts.size());
+    const double c0 = process_cpu_seconds();
     for (auto _ : st) {
         idx->signed_distances(pts, out, 2);
         benchmark::DoNotOptimize(out.data());
     }
     st.SetItemsProcessed(st.iterations() * static_cast<std::int64_t>(pts.size()));
+    cpu_counters(st, static_cast<double>(st.iterations()) * static_cast<double>(pts.size()), process_cpu_seconds() - c0);
 }
 
 void BM_winding_number(benchmark::State& st, const std::string& name) {
@@ -112,11 +136,13 @@ void BM_winding_number(benchmark::State& st, const std::string& name) {
     }
     const std::vector<Point> pts = near_points(*idx, 50000);
     std::vector<double> out(pts.size());
+    const double c0 = process_cpu_seconds();
     for (auto _ : st) {
         idx->winding_numbers(pts, out, 2);
         benchmark::DoNotOptimize(out.data());
     }
     st.SetItemsProcessed(st.iterations() * static_cast<std::int64_t>(pts.size()));
+    cpu_counters(st, static_cast<double>(st.iterations()) * static_cast<double>(pts.size()), process_cpu_seconds() - c0);
 }
 
 void BM_brute_force(benchmark::State& st, const std::string& name) {
