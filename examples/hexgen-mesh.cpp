@@ -41,6 +41,11 @@ const char* const usage_text =
     "  --buffer-layers 1|2    hex layers between core and surface (default 1)\n"
     "  --band-margin M        inner width of the finest surface band beyond the crossing cells, in finest edges (default 3)\n"
     "  --thin-levels N        extra levels for cells where the surface folds back (thin parts) (default 0)\n"
+    "  --no-thin-parts        no thin-part sizing (local thickness refinement)\n"
+    "  --thin-max-levels N    extra levels below the finest for thin parts, 0..6 (default 1)\n"
+    "  --thin-local           refine only near thin parts (fewer hexes; transitions reach the surface)\n"
+    "  --thin-cells-across X  cells wanted across a thin part (default 4)\n"
+    "  --thin-halo X          thin-part refinement reach beyond the thin part, in finest edges (default 4)\n"
     "  --no-smoothing         skip the quality improvement stage\n"
     "  --features none|auto|FILE  sharp features: none, detected, or a feature file (default none)\n"
     "  --feature-angle DEG    detection: dihedral angle away from flat that makes an edge sharp (default 30)\n"
@@ -197,6 +202,19 @@ int main(int argc, char** argv) {
                 opt.features.angle_degrees = parse_number<double>(a, value());
                 if (!(opt.features.angle_degrees > 0 && opt.features.angle_degrees < 180))
                     throw UsageError{"--feature-angle must be in (0, 180)"};
+            } else if (a == "--no-thin-parts") {
+                opt.thin_parts = false;
+            } else if (a == "--thin-max-levels") {
+                opt.thin_max_levels = parse_number<int>(a, value());
+                if (opt.thin_max_levels < 0 || opt.thin_max_levels > 6) throw UsageError{"--thin-max-levels must be 0..6"};
+            } else if (a == "--thin-cells-across") {
+                opt.thin_cells_across = parse_number<double>(a, value());
+                if (!(opt.thin_cells_across >= 1 && opt.thin_cells_across <= 64)) throw UsageError{"--thin-cells-across must be 1..64"};
+            } else if (a == "--thin-local") {
+                opt.thin_local = true;
+            } else if (a == "--thin-halo") {
+                opt.thin_halo = parse_number<double>(a, value());
+                if (!(opt.thin_halo >= 0 && opt.thin_halo <= 100)) throw UsageError{"--thin-halo must be 0..100"};
             } else if (a == "--no-smoothing") {
                 opt.smoothing = false;
             } else if (a == "--stage") {

@@ -5,6 +5,9 @@
 #include <hexgen/pipeline/mesh.hpp>
 #include <hexgen/pipeline/picture.hpp>
 
+#include <array>
+#include <map>
+
 #include "test_support.hpp"
 
 using namespace hexgen;
@@ -104,4 +107,65 @@ TEST_CASE("picture: an SVG with one polygon per cut hex and the histogram") {
     write_picture(r.mesh, path, {.axis = 0});
     CHECK(std::filesystem::file_size(path) > 1000);
     CHECK_FALSE(std::filesystem::exists(path.string() + ".tmp"));
+}
+
+namespace {
+/// Closed outward box surface [lo, hi], k x k quads (two triangles each) per face, welded.
+SurfaceMesh slab_surface(Point lo, Point hi, int k) {
+    SurfaceMesh s;
+    auto coord = [&](int axis, int i) { return i == 0 ? lo[axis] : i == k ? hi[axis] : lo[axis] + (hi[axis] - lo[axis]) * i / k; };
+    std::map<std::array<double, 3>, Index> ids;
+    auto vid = [&](const Point& p) {
+        auto [it, fresh] = ids.emplace(std::array<double, 3>{p.x(), p.y(), p.z()}, static_cast<Index>(s.points.size()));
+        if (fresh) s.points.push_back(p);
+        return it->second;
+    };
+    for (int a = 0; a < 3; ++a)
+        for (int side = 0; side < 2; ++side) {
+            const int b = (a + 1) % 3, c = (a + 2) % 3;
+            auto P = [&](int i, int j) {
+                Point p;
+                p[a] = side ? hi[a] : lo[a];
+                p[b] = coord(b, i);
+                p[c] = coord(c, j);
+                return vid(p);
+            };
+            for (int j = 0; j < k; ++j)
+                for (int i = 0; i < k; ++i) {
+                    const Index v0 = P(i, j), v1 = P(i + 1, j), v2 = P(i + 1, j + 1), v3 = P(i, j + 1);
+                    if (side) {
+                        s.triangles.push_back({v0, v1, v2});
+                        s.triangles.push_back({v0, v2, v3});
+                    } else {
+                        s.triangles.push_back({v0, v2, v1});
+                        s.triangles.push_back({v0, v3, v2});
+                    }
+                }
+        }
+    return s;
+}
+}  // namespace
+
+TEST_CASE("thin-part sizing: a slab under three finest cells thick gets a core and keeps its topology") {
+    // 1 x 1 x 0.12 at size 0.05 (finest edge 0.044 after rounding to a level): 2.7 cells across the slab,
+    // no core without the thin-part sizing; one extra level (the default bound) gives 5.5
+    const SurfaceMesh s = slab_surface(Point(0, 0, 0), Point(1, 1, 0.12), 8);
+    MeshOptions o;
+    o.size = 0.05;
+    o.threads = 2;
+    o.thin_parts = false;
+    const MeshResult off = try_mesh(s, o);
+    CHECK_FALSE(off.report.ok);
+    o.thin_parts = true;
+    const MeshResult r = try_mesh(s, o);
+    INFO(summary_text(r.report));
+    REQUIRE(r.report.ok);
+    CHECK(r.report.thin_triangles > 0);
+    CHECK(r.report.min_thickness == doctest::Approx(0.12).epsilon(1e-3));
+    CHECK(r.report.thin_extra_levels == 1);
+    CHECK(r.report.valid);
+    CHECK(r.report.topology_matches);
+    CHECK(r.report.quality.below_0 == 0);
+    CHECK(r.report.fidelity.hausdorff_relative < 0.01);  // measured 0.64%
+    MESSAGE("slab: " << r.mesh.num_hexes() << " hexes, Hausdorff " << r.report.fidelity.hausdorff_relative);
 }

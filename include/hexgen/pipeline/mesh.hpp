@@ -58,12 +58,41 @@ MeshResult run_with_conform(const SurfaceMesh& surface, const MeshOptions& optio
 }  // namespace detail
 
 /// Runs the default pipeline; a meshing failure is reported in result.report (ok = false, message), not thrown.
+/// When the thin-part sizing refined the band (report.thin_extra_levels > 0) and the result has inverted hexes
+/// or failed, the surface is meshed again without it and the better result is returned (with a warning).
 inline MeshResult try_mesh(const SurfaceMesh& surface, const MeshOptions& options = {}) {
     if (options.buffer_layers != 1 && options.buffer_layers != 2) throw Error("mesh: buffer_layers must be 1 or 2");
     if (options.min_level < 0) throw Error("mesh: min_level must be >= 0");
     if (options.max_level > 20) throw Error("mesh: max_level must be <= 20");
-    if (options.tree == TreeKind::octree) return detail::run_with_conform<CubeCell>(surface, options);
-    return detail::run_with_conform<RhombicCell>(surface, options);
+    auto run = [&](const MeshOptions& o) {
+        if (o.tree == TreeKind::octree) return detail::run_with_conform<CubeCell>(surface, o);
+        return detail::run_with_conform<RhombicCell>(surface, o);
+    };
+    MeshResult r = run(options);
+    // thin-part fallback: when the finer band the thin parts asked for ends with inverted hexes (or fails),
+    // mesh again without it and keep that result if it is better (valid / fewer inverted hexes)
+    const bool thin_used = r.report.finest_level > 0 && r.report.thin_extra_levels > 0;
+    const bool bad = !r.report.ok || (options.stop_after == MeshStage::final && (r.report.quality.below_0 > 0 ||
+                                                                                 (r.report.validated && !r.report.valid)));
+    if (thin_used && bad) {
+        MeshOptions o2 = options;
+        o2.thin_parts = false;
+        MeshResult r2 = run(o2);
+        const bool better = r2.report.ok && (!r.report.ok || r2.report.quality.below_0 < r.report.quality.below_0 ||
+                                             (r2.report.valid && !r.report.valid));
+        if (better) {
+            r2.report.warnings.push_back("thin-part sizing (" + std::to_string(r.report.thin_extra_levels) +
+                                         " extra level(s)) gave " +
+                                         (r.report.ok ? std::to_string(r.report.quality.below_0) + " inverted hexes"
+                                                      : "a failure (" + r.report.message + ")") +
+                                         ": meshed without it (thin parts may be lost)");
+            r2.report.thin_triangles = r.report.thin_triangles;
+            r2.report.min_thickness = r.report.min_thickness;
+            r2.report.seconds += r.report.seconds;
+            return r2;
+        }
+    }
+    return r;
 }
 
 /// Runs the default pipeline; throws hexgen::Error when a stage fails.

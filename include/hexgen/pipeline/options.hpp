@@ -46,6 +46,22 @@ struct MeshOptions {
     /// ears, slots), so that the core reaches into thin parts. Default 0 (such cells bring transition
     /// templates to the core boundary).
     int thin_levels = 0;
+    /// Thin-part sizing: the local thickness of the solid is estimated per surface triangle (inner medial
+    /// ball, boundary/local_thickness.hpp); where a thin part holds fewer than thin_cells_across finest cells,
+    /// the surface band is refined by up to thin_max_levels extra levels so that thin parts keep a core (and
+    /// the topology). Default on.
+    bool thin_parts = true;
+    /// Up to this many extra levels for thin parts (0..6). Default 1 (each level about 4x the hexes of the
+    /// band in the uniform mode).
+    int thin_max_levels = 1;
+    double thin_cells_across = 4.0;  ///< cells wanted across a thin part. Default 4.
+    /// false: the whole surface band goes to the finer level (uniform band: no transition template reaches the
+    /// projected boundary; measured valid). true: only the cells near thin parts (within thin_halo) are refined
+    /// (fewer hexes, but where the level change crosses the surface the buffer hexes on transition templates
+    /// fold: measured on bunny 214-380 folded, 1-346 inverted after smoothing). Default false.
+    bool thin_local = false;
+    /// thin_local: the refinement reaches this many finest edges beyond the thin triangles. Default 4.
+    double thin_halo = 4.0;
     int buffer_layers = 1;    ///< 1 or 2 hex layers between the core and the surface. Default 1.
     bool smoothing = true;    ///< run the quality stage (untangle, geometric flow, optimisation). Default on.
     bool fidelity = true;     ///< measure Hausdorff distance and volume difference for the report. Default on.

@@ -64,6 +64,9 @@ struct MeshReport {
     MeshOptions options;
     int finest_level = 0;               ///< finest tree level used
     double finest_size = 0.0;           ///< world edge of a finest cell
+    Index thin_triangles = 0;           ///< surface triangles on a thin part (local_thickness), when thin_parts
+    double min_thickness = 0.0;         ///< thinnest part found (2 x medial radius, world), 0 when none
+    int thin_extra_levels = 0;          ///< extra band levels the thin parts asked for (uniform mode)
     SurfaceDiagnostics input;           ///< diagnostics of the input surface
     SurfaceReport repairs;              ///< what SurfaceIndex repaired
     SurfaceTopology input_topology;     ///< components / Euler characteristics of the input
@@ -301,12 +304,20 @@ inline std::string to_json(const MeshReport& r) {
         p.num("size", m.size);
         p.num("size_abs", m.size_abs);
         p.integer("buffer_layers", m.buffer_layers);
+        p.boolean("thin_parts", m.thin_parts);
+        p.integer("thin_max_levels", m.thin_max_levels);
+        p.num("thin_cells_across", m.thin_cells_across);
+        p.num("thin_halo", m.thin_halo);
+        p.boolean("thin_local", m.thin_local);
         p.boolean("smoothing", m.smoothing);
         p.integer("threads", m.threads);
         p.integer("max_cells", static_cast<long long>(m.max_cells));
         p.str("stop_after", to_string(m.stop_after));
         p.integer("finest_level", r.finest_level);
         p.num("finest_size", r.finest_size);
+        p.integer("thin_triangles", r.thin_triangles);
+        p.num("min_thickness", r.min_thickness);
+        p.integer("thin_extra_levels", r.thin_extra_levels);
         o.raw("options", p.s + "}");
     }
     o.raw("input_diagnostics", to_json(r.input));
@@ -349,6 +360,7 @@ inline std::string to_json(const MeshReport& r) {
         const BufferZoneReport& z = r.buffer_zone;
         p.integer("input_hexes", z.input_hexes);
         p.integer("removed_near", z.removed_near);
+        p.integer("removed_transition", z.removed_transition);
         p.integer("removed_weak", z.removed_weak);
         p.integer("removed_non_manifold", z.removed_non_manifold);
         p.integer("removed_small", z.removed_small);
@@ -364,6 +376,7 @@ inline std::string to_json(const MeshReport& r) {
         const BufferLayerReport& b = r.buffer_layer;
         p.integer("boundary_vertices", b.boundary_vertices);
         p.integer("normal_guided", b.normal_guided);
+        p.integer("wrong_sheet", b.wrong_sheet);
         p.integer("surface_smoothed", b.surface_smoothed);
         p.integer("blended", b.blended);
         p.integer("folded", b.folded);

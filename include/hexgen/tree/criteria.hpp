@@ -20,6 +20,7 @@
 //   ThinFeature     the surface comes back inside the cell: a main diagonal sampled at `samples` intervals
 //                   changes sign twice or more, or two opposite corners on the same side with
 //                   |f(a)|+|f(b)| < |a-b| have nearly opposite gradients (dot < -0.5); below a level.
+//   ThinPart        cell edge > 2 r / cells_across near a thin part (r: per-triangle medial radius), below a level.
 //   MinLevel        level < n (refine everything down to n).   MaxLevel: level < n (use with all_of as a cap).
 //   InBox / InSphere  the cell's bounding box meets the region, below the region's level.
 //   SizeField       cell size > size(centre) for a user callable point -> target edge length.
@@ -38,6 +39,7 @@
 #include <tuple>
 #include <type_traits>
 #include <utility>
+#include <vector>
 
 #include "../core/types.hpp"
 #include "cell_view.hpp"
@@ -203,6 +205,44 @@ template <class Field>
 ThinFeature<Field> thin_feature(const Field& field, int level, int samples = 8) {
     return ThinFeature<Field>{&field, level, samples};
 }
+
+/// Thin-part sizing: split a cell near the surface while its edge exceeds 2 r / cells_across, r the local
+/// inner medial radius (half the local thickness) of the nearest thin triangle, when that triangle is within
+/// halo of the cell's own distance to the surface (so the refined zone reaches `halo` beyond the thin part
+/// along the surface, and the level change sits on the thicker part next to it), below `level`.
+/// `thin` is a field over the thin triangles only (closest_point(p) -> .triangle, .distance) and radius[t]
+/// the radius of its triangle t (e.g. from boundary/local_thickness.hpp). Cells farther than `reach` cell
+/// diagonals from the surface are left alone. Sampled: the tree's |f(centre)| replaces the band query.
+template <class Field>
+struct ThinPart {
+    const Field* field = nullptr;                 ///< the whole surface (band test)
+    const Field* thin = nullptr;                  ///< the thin triangles only
+    const std::vector<double>* radius = nullptr;  ///< per triangle of `thin`
+    int level = 64;             ///< split cells below this level only
+    double cells_across = 4.0;  ///< cells wanted across a thin part (its thickness is 2 r). Default 4.
+    double halo = 0.0;          ///< reach of the refinement beyond the thin triangles (world). Default 0.
+    double reach = 1.0;         ///< only cells with |f(centre)| <= reach x diagonal. Default 1.
+    bool decide(const CellView& c, double abs_d) const {
+        const auto cp = thin->closest_point(c.center);
+        if (cp.triangle < 0 || static_cast<std::size_t>(cp.triangle) >= radius->size()) return false;
+        if (cp.distance > abs_d + halo + 0.5 * c.diagonal) return false;
+        const double r = (*radius)[static_cast<std::size_t>(cp.triangle)];
+        return std::isfinite(r) && c.size * cells_across > 2.0 * r;
+    }
+    bool operator()(const CellView& c) const {
+        if (c.level >= level || radius == nullptr || thin == nullptr) return false;
+        const double d = detail::abs_distance(*field, c.center);
+        if (d > reach * c.diagonal) return false;
+        return decide(c, d);
+    }
+    const Field* sample_source() const { return field; }
+    bool needs_samples(const CellView&, double) const { return false; }
+    bool operator()(const CellView& c, const CellSamples& s) const {
+        if (s.field != static_cast<const void*>(field)) return (*this)(c);
+        if (c.level >= level || radius == nullptr || thin == nullptr || s.centre > reach * c.diagonal) return false;
+        return decide(c, s.centre);
+    }
+};
 
 struct MinLevel {
     int level = 0;

@@ -64,7 +64,8 @@ struct SnapStage {
         st.cells = s.mesh.hexes.size();
         const SnapReport r = snap_to_surface(s.mesh, *s.index, snap);
         st.message = std::to_string(r.off_before) + " boundary vertices off the surface, " + std::to_string(r.snapped) +
-                     " snapped, " + std::to_string(r.off_after) + " left";
+                     " snapped (" + std::to_string(r.dragged) + " with interior neighbours dragged), " +
+                     std::to_string(r.off_after) + " left";
         if (r.off_after > 0 && force) {
             const Index left = force_onto_surface(s.mesh, *s.index, s.options.threads);
             st.message += "; forced with untangling: " + std::to_string(left) + " left";

@@ -4,8 +4,13 @@
 #pragma once
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <utility>
+#include <memory>
+#include <vector>
 #include <string>
 
+#include "../../boundary/local_thickness.hpp"
 #include "../../core/error.hpp"
 #include "../../tree/criteria.hpp"
 #include "../../tree/cube_cell.hpp"
@@ -61,6 +66,36 @@ inline RhombicCell make_policy<RhombicCell>(const Box& box, const MeshOptions& o
     ro.margin = 0.05 + 2.0 * std::sqrt(3.0) * p.unit() / std::ldexp(1.0, level) / std::max(diagonal, 1e-300);
     return RhombicCell(box, ro);
 }
+/// World edge of a finest cell of `policy` at `level` (a throw-away tree of its roots).
+template <class P>
+double finest_edge(const P& policy, int level) {
+    TreeOptions to;
+    to.max_level = level;
+    Tree<P> t(policy, to);
+    const auto view = t.view(t.leaves().front());
+    return view.size / std::ldexp(1.0, level - view.level);
+}
+/// The radius below which `fraction` of the surface area lies (area-weighted quantile over the triangles
+/// with a finite radius); +inf when the thin triangles cover less than that. A few sliver triangles do not
+/// decide the size of the whole band.
+inline double thin_radius_quantile(const SurfaceIndex& idx, const std::vector<double>& radius, double fraction) {
+    const SurfaceMesh& sm = idx.surface();
+    std::vector<std::pair<double, double>> ra;  // (radius, area)
+    double total = 0;
+    for (std::size_t t = 0; t < sm.triangles.size(); ++t) {
+        const auto& tr = sm.triangles[t];
+        const double a = 0.5 * (sm.points[tr[1]] - sm.points[tr[0]]).cross(sm.points[tr[2]] - sm.points[tr[0]]).norm();
+        total += a;
+        if (t < radius.size() && std::isfinite(radius[t])) ra.emplace_back(radius[t], a);
+    }
+    std::sort(ra.begin(), ra.end());
+    double acc = 0;
+    for (const auto& [r, a] : ra) {
+        acc += a;
+        if (acc >= fraction * total) return r;
+    }
+    return std::numeric_limits<double>::infinity();
+}
 }  // namespace detail
 
 /// Surface band criterion: split cells below `level` whose centre is within half the cell diagonal of the
@@ -109,9 +144,36 @@ struct TreeStage {
         int level = 0;
         Policy policy = detail::make_policy<Policy>(box, s.options, diag, level);
         if (level > 20) throw Error("mesh: max_level " + std::to_string(level) + " is too deep (at most 20)");
+        const double base_size = detail::finest_edge(policy, level);
+        // thin parts: local thickness per triangle (inner medial radius)
+        const int max_extra = s.options.thin_parts ? std::clamp(s.options.thin_max_levels, 0, std::max(0, 20 - level)) : 0;
+        const double across = std::max(1.0, s.options.thin_cells_across);
+        LocalThickness thick;
+        int extra = 0;
+        if (max_extra > 0) {
+            LocalThicknessOptions lo;
+            lo.threads = s.options.threads;
+            // only parts thinner than thin_cells_across finest cells matter: balls start at that size (small
+            // balls keep the closest-point queries local: 268k-triangle igea in about a second)
+            lo.initial_radius = 0.5 * across * base_size * 1.05;
+            thick = local_thickness(idx, lo);
+            s.report.thin_triangles = thick.thin_triangles;
+            s.report.min_thickness = std::isfinite(thick.min_radius) ? 2 * thick.min_radius : 0.0;
+            if (!s.options.thin_local) {
+                const double r = detail::thin_radius_quantile(idx, thick.radius, 0.002);
+                while (extra < max_extra && std::isfinite(r) && across * base_size / std::ldexp(1.0, extra) > 2 * r) ++extra;
+                if (extra > 0) {  // the whole surface band one or more levels finer
+                    MeshOptions o2 = s.options;
+                    o2.max_level = level + extra;
+                    policy = detail::make_policy<Policy>(box, o2, diag, level);
+                }
+            }
+        }
+        s.report.thin_extra_levels = extra;
         const int thin_level = std::min(20, level + std::max(0, s.options.thin_levels));
+        const int part_level = s.options.thin_local ? std::min(20, level + max_extra) : level;
         TreeOptions to;
-        to.max_level = thin_level;
+        to.max_level = std::max(thin_level, part_level);
         to.max_cells = s.options.max_cells;
         to.progress = s.options.progress;
         to.threads = s.options.threads;
@@ -129,12 +191,38 @@ struct TreeStage {
         eo.max_level = level;
         const int near_level = std::max(min_level, level - std::max(0, near_surface_offset));
         const SurfaceBand<SurfaceIndex> band{&idx, near_level, std::max(0.0, s.options.band_margin) * s.report.finest_size};
-        if (thin_level > level)
-            tree.refine(any_of(MinLevel{min_level}, band, error_function(idx, eo), thin_feature(idx, thin_level, 4)));
-        else if (near_level < level)
-            tree.refine(any_of(MinLevel{min_level}, band, error_function(idx, eo)));
+        // local thin-part refinement (thin_local): an index over the thin triangles only
+        std::vector<double> thin_radius;
+        std::unique_ptr<SurfaceIndex> thin_index;
+        if (part_level > level && thick.thin_triangles > 0) {
+            SurfaceMesh sub;
+            sub.points = idx.surface().points;
+            for (std::size_t t = 0; t < thick.radius.size(); ++t)
+                if (std::isfinite(thick.radius[t]) && thick.radius[t] * 2.0 < across * s.report.finest_size) {
+                    sub.triangles.push_back(idx.surface().triangles[t]);
+                    thin_radius.push_back(thick.radius[t]);
+                }
+            if (!sub.triangles.empty())
+                thin_index = std::make_unique<SurfaceIndex>(sub, SurfaceIndexOptions{.repair_orientation = false, .threads = s.options.threads});
+        }
+        const bool parts = thin_index != nullptr;
+        ThinPart<SurfaceIndex> tp{&idx, thin_index.get(), &thin_radius, part_level, across,
+                                  std::max(0.0, s.options.thin_halo) * s.report.finest_size};
+        const bool folds = thin_level > level;
+        const bool err = near_level < level;  // else the band already takes every cell the surface may cross
+        const auto tf = thin_feature(idx, thin_level, 4);
+        const auto ef = error_function(idx, eo);
+        const MinLevel ml{min_level};
+        if (parts && folds)
+            err ? tree.refine(any_of(ml, band, ef, tp, tf)) : tree.refine(any_of(ml, band, tp, tf));
+        else if (parts)
+            err ? tree.refine(any_of(ml, band, ef, tp)) : tree.refine(any_of(ml, band, tp));
+        else if (folds)
+            tree.refine(any_of(ml, band, ef, tf));
+        else if (err)
+            tree.refine(any_of(ml, band, ef));
         else
-            tree.refine(any_of(MinLevel{min_level}, band));
+            tree.refine(any_of(ml, band));
         tree.balance(Connect::Vertex);
         st.cells = tree.num_leaves();
         if (s.options.stop_after == MeshStage::tree) {
