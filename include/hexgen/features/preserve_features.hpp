@@ -17,11 +17,11 @@
 //   (3) targets: corners at the corner, chain nodes of open curves at increasing arc length along the curve
 //   (their projections, kept in order and apart), of closed curves at their projection; (4) guarded moves: each
 //   feature node goes to its target, its free neighbours following (interior fully, boundary by half and back
-//   onto the surface), when the hexes around keep a scaled Jacobian >= min(quality_floor, their value before),
-//   else half or a quarter of the way, else not; passes alternate with improve_quality on the vertices near the
-//   features, feature nodes locked; at the end the vertices of any hex below min(quality_floor, the minimum on
-//   entry) go back to their entry positions. No hex gets inverted and the minimum scaled Jacobian never drops
-//   below min(quality_floor, its value on entry); nodes refused everywhere stay short of their curve.
+//   onto the surface), when every hex around keeps a scaled Jacobian >= min(its value on entry,
+//   max(quality_floor, the mesh minimum on entry)), else half or a quarter of the way, else not; passes alternate with improve_quality on the vertices near the
+//   features, feature nodes locked; at the end the vertices of any hex below that bound go back to their entry
+//   positions. No hex gets inverted and the mesh's minimum scaled Jacobian never drops; nodes refused
+//   everywhere stay short of their curve.
 // Output: mesh.points moved in place (topology unchanged), and a FeatureReport with per-curve chains, per-vertex
 // constraints (what a smoothing stage must honour), Hausdorff distances curve <-> chain, quality, timings.
 // Deterministic: no threads in the matching; the quality calls are deterministic on any thread count.
@@ -57,7 +57,9 @@ enum class VertexConstraint : std::uint8_t {
 struct PreserveOptions {
     double distance_penalty = 4.0;  ///< Dijkstra edge weight = length x (1 + this x distance-to-curve / mean edge). Default 4.
     double corner_window = 0.5;     ///< corner candidates: within this x mean boundary edge of the nearest node. Default 0.5.
-    double quality_floor = 0.05;    ///< a feature node moves only when the hexes around stay >= min(this, before). Default 0.05.
+    double quality_floor = 0.05;    ///< a move may lower a hex's scaled Jacobian down to max(this, the mesh minimum on
+                                    ///< entry), never below (nor below the hex's own entry value if that is lower).
+                                    ///< So the mesh minimum never drops. Default 0.05.
     int flow_iterations = 3;        ///< geometric-flow sweeps of each locked quality pass. Default 3.
     int optimize_passes = 3;        ///< worst-hex optimisation passes (hexes below 0.3) of each quality pass. Default 3.
     int move_passes = 2;            ///< guarded-move passes over the feature nodes per round. Default 2.
@@ -380,10 +382,10 @@ inline FeatureReport preserve_features(HexMesh& mesh, const SurfaceIndex& surfac
         }
 
     // (3) guarded moves: each feature node goes to its target (its interior neighbours follow, boundary
-    // neighbours follow by half and return to the surface) when the hexes around stay at least
-    // min(quality_floor, their quality before); else half / quarter of the way; else it stays. Passes
-    // alternate with the locked quality stage (4), so that nodes refused at first move later. No hex is ever
-    // inverted by this step and the minimum scaled Jacobian of the touched hexes never drops below the floor.
+    // neighbours follow by half and return to the surface; or without them) when every hex around stays at
+    // least bound_of(hex); else half / quarter of the way; else it stays. Passes alternate with the locked
+    // quality stage (4), so that nodes refused at first move later. No hex is ever inverted and the mesh
+    // minimum never drops.
     const auto t_move = std::chrono::steady_clock::now();
     r.seconds_match = std::chrono::duration<double>(t_move - t0).count();
     const std::vector<Point> old = mesh.points;
@@ -416,9 +418,13 @@ inline FeatureReport preserve_features(HexMesh& mesh, const SurfaceIndex& surfac
             for (const Index v : mesh.hexes[hI]) vh[fill[v]++] = hI;
     }
     auto sj = [&](Index hI) { return scaled_jacobian(mesh.corners(hI)); };
+    // quality bound: a hex may end at min(its value on entry, max(quality_floor, the mesh minimum on entry)),
+    // never lower, so the mesh minimum never drops
+    std::vector<double> entry_sj(mesh.hexes.size());
     double min_on_entry = std::numeric_limits<double>::infinity();
-    for (Index hI = 0; hI < mesh.num_hexes(); ++hI) min_on_entry = std::min(min_on_entry, sj(hI));
-    const double floor_bound = std::min(opt.quality_floor, min_on_entry) - 1e-12;
+    for (Index hI = 0; hI < mesh.num_hexes(); ++hI) entry_sj[hI] = sj(hI), min_on_entry = std::min(min_on_entry, entry_sj[hI]);
+    const double floor_bound = std::max(opt.quality_floor, min_on_entry);
+    auto bound_of = [&](Index hI) { return std::min(entry_sj[hI], floor_bound) - 1e-12; };
     const std::vector<std::uint8_t> locked = r.locked();
     std::vector<Index> order_nodes;  // corners first, then chain nodes in curve order (longest curves first)
     for (const Index v : r.corner_nodes)
@@ -445,9 +451,6 @@ inline FeatureReport preserve_features(HexMesh& mesh, const SurfaceIndex& surfac
         for (const Index x : moved)
             for (Index j = vh_first[x]; j < vh_first[x + 1]; ++j)
                 if (hstamp[vh[j]] != hstamp_id) hstamp[vh[j]] = hstamp_id, hexes_touched.push_back(vh[j]);
-        double before = std::numeric_limits<double>::infinity();
-        for (const Index hI : hexes_touched) before = std::min(before, sj(hI));
-        const double need = std::min(opt.quality_floor, before);
         saved.clear();
         for (const Index x : moved) saved.push_back(mesh.points[x]);
         for (const double f : {1.0, 0.5, 0.25})
@@ -463,9 +466,12 @@ inline FeatureReport preserve_features(HexMesh& mesh, const SurfaceIndex& surfac
                     else
                         mesh.points[x] = saved[k] + d;
                 }
-                double after = std::numeric_limits<double>::infinity();
-                for (const Index hI : hexes_touched) after = std::min(after, sj(hI));
-                if (after > 0 && after >= need) return f == 1.0;
+                bool ok = true;
+                for (const Index hI : hexes_touched) {
+                    const double q = sj(hI);
+                    if (!(q > 0) || q < bound_of(hI)) { ok = false; break; }
+                }
+                if (ok) return f == 1.0;
             }
         for (std::size_t k = 0; k < moved.size(); ++k) mesh.points[moved[k]] = saved[k];
         return false;
@@ -517,7 +523,8 @@ inline FeatureReport preserve_features(HexMesh& mesh, const SurfaceIndex& surfac
     for (int round = 0; round < 64; ++round) {
         bool any = false;
         for (Index hI = 0; hI < mesh.num_hexes(); ++hI) {
-            if (sj(hI) >= floor_bound) continue;
+            const double q = sj(hI);
+            if (q > 0 && q >= bound_of(hI)) continue;
             for (const Index v : mesh.hexes[hI])
                 if (mesh.points[v] != old[v]) mesh.points[v] = old[v], any = true;
         }
