@@ -1,6 +1,7 @@
 // hexgen/quality/improve.hpp
-// The quality-improvement stage: pillow (when needed) -> untangle -> geometric flow -> optimisation of the
-// worst hexes -> polishing flow -> re-project / untangle again if needed, with a report per step.
+// The quality-improvement stage: pillow (when needed) -> untangle -> surface fit (optional) -> geometric flow
+// -> optimisation of the worst hexes -> max-min sweep (optional) -> polishing flow -> re-project / untangle
+// again if needed, with a report per step.
 //
 //   template <class Surface>
 //   ImproveReport improve_quality(HexMesh& mesh, const Surface& surface, const ImproveOptions& options = {});
@@ -14,7 +15,9 @@
 // vertex, so they never create an inverted hex. If inverted hexes remain at the end the report says so:
 // report.inverted_remaining > 0 and report.status == ImproveStatus::inverted_remaining.
 // Stopping is by iteration budgets (deterministic: same input and options give the same mesh on any thread
-// count); max_seconds is only a safety net, and report.time_budget_hit says when it fired.
+// count); max_seconds is only a safety net, and report.time_budget_hit says when it fired. When it is set,
+// the flow may use at most 30% of the time left, the optimisation 40% (when the max-min sweep follows), the
+// max-min sweep 80%, so a slow flow on a big mesh cannot starve the steps that raise the minimum.
 // Sharp features: boundary vertices where the surface turns by more than feature_angle_deg (surface normals at
 // the vertex and its boundary quads' centres when the projector has triangle_normal(), else the boundary quads'
 // own normals) and the caller's `locked` vertices never move.
@@ -28,6 +31,7 @@
 #include "boundary_pillow.hpp"
 #include "geometric_flow.hpp"
 #include "optimize.hpp"
+#include "surface_fit.hpp"
 #include "untangle.hpp"
 
 HEXGEN_NAMESPACE_BEGIN
@@ -40,11 +44,24 @@ enum class PillowMode : std::uint8_t {
 };
 
 struct ImproveOptions {
+    bool fit_to_surface = false;                   ///< first put every boundary vertex on the surface and untangle
+                                                   ///< (quality/surface_fit.hpp); default off, the pipeline turns it on
+    SurfaceFitOptions fit{};                       ///< surface-fit budgets (threads/locked/time set from here)
     PillowMode pillow = PillowMode::when_needed;  ///< boundary pillowing policy
     PillowOptions pillow_options{};                ///< pillow depth
     UntangleOptions untangle{};                    ///< untangling budgets (threads/locked/time set from here)
     GeometricFlowOptions flow{};                   ///< geometric flow budgets
     OptimizeOptions optimize{};                    ///< worst-element optimisation budgets
+    bool run_max_min = false;                      ///< after the optimisation, a focused max-min sweep (max_min)
+    OptimizeOptions max_min = [] {                 ///< its budgets: hexes below 0.6, minimum only (mean weight 0),
+        OptimizeOptions o;                         ///< worst band 0.1 above the current minimum, 40 passes
+        o.threshold = 0.6;
+        o.mean_weight = 0.0;
+        o.focus_band = 0.1;
+        o.steps_per_visit = 2;
+        o.max_passes = 40;
+        return o;
+    }();
     bool run_flow = true;                          ///< run the geometric flow
     bool run_optimize = true;                      ///< run the optimisation of the worst hexes
     double quality_target = 0.5;                   ///< status is target_not_reached when min SJ ends below it
@@ -85,15 +102,17 @@ struct ImproveStep {
 struct ImproveReport {
     ImproveStatus status = ImproveStatus::ok;
     QualityStats before{};        ///< on entry
-    ImproveStep pillow{}, untangle{}, flow{}, optimize{}, polish{}, final_repair{};
+    ImproveStep fit{}, pillow{}, untangle{}, flow{}, optimize{}, max_min{}, polish{}, final_repair{};
+    SurfaceFitReport fit_report{};
     QualityStats after{};         ///< on exit
     PillowReport pillow_report{};
     UntangleReport untangle_report{};
     GeometricFlowReport flow_report{};
     GeometricFlowReport polish_report{};
-    double deviation_before = 0.0;   ///< max distance of boundary samples to the surface on entry
+    double deviation_before = 0.0;   ///< max distance of boundary samples to the surface before the flow (after the fit)
     double deviation_after = 0.0;    ///< ... on exit
     OptimizeReport optimize_report{};
+    OptimizeReport max_min_report{};
     UntangleReport repair_report{};  ///< second untangle after optimisation (only if needed)
     Index hexes_pillowed = 0;        ///< hexes added by pillowing
     Index hexes_untangled = 0;       ///< inverted hexes fixed (all untangle runs)
@@ -132,15 +151,6 @@ ImproveReport improve_quality(HexMesh& mesh, const Surface& surface, const Impro
         for (std::size_t i = 0; i < locked.size(); ++i) locked[i] |= sharp[i];
     }
 
-    double dev_limit = std::numeric_limits<double>::infinity();
-    {
-        const detail::SmoothTopology t = detail::build_topology(mesh);
-        detail::LocalContext ctx{mesh, t};
-        r.deviation_before = detail::max_surface_deviation(ctx, surface, opt.threads);
-        if (opt.max_deviation_growth >= 0)
-            dev_limit = std::max(r.deviation_before * (1.0 + opt.max_deviation_growth), 1e-9 * mesh.bounding_box().diagonal());
-    }
-
     // 1. pillow
     {
         const auto t0 = clock::now();
@@ -177,13 +187,38 @@ ImproveReport improve_quality(HexMesh& mesh, const Surface& surface, const Impro
     }
     opt.progress.report("improve", 0.3);
 
+    // 2b. surface fit: boundary vertices onto the surface (then untangled on it; undone where that fails)
+    if (opt.fit_to_surface) {
+        const auto t0 = clock::now();
+        SurfaceFitOptions fo = opt.fit;
+        fo.threads = opt.threads;
+        fo.locked = locked;
+        if (opt.max_seconds > 0) fo.max_seconds = std::min(fo.max_seconds > 0 ? fo.max_seconds : left(), 0.25 * left());
+        r.fit_report = fit_boundary_to_surface(mesh, surface, fo);
+        r.fit.ran = true;
+        r.fit.quality = detail::stats_of(mesh, opt.threads);
+        r.fit.seconds = since(t0);
+        r.time_budget_hit |= r.fit_report.time_budget_hit;
+    } else {
+        r.fit.quality = r.untangle.quality;
+    }
+
+    double dev_limit = std::numeric_limits<double>::infinity();
+    {
+        const detail::SmoothTopology t = detail::build_topology(mesh);
+        detail::LocalContext ctx{mesh, t};
+        r.deviation_before = detail::max_surface_deviation(ctx, surface, opt.threads);
+        if (opt.max_deviation_growth >= 0)
+            dev_limit = std::max(r.deviation_before * (1.0 + opt.max_deviation_growth), 1e-9 * mesh.bounding_box().diagonal());
+    }
+
     // 3. geometric flow
     if (opt.run_flow) {
         const auto t0 = clock::now();
         GeometricFlowOptions fo = opt.flow;
         fo.threads = opt.threads;
         fo.locked = locked;
-        fo.max_seconds = left();
+        fo.max_seconds = opt.max_seconds > 0 ? 0.3 * left() : 0.0;  // keeps time for the optimisation steps
         fo.max_deviation = dev_limit;
         r.flow_report = geometric_flow(mesh, surface, fo);
         r.flow.ran = true;
@@ -191,7 +226,7 @@ ImproveReport improve_quality(HexMesh& mesh, const Surface& surface, const Impro
         r.flow.seconds = since(t0);
         r.time_budget_hit |= r.flow_report.time_budget_hit;
     } else {
-        r.flow.quality = r.untangle.quality;
+        r.flow.quality = r.fit.quality;
     }
     opt.progress.report("improve", 0.5);
 
@@ -201,7 +236,7 @@ ImproveReport improve_quality(HexMesh& mesh, const Surface& surface, const Impro
         OptimizeOptions oo = opt.optimize;
         oo.threads = opt.threads;
         oo.locked = locked;
-        oo.max_seconds = left();
+        oo.max_seconds = opt.max_seconds > 0 ? (opt.run_max_min ? 0.4 : 1.0) * left() : 0.0;
         oo.max_deviation = dev_limit;
         r.optimize_report = optimize_worst(mesh, surface, oo);
         r.optimize.ran = true;
@@ -210,6 +245,22 @@ ImproveReport improve_quality(HexMesh& mesh, const Surface& surface, const Impro
         r.time_budget_hit |= r.optimize_report.time_budget_hit;
     } else {
         r.optimize.quality = r.flow.quality;
+    }
+    // 4a. max-min sweep: the worst band only, minimum objective
+    if (opt.run_max_min) {
+        const auto t0 = clock::now();
+        OptimizeOptions oo = opt.max_min;
+        oo.threads = opt.threads;
+        oo.locked = locked;
+        oo.max_seconds = opt.max_seconds > 0 ? 0.8 * left() : 0.0;  // the polish keeps a little
+        oo.max_deviation = dev_limit;
+        r.max_min_report = optimize_worst(mesh, surface, oo);
+        r.max_min.ran = true;
+        r.max_min.quality = detail::stats_of(mesh, opt.threads);
+        r.max_min.seconds = since(t0);
+        r.time_budget_hit |= r.max_min_report.time_budget_hit;
+    } else {
+        r.max_min.quality = r.optimize.quality;
     }
     // 4b. polish: a few flow sweeps that only raise the mean (never the minimum down)
     if (opt.run_flow && opt.polish_iterations > 0) {
@@ -227,7 +278,7 @@ ImproveReport improve_quality(HexMesh& mesh, const Surface& surface, const Impro
         r.polish.seconds = since(t0);
         r.time_budget_hit |= r.polish_report.time_budget_hit;
     } else {
-        r.polish.quality = r.optimize.quality;
+        r.polish.quality = r.max_min.quality;
     }
     opt.progress.report("improve", 0.9);
 

@@ -11,16 +11,55 @@ HEXGEN_NAMESPACE_BEGIN
 /// Quality improvement (skipped when MeshOptions::smoothing is off).
 struct SmoothStage {
     /// Budgets of the quality stage (threads and progress are taken from MeshOptions). The pipeline's
-    /// defaults are lighter than ImproveOptions' own: 4 flow sweeps, optimisation of hexes below 0.3 in
-    /// at most 4 passes, 30 s safety net.
+    /// settings: surface fit after the untangling (every boundary vertex onto the surface, then untangled: measured on
+    /// sphere.off, Hausdorff 1.21% -> 0.18% of the diagonal and the worst buffer hexes no longer held flat),
+    /// 4 flow sweeps, optimisation of hexes below 0.3 in at most 4 passes (mean-aware), then a max-min sweep
+    /// on the worst band (hexes below 0.6, at most 40 passes, stops on stall), 30 s safety net.
     ImproveOptions improve = [] {
         ImproveOptions o;
+        o.fit_to_surface = true;
         o.flow.iterations = 4;
         o.optimize.threshold = 0.3;
         o.optimize.max_passes = 4;
+        o.run_max_min = true;
         o.max_seconds = 30;
         return o;
     }();
+    /// Copies the per-step quality and the counts of an ImproveReport into the mesh report's block.
+    static void fill_report(const ImproveReport& r, MeshReport::Smoothing& out) {
+        out = MeshReport::Smoothing{};
+        auto add = [&](const char* name, bool ran, const QualityStats& q, double seconds) {
+            MeshReport::SmoothingStep st;
+            st.name = name;
+            st.ran = ran;
+            st.min = q.min;
+            st.mean = q.mean;
+            st.inverted = static_cast<std::size_t>(q.inverted);
+            st.below_0_2 = static_cast<std::size_t>(q.below_0_2);
+            st.below_0_5 = static_cast<std::size_t>(q.below_0_5);
+            st.seconds = seconds;
+            out.steps.push_back(st);
+        };
+        add("before", true, r.before, 0.0);
+        add("pillow", r.pillow.ran, r.pillow.quality, r.pillow.seconds);
+        add("untangle", r.untangle.ran, r.untangle.quality, r.untangle.seconds);
+        add("fit", r.fit.ran, r.fit.quality, r.fit.seconds);
+        add("flow", r.flow.ran, r.flow.quality, r.flow.seconds);
+        add("optimize", r.optimize.ran, r.optimize.quality, r.optimize.seconds);
+        add("max_min", r.max_min.ran, r.max_min.quality, r.max_min.seconds);
+        add("polish", r.polish.ran, r.polish.quality, r.polish.seconds);
+        add("repair", r.final_repair.ran, r.final_repair.quality, r.final_repair.seconds);
+        out.vertices_fitted = static_cast<std::size_t>(r.fit_report.off_before - r.fit_report.off_after);
+        out.fit_reverted = r.fit_report.reverted;
+        out.hexes_pillowed = static_cast<std::size_t>(r.hexes_pillowed);
+        out.hexes_untangled = static_cast<std::size_t>(r.hexes_untangled);
+        out.vertices_moved = static_cast<std::size_t>(r.vertices_moved);
+        out.locked_vertices = static_cast<std::size_t>(r.locked_vertices);
+        out.off_surface_vertices = static_cast<std::size_t>(r.off_surface_vertices);
+        out.deviation_before = r.deviation_before;
+        out.deviation_after = r.deviation_after;
+        out.time_budget_hit = r.time_budget_hit;
+    }
     static const char* name() { return "smooth"; }
     static MeshStage completes() { return MeshStage::final; }
     static bool is_prefix() { return false; }
@@ -37,11 +76,19 @@ struct SmoothStage {
         const ImproveReport r = improve_quality(s.mesh, *s.index, io);
         s.report.smoothing_ran = true;
         s.report.smoothing_status = to_string(r.status);
+        fill_report(r, s.report.smoothing);
         st.message = "pillow " + detail::general_number(r.pillow.seconds, 3) + " s, untangle " +
-                     detail::general_number(r.untangle.seconds, 3) + " s, flow " + detail::general_number(r.flow.seconds, 3) +
-                     " s, optimize " + detail::general_number(r.optimize.seconds, 3) + " s, repair " +
-                     detail::general_number(r.final_repair.seconds, 3) + " s; " + std::to_string(r.hexes_pillowed) +
-                     " hexes pillowed, " + std::to_string(r.off_surface_vertices) + " boundary vertices off the surface";
+                     detail::general_number(r.untangle.seconds, 3) + " s, fit " + detail::general_number(r.fit.seconds, 3) +
+                     " s (" + std::to_string(r.fit_report.off_before) + " vertices onto the surface" +
+                     (r.fit_report.reverted ? ", reverted" : "") + ")"
+                     ", flow " + detail::general_number(r.flow.seconds, 3) +
+                     " s, optimize " + detail::general_number(r.optimize.seconds, 3) + " s, max-min " +
+                     detail::general_number(r.max_min.seconds, 3) + " s, repair " +
+                     detail::general_number(r.final_repair.seconds, 3) + " s; min SJ " +
+                     detail::general_number(r.before.min, 3) + " -> " + detail::general_number(r.after.min, 3) + "; " +
+                     std::to_string(r.hexes_pillowed) + " hexes pillowed, " + std::to_string(r.off_surface_vertices) +
+                     " boundary vertices off the surface";
+        if (r.time_budget_hit) s.report.warnings.push_back("smoothing stopped on its time budget (results depend on timing)");
         if (r.status == ImproveStatus::inverted_remaining)
             s.report.warnings.push_back(std::to_string(r.inverted_remaining) + " inverted hexes remain after smoothing");
         if (s.mesh.boundary.empty()) compute_boundary(s.mesh);
