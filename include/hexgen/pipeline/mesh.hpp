@@ -83,8 +83,9 @@ inline MeshResult try_mesh(const SurfaceMesh& surface, const MeshOptions& option
         if (better) {
             r2.report.warnings.push_back("thin-part sizing (" + std::to_string(r.report.thin_extra_levels) +
                                          " extra level(s)) gave " +
-                                         (r.report.ok ? std::to_string(r.report.quality.below_0) + " inverted hexes"
-                                                      : "a failure (" + r.report.message + ")") +
+                                         (!r.report.ok ? "a failure (" + r.report.message + ")"
+                                          : r.report.quality.below_0 > 0 ? std::to_string(r.report.quality.below_0) + " inverted hexes"
+                                                                         : "an invalid mesh (" + r.report.validity_problems + ")") +
                                          ": meshed without it (thin parts may be lost)");
             r2.report.thin_triangles = r.report.thin_triangles;
             r2.report.min_thickness = r.report.min_thickness;
