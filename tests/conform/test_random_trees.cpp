@@ -71,12 +71,14 @@ TEST_CASE("random multi-level trees: valid, conforming, positive, exact volume")
 TEST_CASE("refine-once entry point and report") {
     GridForest g(2, 2, 2, 3);
     g.refine_all_to(1);
-    // one leaf: the sibling rule refines its 7 siblings (one root), the rest is balance / fix-up
+    // one leaf at the domain corner: the octree sibling rule would refine its 7 siblings; the block grid
+    // shifted by one cell puts it alone in a block cut by the domain boundary at the block's centre planes
+    // (valid: the template's mirror planes lie on the boundary), so no pairing split is needed
     const auto leaves = g.leaves_in({0, 0, 0}, {4, 4, 4});
     REQUIRE(leaves.size() == 1);
     ConformResult r = conform_two_refinement(g, std::span<const std::int32_t>(leaves));
     CHECK(r.report.requested_splits == 1);
-    CHECK(r.report.pairing_splits == 7);
+    CHECK(r.report.pairing_splits == 0);
     CHECK(r.report.policy == "two_refinement");
     CHECK(r.report.transition_faces > 0);
     CHECK(r.report.pillow_nodes > 0);
@@ -134,4 +136,77 @@ TEST_CASE("1000 random trees (manual run: --no-skip -tc='1000*')" * doctest::ski
     CHECK(ok == 1000);
     MESSAGE("1000 random trees: valid " << ok << ", worst min SJ " << worst << ", mean of mean SJ " << mean / 1000
                                         << ", propagated splits " << propagated << " over " << leaves << " final leaves");
+}
+
+namespace {
+/// Scattered deep refinement (like the thin-part cells of a surface tree): `points` random key cells
+/// refined to the finest level of a uniform level-2 forest. Such trees made the old round-by-round
+/// pairing / pillowability loop cascade through dozens of rounds (bunny --thin-levels 2: > 100 rounds).
+GridForest scattered_forest(std::uint32_t seed, int points, int max_level) {
+    GridForest g(2, 2, 1 + seed % 2, max_level);
+    g.refine_all_to(2);
+    std::mt19937 rng(seed);
+    const auto e = g.extent();
+    const std::int64_t R = g.size(0);
+    for (int i = 0; i < points; ++i) {
+        GridKey k{};
+        for (int a = 0; a < 3; ++a) k[a] = static_cast<std::int64_t>(rng() % static_cast<std::uint32_t>(e[a] * R));
+        g.refine_point_to(k, max_level);
+    }
+    return g;
+}
+}  // namespace
+
+TEST_CASE("scattered deep refinement: one closure pass, valid, terminates (regression: 100-round failure)") {
+    double worst = 1;
+    long propagated = 0;
+    for (std::uint32_t seed = 1; seed <= 12; ++seed) {
+        GridForest g = scattered_forest(seed, 6 + static_cast<int>(seed % 5) * 4, 5);
+        g.balance();
+        ConformOptions opt;
+        opt.threads = 2;
+        opt.max_iterations = 3;  // the closure reaches its fixed point in one pass (+ the final check)
+        ConformResult r = conform_two_refinement(g, opt);
+        CHECK(r.report.iterations <= 1);
+        CHECK(g.is_balanced());
+        const auto e = g.extent();
+        const auto c = hexgen_test::check_box_mesh(r.mesh, Point::Zero(), Point(e[0], e[1], e[2]));
+        CHECK_MESSAGE(c.ok, "seed " << seed << ": " << c.problem);
+        CHECK(r.report.inverted_hexes == 0);
+        CHECK(c.volume == doctest::Approx(e[0] * e[1] * e[2]).epsilon(1e-12));
+        worst = std::min(worst, c.min_sj);
+        propagated += r.report.propagated_splits();
+    }
+    MESSAGE("scattered trees: worst min SJ " << worst << ", propagated splits " << propagated);
+    CHECK(worst > 0.1);
+}
+
+TEST_CASE("block offsets: a 2x2x2 request off the octree sibling grid needs no pairing splits") {
+    // level-2 cells of size 2 keys, 8 per axis; the request is cells 1..2 on every axis (odd offset)
+    GridForest g(2, 2, 2, 3);
+    g.refine_all_to(2);
+    g.refine_box_to({2, 2, 2}, {6, 6, 6}, 3);
+    ConformResult r = conform_two_refinement(g);
+    CHECK(r.report.propagated_splits() == 0);
+    CHECK(r.report.transition_faces == 24);
+    auto c = hexgen_test::check_box_mesh(r.mesh, Point::Zero(), Point(2, 2, 2));
+    CHECK_MESSAGE(c.ok, c.problem);
+    CHECK(c.min_sj > 0.1);
+    // the same against the domain boundary: the last column (x cell 7) is half a shifted block
+    GridForest b(2, 2, 2, 3);
+    b.refine_all_to(2);
+    b.refine_box_to({14, 2, 2}, {16, 6, 6}, 3);
+    ConformResult s = conform_two_refinement(b);
+    CHECK(s.report.propagated_splits() == 0);
+    c = hexgen_test::check_box_mesh(s.mesh, Point::Zero(), Point(2, 2, 2));
+    CHECK_MESSAGE(c.ok, c.problem);
+    CHECK(c.min_sj > 0.1);
+    // and on the octree grid nothing changes: siblings (offset 0) need no splits either
+    GridForest a(2, 2, 2, 3);
+    a.refine_all_to(2);
+    a.refine_box_to({0, 4, 4}, {4, 8, 8}, 3);
+    ConformResult t = conform_two_refinement(a);
+    CHECK(t.report.propagated_splits() == 0);
+    c = hexgen_test::check_box_mesh(t.mesh, Point::Zero(), Point(2, 2, 2));
+    CHECK_MESSAGE(c.ok, c.problem);
 }
