@@ -22,10 +22,17 @@
 //   pillow          one copy per component at v + pillow_distance * (shortest coarse edge at v) * d
 //   template        the 7-hex quarter template of two_refinement_template.hpp per transition face, mirrored
 //                   with the cell's position in its parent (parametric frame), placed by the bilinear rule
-//   numeric check   every output hex must have scaled Jacobian > 0; the coarse leaf of a bad hex is split
-// ConformOptions::smoothing_sweeps is not applied on this path (its boundary lock assumes a box domain).
-// Unpillowable components and leaves of bad hexes are returned for splitting (the caller re-balances and
-// iterates).
+//   numeric check   every output hex must have scaled Jacobian > 0: the offsets of the copies of a bad hex shrink
+//                   by 3/4 (up to 8 times), then the coarse leaf of a still bad hex is split
+//   optimisation    guarded optimisation (quality/optimize.hpp, optimize_worst) of the new interior nodes (pillow
+//                   copies, template nodes); the tree's vertices and every boundary node stay, so the volume
+//                   is exact and no hex gets worse than its vertex's worst neighbour was (rd_optimise_passes)
+// Propagation: the pillowability test works on the node's link alone (link_components: coarse / fine labels on
+// the leaves' corner triangles), so at an unpillowable node the smallest sibling group whose split makes every
+// component at the node pillowable is found by relabelling its triangles fine; only that group is returned
+// for splitting (every cell of the failing components when no single group does). Measured on the default
+// pipeline's bunny tree (--tree rd): 65 rounds and 56,776 -> 212,792 leaves before, 5 rounds and 71,168 after.
+// Unpillowable nodes and leaves of bad hexes are returned for splitting (the caller re-balances and iterates).
 #pragma once
 #include <algorithm>
 #include <array>
@@ -34,6 +41,7 @@
 #include <vector>
 
 #include "../core/hex_topology.hpp"
+#include "../quality/optimize.hpp"
 #include "../quality/scaled_jacobian.hpp"
 #include "conform.hpp"
 #include "detail/key_map.hpp"
@@ -43,6 +51,13 @@
 HEXGEN_NAMESPACE_BEGIN
 
 namespace detail {
+
+/// Guarded optimisation of the RD path's new nodes, used when ConformOptions::smoothing_sweeps == 0 (the
+/// default; > 0: that many passes at ConformOptions::smoothing_threshold; < 0: off). Measured on the sphere
+/// band (default pipeline tree, 26k template hexes): min scaled Jacobian 0.004 -> 0.11, hexes below 0.2
+/// 5,500 -> 800, at about the conform time again.
+inline constexpr int rd_optimise_passes = 4;
+inline constexpr double rd_optimise_threshold = 0.3;
 
 /// True when every leaf is an axis-aligned cube (corner 1, 3, 4 along +x, +y, +z by the level's edge).
 inline bool is_axis_cube_mesh(const LeafMesh& lm) {
@@ -202,6 +217,141 @@ inline Vec3 pillow_direction(const std::vector<Vec3>& n, const std::vector<GridK
     return (P * bd).normalized();
 }
 
+/// The link of a transition node v: one triangle per leaf having v as a corner, its vertices the leaf's three
+/// edge directions at v as exact keys (fine leaves' edges doubled to the coarse level), so that two triangles
+/// share a link edge exactly when their leaves share a face through v.
+struct LinkTri {
+    Index cell;
+    int corner;              ///< corner of the leaf at v
+    std::array<int, 3> lv;   ///< link vertices, in hex_topology::corner_neighbors order
+};
+struct NodeLink {
+    std::vector<GridKey> lverts;
+    std::vector<LinkTri> tris;
+    std::vector<std::array<int, 3>> adj;  ///< triangle across link edge (lv[e], lv[e+1]); -1: domain boundary
+    void connect() {
+        const int nt = static_cast<int>(tris.size());
+        adj.assign(tris.size(), {-1, -1, -1});
+        for (int t = 0; t < nt; ++t)
+            for (int e = 0; e < 3; ++e) {
+                const int a = tris[t].lv[e], b = tris[t].lv[(e + 1) % 3];
+                for (int s = 0; s < nt && adj[t][e] < 0; ++s) {
+                    if (s == t) continue;
+                    for (int f = 0; f < 3; ++f) {
+                        const int c = tris[s].lv[f], d = tris[s].lv[(f + 1) % 3];
+                        if ((a == c && b == d) || (a == d && b == c)) adj[t][e] = s;
+                    }
+                }
+            }
+    }
+};
+
+/// A face-connected group of coarse leaves around a transition node and whether it can be pillowed.
+struct LinkComponent {
+    std::vector<int> tris;
+    int why = 0;            ///< 0 pillowable, 1 not a disk, 2 boundary faces not coplanar, 3 no transition face,
+                            ///< 4 no pillow direction
+    Vec3 dir = Vec3::Zero(); ///< unit pillow direction (why == 0)
+};
+
+/// Components of the coarse triangles (coarse[t] != 0) of a node link, each tested for pillowability (see the
+/// header comment): transition faces are the link edges between a coarse and a fine triangle (normal into the
+/// coarse triangle), boundary faces the link edges without a neighbour.
+inline std::vector<LinkComponent> link_components(const NodeLink& L, const std::vector<std::uint8_t>& coarse) {
+    const int nt = static_cast<int>(L.tris.size());
+    std::vector<int> comp(nt, -1);
+    std::vector<LinkComponent> out;
+    for (int s0 = 0; s0 < nt; ++s0) {
+        if (!coarse[s0] || comp[s0] >= 0) continue;
+        const int id = static_cast<int>(out.size());
+        out.emplace_back();
+        std::vector<int> stack{s0};
+        comp[s0] = id;
+        while (!stack.empty()) {
+            const int t = stack.back();
+            stack.pop_back();
+            out[id].tris.push_back(t);
+            for (int e = 0; e < 3; ++e) {
+                const int s = L.adj[t][e];
+                if (s >= 0 && coarse[s] && comp[s] < 0) {
+                    comp[s] = id;
+                    stack.push_back(s);
+                }
+            }
+        }
+    }
+    for (LinkComponent& k : out) {
+        std::sort(k.tris.begin(), k.tris.end());
+        // disk: V - E + F = 1 and the triangles at every link vertex form one fan
+        std::vector<int> vs;
+        int half_edges = 0, boundary_edges = 0;
+        for (int t : k.tris)
+            for (int e = 0; e < 3; ++e) {
+                vs.push_back(L.tris[t].lv[e]);
+                const int s = L.adj[t][e];
+                ++half_edges;
+                boundary_edges += !(s >= 0 && comp[s] == comp[t]);
+            }
+        std::sort(vs.begin(), vs.end());
+        vs.erase(std::unique(vs.begin(), vs.end()), vs.end());
+        const int E = (half_edges + boundary_edges) / 2, F = static_cast<int>(k.tris.size());
+        bool disk = static_cast<int>(vs.size()) - E + F == 1;
+        for (std::size_t wi = 0; wi < vs.size() && disk; ++wi) {
+            const int w = vs[wi];
+            std::vector<int> at;
+            for (int t : k.tris)
+                if (L.tris[t].lv[0] == w || L.tris[t].lv[1] == w || L.tris[t].lv[2] == w) at.push_back(t);
+            std::vector<int> st{at[0]}, seen{at[0]};
+            while (!st.empty()) {
+                const int a = st.back();
+                st.pop_back();
+                for (int e = 0; e < 3; ++e) {
+                    if (L.tris[a].lv[e] != w && L.tris[a].lv[(e + 1) % 3] != w) continue;
+                    const int s = L.adj[a][e];
+                    if (s < 0 || comp[s] != comp[a] || std::find(seen.begin(), seen.end(), s) != seen.end()) continue;
+                    seen.push_back(s);
+                    st.push_back(s);
+                }
+            }
+            disk = seen.size() == at.size();
+        }
+        if (!disk) {
+            k.why = 1;
+            continue;
+        }
+        std::vector<GridKey> normals, bnormals;
+        for (int t : k.tris)
+            for (int e = 0; e < 3; ++e) {
+                const int s = L.adj[t][e];
+                if (s >= 0 && coarse[s]) continue;
+                const GridKey& a = L.lverts[L.tris[t].lv[e]];
+                const GridKey& b = L.lverts[L.tris[t].lv[(e + 1) % 3]];
+                const GridKey& c = L.lverts[L.tris[t].lv[(e + 2) % 3]];
+                GridKey n = key_reduce(key_cross(a, b));
+                if (n[0] * c[0] + n[1] * c[1] + n[2] * c[2] < 0) n = GridKey{-n[0], -n[1], -n[2]};  // into the triangle
+                if (s >= 0) {
+                    if (std::find(normals.begin(), normals.end(), n) == normals.end()) normals.push_back(n);
+                } else {
+                    const GridKey o{-n[0], -n[1], -n[2]};
+                    if (std::find(bnormals.begin(), bnormals.end(), o) == bnormals.end()) bnormals.push_back(o);
+                }
+            }
+        if (bnormals.size() > 2) {
+            k.why = 2;
+            continue;
+        }
+        if (normals.empty()) {
+            k.why = 3;
+            continue;
+        }
+        std::vector<Vec3> nu;
+        for (const GridKey& n : normals) nu.push_back(key_vec(n).normalized());
+        k.dir = pillow_direction(nu, bnormals);
+        if (k.dir.squaredNorm() == 0) k.why = 4;
+    }
+    return out;
+}
+
 /// Result of one generic build attempt.
 struct GenericAttempt {
     HexMesh mesh;
@@ -292,20 +442,14 @@ inline GenericAttempt build_generic_two_refinement(const LeafMesh& lm, const Par
     parallel_for(nn, opt.threads, [&](std::size_t ni) {
         const Index v = nodes[ni];
         const int L = node_level[v];
-        struct Tri {
-            Index cell;
-            int corner;
-            bool coarse;
-            std::array<int, 3> lv;  // link vertices (edge directions), in corner_neighbors order
-        };
-        std::vector<GridKey> lverts;
-        std::vector<Tri> tris;
+        NodeLink link;
         auto lvert = [&](const GridKey& e) {
-            for (std::size_t i = 0; i < lverts.size(); ++i)
-                if (lverts[i] == e) return static_cast<int>(i);
-            lverts.push_back(e);
-            return static_cast<int>(lverts.size() - 1);
+            for (std::size_t i = 0; i < link.lverts.size(); ++i)
+                if (link.lverts[i] == e) return static_cast<int>(i);
+            link.lverts.push_back(e);
+            return static_cast<int>(link.lverts.size() - 1);
         };
+        std::vector<std::uint8_t> coarse;
         for (Index i = vstart[v]; i < vstart[v + 1]; ++i) {
             const Index c = vcell[i];
             const int l = lm.level[c];
@@ -315,140 +459,65 @@ inline GenericAttempt build_generic_two_refinement(const LeafMesh& lm, const Par
                             ErrorLocation{{}, -1, -1, c});
             int j = 0;
             while (lm.hexes[c][j] != v) ++j;
-            Tri t{c, j, l == L, {}};
+            LinkTri t{c, j, {}};
             for (int e = 0; e < 3; ++e) {
                 GridKey d = key_sub(lm.keys[lm.hexes[c][H::corner_neighbors[j][e]]], lm.keys[v]);
                 if (l != L)
                     for (auto& x : d) x *= 2;
                 t.lv[e] = lvert(d);
             }
-            tris.push_back(t);
+            link.tris.push_back(t);
+            coarse.push_back(l == L);
         }
-        const int nt = static_cast<int>(tris.size());
-        // link edges of each triangle: (lv[e], lv[e+1]); the face of the cell through v and those two neighbours
-        auto edge_key = [](int a, int b) { return a < b ? a * 1024 + b : b * 1024 + a; };
-        auto shared = [&](int t, int e) {  // other triangle sharing link edge e of t, or -1
-            const int k = edge_key(tris[t].lv[e], tris[t].lv[(e + 1) % 3]);
-            for (int s = 0; s < nt; ++s) {
-                if (s == t) continue;
-                for (int f = 0; f < 3; ++f)
-                    if (edge_key(tris[s].lv[f], tris[s].lv[(f + 1) % 3]) == k) return s;
-            }
-            return -1;
-        };
-        std::vector<int> comp(nt, -1);
-        int ncomp = 0;
-        for (int s0 = 0; s0 < nt; ++s0) {
-            if (!tris[s0].coarse || comp[s0] >= 0) continue;
-            std::vector<int> stack{s0};
-            comp[s0] = ncomp;
-            while (!stack.empty()) {
-                const int t = stack.back();
-                stack.pop_back();
-                for (int e = 0; e < 3; ++e) {
-                    const int s = shared(t, e);
-                    if (s >= 0 && tris[s].coarse && comp[s] < 0) {
-                        comp[s] = ncomp;
-                        stack.push_back(s);
-                    }
-                }
-            }
-            ++ncomp;
-        }
-        // the cell face through v containing link edge (lv[e], lv[e+1]): corners j, n_e, n_{e+1} -> local face
-        auto face_of = [&](int j, int e) {
-            const int a = H::corner_neighbors[j][e], b = H::corner_neighbors[j][(e + 1) % 3];
-            for (int f = 0; f < 6; ++f) {
-                int hit = 0;
-                for (int q : H::faces[f]) hit += (q == j) + (q == a) + (q == b);
-                if (hit == 3) return f;
-            }
-            return -1;
-        };
-        for (int cc = 0; cc < ncomp; ++cc) {
-            bool ok = true;
-            // disk test
-            int F = 0;
-            std::vector<int> es, vs;
+        link.connect();
+        std::vector<LinkComponent> lc = link_components(link, coarse);
+        bool all_ok = true;
+        for (const LinkComponent& k : lc) all_ok = all_ok && k.why == 0;
+        if (!all_ok) {
+            // smallest sibling group at v whose split makes every component at v pillowable (the split
+            // turns the group's triangles of the link fine); none: split every cell of the failing components
+            const int nt = static_cast<int>(link.tris.size());
+            int best = -1;
+            std::size_t best_size = ~std::size_t{0};
             for (int t = 0; t < nt; ++t) {
-                if (comp[t] != cc) continue;
-                ++F;
-                for (int e = 0; e < 3; ++e) {
-                    es.push_back(edge_key(tris[t].lv[e], tris[t].lv[(e + 1) % 3]));
-                    vs.push_back(tris[t].lv[e]);
+                if (!coarse[t]) continue;
+                const Index g = G.group_of_leaf[link.tris[t].cell];
+                bool first = true;  // evaluate each group once
+                for (int s = 0; s < t && first; ++s)
+                    if (coarse[s] && G.group_of_leaf[link.tris[s].cell] == g) first = false;
+                if (!first) continue;
+                std::vector<std::uint8_t> relabel = coarse;
+                std::size_t size = 0;
+                for (int s = 0; s < nt; ++s)
+                    if (coarse[s] && G.group_of_leaf[link.tris[s].cell] == g) relabel[s] = 0, ++size;
+                bool ok = true;
+                for (const LinkComponent& k : link_components(link, relabel)) ok = ok && k.why == 0;
+                if (ok && size < best_size) best = t, best_size = size;
+            }
+            if (best >= 0) {
+                const Index g = G.group_of_leaf[link.tris[best].cell];
+                for (int s = 0; s < nt; ++s)
+                    if (coarse[s] && G.group_of_leaf[link.tris[s].cell] == g) node_fail[ni].push_back(link.tris[s].cell);
+            } else {
+                for (const LinkComponent& k : lc)
+                    if (k.why != 0)
+                        for (int t : k.tris) node_fail[ni].push_back(link.tris[t].cell);
+            }
+        }
+        for (std::size_t cc = 0; cc < lc.size(); ++cc) {
+            const LinkComponent& k = lc[cc];
+            Comp out{v, Vec3::Zero(), k.why == 0, k.why};
+            if (out.ok) {
+                double shortest = 1e300;
+                for (int t : k.tris) {
+                    const Index c = link.tris[t].cell;
+                    for (int e = 0; e < 3; ++e)
+                        shortest = std::min(shortest, (lm.points[lm.hexes[c][H::corner_neighbors[link.tris[t].corner][e]]] - lm.points[v]).norm());
                 }
+                out.copy = opt.pillow_distance * shortest * k.dir;
             }
-            std::sort(es.begin(), es.end());
-            es.erase(std::unique(es.begin(), es.end()), es.end());
-            std::sort(vs.begin(), vs.end());
-            vs.erase(std::unique(vs.begin(), vs.end()), vs.end());
-            int why = 0;  // 0 ok, 1 not a disk, 2 boundary not planar, 3 no pillow direction, 4 direction not positive
-            if (static_cast<int>(vs.size()) - static_cast<int>(es.size()) + F != 1) ok = false;
-            for (int w : vs) {  // the triangles of the component at link vertex w form one fan
-                if (!ok) break;
-                std::vector<int> at;
-                for (int t = 0; t < nt; ++t)
-                    if (comp[t] == cc && (tris[t].lv[0] == w || tris[t].lv[1] == w || tris[t].lv[2] == w)) at.push_back(t);
-                std::vector<int> mark(at.size(), 0);
-                std::vector<int> st{0};
-                mark[0] = 1;
-                int seen = 1;
-                while (!st.empty()) {
-                    const int a = at[st.back()];
-                    st.pop_back();
-                    for (int e = 0; e < 3; ++e) {
-                        if (tris[a].lv[e] != w && tris[a].lv[(e + 1) % 3] != w) continue;
-                        const int s = shared(a, e);
-                        for (std::size_t q = 0; q < at.size(); ++q)
-                            if (at[q] == s && !mark[q]) {
-                                mark[q] = 1;
-                                ++seen;
-                                st.push_back(static_cast<int>(q));
-                            }
-                    }
-                }
-                if (seen != static_cast<int>(at.size())) ok = false;
-            }
-            if (!ok) why = 1;
-            // normals, boundary planes, distance
-            std::vector<GridKey> normals, bnormals;
-            double shortest = 1e300;
-            for (int t = 0; t < nt && ok; ++t) {
-                if (comp[t] != cc) continue;
-                const Index c = tris[t].cell;
-                const int j = tris[t].corner;
-                for (int e = 0; e < 3; ++e) {
-                    const Index u = lm.hexes[c][H::corner_neighbors[j][e]];
-                    shortest = std::min(shortest, (lm.points[u] - lm.points[v]).norm());
-                    const int f = face_of(j, e);
-                    const auto& q = H::faces[f];
-                    const GridKey nout = key_reduce(key_cross(key_sub(lm.keys[lm.hexes[c][q[1]]], lm.keys[lm.hexes[c][q[0]]]),
-                                                              key_sub(lm.keys[lm.hexes[c][q[3]]], lm.keys[lm.hexes[c][q[0]]])));
-                    if ((face_mask[c] >> f) & 1) {
-                        const GridKey nin{-nout[0], -nout[1], -nout[2]};
-                        if (std::find(normals.begin(), normals.end(), nin) == normals.end()) normals.push_back(nin);
-                    } else if (shared(t, e) < 0) {
-                        if (std::find(bnormals.begin(), bnormals.end(), nout) == bnormals.end()) bnormals.push_back(nout);
-                    }
-                }
-            }
-            if (ok && bnormals.size() > 2) ok = false, why = 2;
-            if (ok && normals.empty()) ok = false, why = 3;
-            Vec3 d = Vec3::Zero();
-            if (ok) {
-                std::vector<Vec3> nu;
-                for (const GridKey& n : normals) nu.push_back(key_vec(n).normalized());
-                d = pillow_direction(nu, bnormals);
-                if (d.squaredNorm() == 0) ok = false, why = 4;
-            }
-            Comp out{v, Vec3::Zero(), ok, why};
-            if (ok) out.copy = opt.pillow_distance * shortest * d;
             comps[ni].push_back(out);
-            for (int t = 0; t < nt; ++t)
-                if (comp[t] == cc) {
-                    comp_cells[ni].push_back({tris[t].cell, cc});
-                    if (!ok) node_fail[ni].push_back(tris[t].cell);
-                }
+            for (int t : k.tris) comp_cells[ni].push_back({link.tris[t].cell, static_cast<int>(cc)});
         }
     }, 64);
     R.transition_faces = static_cast<std::int64_t>(faces.size());
@@ -624,6 +693,20 @@ inline GenericAttempt build_generic_two_refinement(const LeafMesh& lm, const Par
     mesh.cell_attributes["level"] = std::move(level);
     mesh.cell_attributes["transition"] = std::move(transition);
     compute_boundary(mesh);
+    // guarded optimisation of the new interior nodes (pillow copies and template nodes; the tree's vertices and
+    // every boundary node stay): the minimum scaled Jacobian around a moved node never decreases
+    const int passes = opt.smoothing_sweeps > 0 ? opt.smoothing_sweeps : opt.smoothing_sweeps < 0 ? 0 : rd_optimise_passes;
+    if (passes > 0) {
+        OptimizeOptions oo;
+        oo.threshold = opt.smoothing_sweeps > 0 ? opt.smoothing_threshold : rd_optimise_threshold;
+        oo.max_passes = passes;
+        oo.move_boundary = false;
+        oo.threads = opt.threads;
+        oo.max_seconds = 0;  // bounded by the passes: the result does not depend on the machine
+        oo.locked.assign(mesh.points.size(), 0);
+        std::fill(oo.locked.begin(), oo.locked.begin() + nv, std::uint8_t{1});
+        optimize_worst(mesh, NoSurface{}, oo);
+    }
     return R;
 }
 
