@@ -49,13 +49,18 @@ void BM_three_refinement_pillowed(benchmark::State& st) {
     const Case c = make_case(static_cast<int>(st.range(0)));
     hexgen::ConformOptions o;
     o.compute_quality = false;
-    std::int64_t out = 0;
+    std::int64_t out = 0, closure = 0, copies = 0;
     for (auto _ : st) {
         auto r = hexgen::three_refinement_pillowed(c.mesh, c.request, o);
         out = r.report.hexes_out;
+        closure = r.report.balance_splits;
+        copies = r.report.pillow_nodes;
         benchmark::DoNotOptimize(r.mesh.points.data());
     }
+    st.counters["hexes_in"] = static_cast<double>(c.mesh.hexes.size());
     st.counters["hexes_out"] = static_cast<double>(out);
+    st.counters["propagated"] = static_cast<double>(closure);  // closure + quality-guard growth
+    st.counters["pillow_nodes"] = static_cast<double>(copies);
 }
 BENCHMARK(BM_three_refinement_pillowed)->Arg(20)->Arg(40)->Unit(benchmark::kMillisecond);
 

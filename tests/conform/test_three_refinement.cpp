@@ -99,7 +99,7 @@ TEST_CASE("three_refinement: counts on a single cell and propagation on an L") {
     CHECK(p.report.balance_splits >= 2);
 }
 
-TEST_CASE("three_refinement_pillowed: valid on manifold regions; only the concave step of an L is closed") {
+TEST_CASE("three_refinement_pillowed: valid on manifold regions without any closure, also at the concave step of an L") {
     // the pillow hexes are thin (a quarter of the cell), so the perturbation is kept small
     for (double jitter : {0.0, 0.05}) {
         const HexMesh m = grid_mesh(4, jitter, 3);
@@ -110,11 +110,116 @@ TEST_CASE("three_refinement_pillowed: valid on manifold regions; only the concav
         for (const auto& req : regions) {
             const ConformResult r = three_refinement_pillowed(m, req);
             require_valid(r, "pillowed region of " + std::to_string(req.size()) + " jitter " + std::to_string(jitter));
-            CHECK(r.report.balance_splits == (req.size() == 3 ? 1 : 0));  // the L's notch joins the region
+            CHECK(r.report.balance_splits == 0);  // manifold regions: the L's concave step stays outside (pillowed)
             CHECK(r.report.pillow_nodes > 0);
             const ConformResult q = three_refinement(m, req);
             // the L propagates without a pillow
             if (req.size() == 3) CHECK(q.report.balance_splits > 0);
         }
+    }
+}
+
+#include "grid_forest.hpp"
+#include "mesh_check.hpp"
+
+namespace {
+hexgen_test::GridForest random_three_forest(std::uint32_t seed, int max_level) {
+    const int nx = 1 + seed % 3, ny = 1 + (seed / 3) % 2, nz = 1 + (seed / 7) % 2;
+    hexgen_test::GridForest g(nx, ny, nz, max_level);
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> U(0, 1);
+    const double p = seed % 2 ? 0.25 : 0.12;
+    for (int r = 0; r < max_level; ++r) {
+        std::vector<std::int32_t> pick;
+        for (std::size_t i = 0; i < g.cells.size(); ++i)
+            if (g.cells[i].leaf && g.cells[i].level < max_level && U(rng) < p) pick.push_back(static_cast<std::int32_t>(i));
+        g.split_leaves(pick);
+    }
+    g.balance();
+    return g;
+}
+}  // namespace
+
+TEST_CASE("three_refinement_octree: random multi-level balanced trees give valid, exact-volume meshes") {
+    int bad = 0;
+    double worst = 1;
+    std::int64_t propagated = 0;
+    for (std::uint32_t seed = 1; seed <= 150; ++seed) {
+        hexgen_test::GridForest g = random_three_forest(seed, seed % 5 == 0 ? 5 : 4);
+        REQUIRE(g.is_balanced());
+        const ConformResult r = three_refinement_octree(g.leaf_mesh());
+        const auto e = g.extent();
+        const auto c = hexgen_test::check_box_mesh(r.mesh, Point::Zero(), Point(e[0], e[1], e[2]));
+        // the 3-adic nodes are not binary fractions: the volume sum is rounded (measured ~1e-12 relative at
+        // depth 4), so the volume is checked at 1e-10 here, everything else exactly
+        const double box = e[0] * e[1] * e[2];
+        const bool only_volume = c.problem.rfind("volume off", 0) == 0 && std::abs(c.volume - box) <= 1e-10 * box;
+        if (!c.ok && !only_volume) {
+            ++bad;
+            MESSAGE("seed " << seed << ": " << c.problem);
+        }
+        CHECK(r.report.inverted_hexes == 0);
+        CHECK(r.report.hexes_out == r.mesh.num_hexes());
+        CHECK(r.mesh.cell_attributes.at("level").size() == r.mesh.hexes.size());
+        worst = std::min(worst, r.report.min_scaled_jacobian);
+        propagated += r.report.balance_splits;
+        if (seed % 10 == 1) {
+            ValidateOptions vo;
+            vo.threads = 1;
+            const MeshValidity v = validate_mesh(r.mesh, vo);
+            INFO("seed " << seed << ": " << validity_problems(v));
+            CHECK(v.ok());
+            CHECK(v.volumes_match());
+        }
+    }
+    CHECK(bad == 0);
+    CHECK(worst > 0.3);  // the templates' own minimum is 1/sqrt(10) = 0.316 on cubes
+    MESSAGE("150 random trees: worst scaled Jacobian " << worst << ", 3-adic cells split by propagation " << propagated);
+}
+
+TEST_CASE("three_refinement_octree: a uniform tree is kept, one refined leaf is at least as fine") {
+    hexgen_test::GridForest g(2, 2, 2, 3);
+    {
+        const ConformResult r = three_refinement_octree(g.leaf_mesh());
+        CHECK(r.mesh.num_hexes() == 8);
+        CHECK(r.report.template_hexes == 0);
+    }
+    g.split(0);  // one root -> 8 leaves of half the edge: the 3-adic cells there get a third of the edge
+    g.balance();
+    const ConformResult r = three_refinement_octree(g.leaf_mesh());
+    const auto c = hexgen_test::check_box_mesh(r.mesh, Point::Zero(), Point(g.extent()[0], g.extent()[1], g.extent()[2]));
+    INFO(c.problem);
+    CHECK(c.ok);
+    // root 0 split into 27; its 7 neighbours get the face (3), edge (3) and corner (1) templates
+    CHECK(r.mesh.num_hexes() == 27 + 3 * 22 + 3 * 11 + 4);
+    CHECK(r.report.balance_splits == 0);
+}
+
+TEST_CASE("three_refinement_octree: an RD-like (non-cube) leaf mesh is refused") {
+    LeafMesh lm;
+    lm.max_level = 0;
+    lm.keys = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0, 0, 1}, {1, 0, 1}, {2, 1, 1}, {0, 1, 1}};
+    for (const auto& k : lm.keys) lm.points.emplace_back(double(k[0]), double(k[1]), double(k[2]));
+    lm.hexes = {{0, 1, 2, 3, 4, 5, 6, 7}};
+    lm.level = {0};
+    lm.leaf = {0};
+    lm.parent = {-1};
+    lm.root = {0};
+    CHECK_THROWS_AS(three_refinement_octree(lm), Error);
+}
+
+TEST_CASE("three_refinement_pillowed: random regions on a grid are valid (closure + quality guard)") {
+    for (std::uint32_t seed = 1; seed <= 60; ++seed) {
+        const HexMesh m = grid_mesh(6, seed % 3 == 0 ? 0.05 : 0.0, seed);
+        std::mt19937 rng(seed);
+        std::uniform_real_distribution<double> U(0, 1);
+        std::vector<Index> req;
+        for (int z = 1; z < 5; ++z)
+            for (int y = 1; y < 5; ++y)
+                for (int x = 1; x < 5; ++x)
+                    if (U(rng) < 0.3) req.push_back(cell(6, x, y, z));
+        const ConformResult r = three_refinement_pillowed(m, req);
+        require_valid(r, "pillowed random region seed " + std::to_string(seed));
+        CHECK(r.report.min_scaled_jacobian > 0.05);
     }
 }

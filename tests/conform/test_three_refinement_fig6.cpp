@@ -1,5 +1,6 @@
 // Fig. 6 ordering on decimated-max.obj (coarser grid than the example to keep the suite fast): the
-// 2-refinement adds fewer elements than the node-marking 3-refinement, both outputs valid.
+// 2-refinement adds fewer elements than the 3-refinement with pillowing, which adds fewer than the
+// node-marking 3-refinement; all outputs valid.
 #include <doctest/doctest.h>
 
 #include <hexgen/conform/three_refinement_comparison.hpp>
@@ -23,6 +24,11 @@ TEST_CASE("fig6: 2-refinement has fewer elements than 3-refinement on the head (
     CHECK(two.vertices < three.vertices);
     CHECK(three.ratio > 1.0);
     CHECK(three.min_sj > 0.0);
+    const auto& pillowed = res.rows[2];
+    CHECK(pillowed.valid);
+    CHECK(pillowed.min_sj > 0.05);
+    CHECK(pillowed.hexes < three.hexes);  // the pillow layer replaces most of the propagation (paper: 1.39 < 1.65)
+    CHECK(two.hexes < pillowed.hexes);
     MESSAGE("2-ref ratio " << two.ratio << ", 3-ref ratio " << three.ratio << ", 3-ref pillowed ratio " << res.rows[2].ratio
                            << " (valid " << res.rows[2].valid << ")");
 }
