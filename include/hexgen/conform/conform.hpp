@@ -41,6 +41,8 @@ struct ConformOptions {
                                      ///< (0 = off; 8 lifts the worst case of all 2x2x2 patterns 0.139 -> 0.215)
     double smoothing_threshold = 0.22;  ///< ... hexes below this scaled Jacobian are the poor ones
     bool compute_quality = true;     ///< fill min / mean scaled Jacobian in the report
+    bool shifted_blocks = true;      ///< octree 2-refinement: pair refined cells in 2x2x2 blocks on the grid shifted
+                                     ///< per level by the offset needing the fewest splits (false: octree siblings)
 };
 
 /// What the stage did.

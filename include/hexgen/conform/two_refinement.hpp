@@ -366,7 +366,7 @@ struct TwoRefinement {
         for (int it = 0;; ++it) {
             if (opt.max_iterations > 0 && it >= opt.max_iterations)
                 throw Error("conform_two_refinement: no fixed point of pairing / pillowability after " + std::to_string(it) + " rounds");
-            detail::RefinementClosure C(lm, offsets, opt.threads);
+            detail::RefinementClosure C(lm, offsets, opt.threads, opt.shifted_blocks);
             C.run();
             rep.pairing_splits += C.pairing_splits;
             rep.non_manifold_splits += C.non_manifold_splits;

@@ -9,7 +9,8 @@
 //   (3) every transition node is pillowable on the coarse side (node_patterns.hpp).
 // Input: a LeafMesh of axis-aligned cube leaves (already strongly balanced: the caller runs tree.balance()),
 // and per level the block offset (-1 = not decided: chosen here, the offset that needs the fewest extra
-// splits for the level's current refined cells; ties -> the lowest code, 0 = octree siblings).
+// splits for the level's current refined cells; ties -> the lowest code, 0 = octree siblings; with
+// shifted_blocks = false always 0).
 // Output: the split cells (map state Internal), counts per reason, and the chosen offsets. The caller splits
 // the tree's leaves that the closure split (and, when a split made cell is split again, repeats on the next
 // leaf mesh), then builds the templates.
@@ -103,7 +104,7 @@ public:
 
     std::int64_t balance_splits = 0, pairing_splits = 0, non_manifold_splits = 0;
 
-    RefinementClosure(const LeafMesh& lm, BlockOffsets& offsets, int threads = 1)
+    RefinementClosure(const LeafMesh& lm, BlockOffsets& offsets, int threads = 1, bool shifted_blocks = true)
         : lm_(lm), M_(lm.max_level), cells_(lm.hexes.size() + lm.hexes.size() / 4 + 16), offsets_(offsets), threads_(threads) {
         lo_ = {INT64_MAX, INT64_MAX, INT64_MAX};
         hi_ = {INT64_MIN, INT64_MIN, INT64_MIN};
@@ -135,7 +136,7 @@ public:
             }
         }
         for (int L = 0; L < M_; ++L)
-            if (offsets_[L] < 0 && !internal_by_level_[L].empty()) offsets_[L] = choose_offset(L);
+            if (offsets_[L] < 0 && !internal_by_level_[L].empty()) offsets_[L] = static_cast<std::int8_t>(shifted_blocks ? choose_offset(L) : 0);
     }
 
     /// Runs the closure to its fixed point.
