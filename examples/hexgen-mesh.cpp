@@ -192,16 +192,6 @@ int main(int argc, char** argv) {
             } else if (a == "--thin-levels") {
                 opt.thin_levels = parse_number<int>(a, value());
                 if (opt.thin_levels < 0 || opt.thin_levels > 3) throw UsageError{"--thin-levels must be 0..3"};
-            } else if (a == "--features") {
-                const std::string v(value());
-                if (v == "none") opt.features.mode = MeshOptions::Features::Mode::none;
-                else if (v == "auto") opt.features.mode = MeshOptions::Features::Mode::detect;
-                else if (v.empty()) throw UsageError{"--features must be none, auto or a feature file"};
-                else opt.features.mode = MeshOptions::Features::Mode::file, opt.features.file = v;
-            } else if (a == "--feature-angle") {
-                opt.features.angle_degrees = parse_number<double>(a, value());
-                if (!(opt.features.angle_degrees > 0 && opt.features.angle_degrees < 180))
-                    throw UsageError{"--feature-angle must be in (0, 180)"};
             } else if (a == "--no-thin-parts") {
                 opt.thin_parts = false;
             } else if (a == "--thin-max-levels") {
@@ -210,11 +200,6 @@ int main(int argc, char** argv) {
             } else if (a == "--thin-cells-across") {
                 opt.thin_cells_across = parse_number<double>(a, value());
                 if (!(opt.thin_cells_across >= 1 && opt.thin_cells_across <= 64)) throw UsageError{"--thin-cells-across must be 1..64"};
-            } else if (a == "--thin-local") {
-                opt.thin_local = true;
-            } else if (a == "--thin-halo") {
-                opt.thin_halo = parse_number<double>(a, value());
-                if (!(opt.thin_halo >= 0 && opt.thin_halo <= 100)) throw UsageError{"--thin-halo must be 0..100"};
             } else if (a == "--features") {
                 const std::string v(value());
                 if (v == "none") opt.features.mode = MeshOptions::Features::Mode::none;
@@ -225,6 +210,11 @@ int main(int argc, char** argv) {
                 opt.features.angle_degrees = parse_number<double>(a, value());
                 if (!(opt.features.angle_degrees > 0 && opt.features.angle_degrees < 180))
                     throw UsageError{"--feature-angle must be in (0, 180)"};
+            } else if (a == "--thin-local") {
+                opt.thin_local = true;
+            } else if (a == "--thin-halo") {
+                opt.thin_halo = parse_number<double>(a, value());
+                if (!(opt.thin_halo >= 0 && opt.thin_halo <= 100)) throw UsageError{"--thin-halo must be 0..100"};
             } else if (a == "--no-smoothing") {
                 opt.smoothing = false;
             } else if (a == "--stage") {

@@ -14,7 +14,9 @@ struct SmoothStage {
     /// settings: surface fit after the untangling (every boundary vertex onto the surface, then untangled: measured on
     /// sphere.off, Hausdorff 1.21% -> 0.18% of the diagonal and the worst buffer hexes no longer held flat),
     /// 4 flow sweeps, optimisation of hexes below 0.3 in at most 4 passes (mean-aware), then a max-min sweep
-    /// on the worst band (hexes below 0.6, at most 40 passes, stops on stall), 30 s safety net.
+    /// on the worst band (hexes below 0.6, at most 40 passes, stops on stall). No wall-clock budget: the
+    /// iteration budgets bound the work, and a time limit would make the mesh depend on the machine's load
+    /// (measured: validity of ~80k-hex meshes changed with the load under the old 30 s limit).
     ImproveOptions improve = [] {
         ImproveOptions o;
         o.fit_to_surface = true;
@@ -22,7 +24,8 @@ struct SmoothStage {
         o.optimize.threshold = 0.3;
         o.optimize.max_passes = 4;
         o.run_max_min = true;
-        o.max_seconds = 30;
+        o.max_seconds = 0;
+        o.fit.max_seconds = 0;
         return o;
     }();
     /// Copies the per-step quality and the counts of an ImproveReport into the mesh report's block.

@@ -15,7 +15,13 @@ HEXGEN_NAMESPACE_BEGIN
 /// Moves boundary vertices left off the surface (by the folding guard or the smoothing) onto it where the
 /// hexes allow (boundary/buffer_layer.hpp, snap_to_surface).
 struct SnapStage {
-    SnapOptions snap{};
+    /// The snap may take no hex below min(its value before, 0.3): the stage runs after the smoothing and
+    /// must not undo it (measured with the old 0.05 floor: bunny 0.157 -> 0.050, spot 0.283 -> 0.057).
+    SnapOptions snap = [] {
+        SnapOptions o;
+        o.min_scaled_jacobian = 0.3;
+        return o;
+    }();
     /// Vertices the guarded snap could not move: move them all onto the surface anyway and untangle the
     /// hexes that fold (interior vertices move; boundary vertices only along the surface); the vertices of
     /// hexes still inverted afterwards go back where they were. Default off (measured on bunny, spot,
@@ -62,6 +68,10 @@ struct SnapStage {
     template <class State>
     void run(State& s, StageReport& st) const {
         st.cells = s.mesh.hexes.size();
+        if (s.report.smoothing_ran && s.report.smoothing.off_surface_vertices == 0) {
+            st.message = "skipped: the smoothing left every boundary vertex on the surface";
+            return;
+        }
         const SnapReport r = snap_to_surface(s.mesh, *s.index, snap);
         st.message = std::to_string(r.off_before) + " boundary vertices off the surface, " + std::to_string(r.snapped) +
                      " snapped (" + std::to_string(r.dragged) + " with interior neighbours dragged), " +
