@@ -35,8 +35,11 @@
 
 #include "tree/criteria.hpp"
 #include "tree/cube_cell.hpp"
+#include "tree/leaf_target.hpp"
 #include "tree/rhombic_cell.hpp"
 #include "tree/tree.hpp"
+
+#include "boundary/local_thickness.hpp"
 
 #include "conform/three_refinement.hpp"
 #include "conform/two_refinement.hpp"
@@ -51,6 +54,7 @@
 #include "quality/improve.hpp"
 #include "quality/quality_summary.hpp"
 #include "quality/scaled_jacobian.hpp"
+#include "quality/surface_fit.hpp"
 
 #include "pipeline/inspect.hpp"
 #include "pipeline/mesh.hpp"
