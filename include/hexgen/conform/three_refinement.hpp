@@ -224,6 +224,19 @@ inline void three_quality(const HexMesh& mesh, const ConformOptions& opt, Confor
     if (opt.compute_quality) fill_quality(mesh, opt, rep);
 }
 
+/// The common end of both 3-refinements: the templates on mesh by mask, the boundary, the leaf count, the
+/// quality and the template / total times in r.report.
+inline void three_finish(ConformResult& r, const HexMesh& mesh, const std::vector<std::uint8_t>& mask,
+                         const ConformOptions& opt, std::chrono::steady_clock::time_point t_all) {
+    ConformReport& rep = r.report;
+    const auto t0 = std::chrono::steady_clock::now();
+    r.mesh = three_apply_templates(mesh, mask, rep);
+    compute_boundary(r.mesh);
+    rep.time_templates_s = seconds_since(t0);
+    for (auto k : mask) rep.leaves += k == 0xFF ? 27 : 1;
+    three_quality(r.mesh, opt, rep);
+    rep.time_total_s = seconds_since(t_all);
+}
 /// Closure before pillowing: the region boundary must be a 2-manifold, so at every node both the region
 /// hexes and the outside hexes around it must be face-connected (through faces at the node). Where the
 /// region is in several pieces at a node (edge or corner contacts) every outside hex at the node joins;
@@ -397,13 +410,7 @@ inline ConformResult three_refinement(const HexMesh& mesh, std::span<const Index
     auto t0 = std::chrono::steady_clock::now();
     const auto mask = detail::three_marking(mesh, refine, true, rep.balance_splits, rep.iterations, opt.max_iterations, complete_faces);
     rep.time_prepare_s = detail::seconds_since(t0);
-    t0 = std::chrono::steady_clock::now();
-    r.mesh = detail::three_apply_templates(mesh, mask, rep);
-    compute_boundary(r.mesh);
-    rep.time_templates_s = detail::seconds_since(t0);
-    for (auto k : mask) rep.leaves += k == 0xFF ? 27 : 1;
-    detail::three_quality(r.mesh, opt, rep);
-    rep.time_total_s = detail::seconds_since(t_all);
+    detail::three_finish(r, mesh, mask, opt, t_all);
     return r;
 }
 
@@ -467,13 +474,7 @@ inline ConformResult three_refinement_pillowed(const HexMesh& mesh, std::span<co
         rep.balance_splits += grown;
     }
     rep.time_pillow_s = detail::seconds_since(t0);
-    t0 = std::chrono::steady_clock::now();
-    r.mesh = detail::three_apply_templates(pillowed, mask, rep);
-    compute_boundary(r.mesh);
-    rep.time_templates_s = detail::seconds_since(t0);
-    for (auto k : mask) rep.leaves += k == 0xFF ? 27 : 1;
-    detail::three_quality(r.mesh, opt, rep);
-    rep.time_total_s = detail::seconds_since(t_all);
+    detail::three_finish(r, pillowed, mask, opt, t_all);
     return r;
 }
 

@@ -212,71 +212,47 @@ ImproveReport improve_quality(HexMesh& mesh, const Surface& surface, const Impro
             dev_limit = std::max(r.deviation_before * (1.0 + opt.max_deviation_growth), 1e-9 * mesh.bounding_box().diagonal());
     }
 
-    // 3. geometric flow
-    if (opt.run_flow) {
+    // One smoothing step with the shared settings (threads, locked vertices, deviation limit, `share` of the
+    // time left when a budget is set); records the step's quality, time and budget flag.
+    auto run_step = [&](ImproveStep& step, auto o, double share, auto&& call) {
         const auto t0 = clock::now();
-        GeometricFlowOptions fo = opt.flow;
-        fo.threads = opt.threads;
-        fo.locked = locked;
-        fo.max_seconds = opt.max_seconds > 0 ? 0.3 * left() : 0.0;  // keeps time for the optimisation steps
-        fo.max_deviation = dev_limit;
-        r.flow_report = geometric_flow(mesh, surface, fo);
-        r.flow.ran = true;
-        r.flow.quality = detail::stats_of(mesh, opt.threads);
-        r.flow.seconds = since(t0);
-        r.time_budget_hit |= r.flow_report.time_budget_hit;
-    } else {
+        o.threads = opt.threads;
+        o.locked = locked;
+        o.max_seconds = opt.max_seconds > 0 ? share * left() : 0.0;
+        o.max_deviation = dev_limit;
+        auto rep = call(o);
+        step.ran = true;
+        step.quality = detail::stats_of(mesh, opt.threads);
+        step.seconds = since(t0);
+        r.time_budget_hit |= rep.time_budget_hit;
+        return rep;
+    };
+    auto flow = [&](const GeometricFlowOptions& o) { return geometric_flow(mesh, surface, o); };
+    auto optimize = [&](const OptimizeOptions& o) { return optimize_worst(mesh, surface, o); };
+
+    // 3. geometric flow (keeps time for the optimisation steps)
+    if (opt.run_flow)
+        r.flow_report = run_step(r.flow, opt.flow, 0.3, flow);
+    else
         r.flow.quality = r.fit.quality;
-    }
     opt.progress.report("improve", 0.5);
 
     // 4. optimisation of the worst hexes
-    if (opt.run_optimize) {
-        const auto t0 = clock::now();
-        OptimizeOptions oo = opt.optimize;
-        oo.threads = opt.threads;
-        oo.locked = locked;
-        oo.max_seconds = opt.max_seconds > 0 ? (opt.run_max_min ? 0.4 : 1.0) * left() : 0.0;
-        oo.max_deviation = dev_limit;
-        r.optimize_report = optimize_worst(mesh, surface, oo);
-        r.optimize.ran = true;
-        r.optimize.quality = detail::stats_of(mesh, opt.threads);
-        r.optimize.seconds = since(t0);
-        r.time_budget_hit |= r.optimize_report.time_budget_hit;
-    } else {
+    if (opt.run_optimize)
+        r.optimize_report = run_step(r.optimize, opt.optimize, opt.run_max_min ? 0.4 : 1.0, optimize);
+    else
         r.optimize.quality = r.flow.quality;
-    }
-    // 4a. max-min sweep: the worst band only, minimum objective
-    if (opt.run_max_min) {
-        const auto t0 = clock::now();
-        OptimizeOptions oo = opt.max_min;
-        oo.threads = opt.threads;
-        oo.locked = locked;
-        oo.max_seconds = opt.max_seconds > 0 ? 0.8 * left() : 0.0;  // the polish keeps a little
-        oo.max_deviation = dev_limit;
-        r.max_min_report = optimize_worst(mesh, surface, oo);
-        r.max_min.ran = true;
-        r.max_min.quality = detail::stats_of(mesh, opt.threads);
-        r.max_min.seconds = since(t0);
-        r.time_budget_hit |= r.max_min_report.time_budget_hit;
-    } else {
+    // 4a. max-min sweep: the worst band only, minimum objective (the polish keeps a little time)
+    if (opt.run_max_min)
+        r.max_min_report = run_step(r.max_min, opt.max_min, 0.8, optimize);
+    else
         r.max_min.quality = r.optimize.quality;
-    }
     // 4b. polish: a few flow sweeps that only raise the mean (never the minimum down)
     if (opt.run_flow && opt.polish_iterations > 0) {
-        const auto t0 = clock::now();
         GeometricFlowOptions fo = opt.flow;
         fo.iterations = opt.polish_iterations;
         fo.require_mean_gain = true;
-        fo.threads = opt.threads;
-        fo.locked = locked;
-        fo.max_seconds = left();
-        fo.max_deviation = dev_limit;
-        r.polish_report = geometric_flow(mesh, surface, fo);
-        r.polish.ran = true;
-        r.polish.quality = detail::stats_of(mesh, opt.threads);
-        r.polish.seconds = since(t0);
-        r.time_budget_hit |= r.polish_report.time_budget_hit;
+        r.polish_report = run_step(r.polish, fo, 1.0, flow);
     } else {
         r.polish.quality = r.max_min.quality;
     }

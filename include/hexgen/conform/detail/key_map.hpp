@@ -1,7 +1,8 @@
 // hexgen/conform/detail/key_map.hpp  (private)
 // FlatKeyMap: an open-addressing hash map from a small trivially-copyable key (exact integer grid keys,
 // id pairs) to a 32-bit value, for the conform stage's hot loops (no node allocation, linear probing,
-// power-of-two capacity, no erase). Inputs: Key with operator== and a hash functor; output: find / insert.
+// power-of-two capacity, no erase). Inputs: Key with operator== and a hash functor, and the value that marks an
+// empty slot (never stored; default invalid_index); output: find / insert / assign.
 #pragma once
 #include <cstdint>
 #include <cstring>
@@ -39,17 +40,17 @@ struct WordHash {
     }
 };
 
-template <class Key, class Hash = WordHash<Key>>
+template <class Key, class Hash = WordHash<Key>, Index Empty = invalid_index>
 class FlatKeyMap {
 public:
     explicit FlatKeyMap(std::size_t expected = 16) { rehash(expected * 2 + 16); }
 
-    /// Value stored for k, or invalid_index.
+    /// Value stored for k, or Empty.
     Index find(const Key& k) const {
         std::size_t i = Hash{}(k) & mask_;
         while (true) {
             const Index v = vals_[i];
-            if (v == invalid_index) return invalid_index;
+            if (v == Empty) return Empty;
             if (keys_[i] == k) return v;
             i = (i + 1) & mask_;
         }
@@ -59,13 +60,32 @@ public:
         if ((size_ + 1) * 2 > vals_.size()) rehash(vals_.size() * 2);
         std::size_t i = Hash{}(k) & mask_;
         while (true) {
-            if (vals_[i] == invalid_index) {
+            if (vals_[i] == Empty) {
                 keys_[i] = k;
                 vals_[i] = v;
                 ++size_;
                 return v;
             }
             if (keys_[i] == k) return vals_[i];
+            i = (i + 1) & mask_;
+        }
+    }
+    /// Stores v for k (inserting or overwriting); returns the previous value (Empty if k was absent).
+    Index assign(const Key& k, Index v) {
+        if ((size_ + 1) * 2 > vals_.size()) rehash(vals_.size() * 2);
+        std::size_t i = Hash{}(k) & mask_;
+        while (true) {
+            if (vals_[i] == Empty) {
+                keys_[i] = k;
+                vals_[i] = v;
+                ++size_;
+                return Empty;
+            }
+            if (keys_[i] == k) {
+                const Index old = vals_[i];
+                vals_[i] = v;
+                return old;
+            }
             i = (i + 1) & mask_;
         }
     }
@@ -78,11 +98,11 @@ private:
         std::vector<Key> ok = std::move(keys_);
         std::vector<Index> ov = std::move(vals_);
         keys_.assign(cap, Key{});
-        vals_.assign(cap, invalid_index);
+        vals_.assign(cap, Empty);
         mask_ = cap - 1;
         size_ = 0;
         for (std::size_t i = 0; i < ov.size(); ++i)
-            if (ov[i] != invalid_index) insert(ok[i], ov[i]);
+            if (ov[i] != Empty) insert(ok[i], ov[i]);
     }
     std::vector<Key> keys_;
     std::vector<Index> vals_;

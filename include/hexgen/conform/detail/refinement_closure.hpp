@@ -37,61 +37,16 @@
 HEXGEN_NAMESPACE_BEGIN
 namespace detail {
 
-/// Open-addressing map CellKey -> int32 state with update (FlatKeyMap has insert/find only).
-class CellStateMap {
+/// Cell states by key: FlatKeyMap with an empty marker outside the states (get / set name the closure's use).
+class CellStateMap : public FlatKeyMap<CellKey, WordHash<CellKey>, INT32_MIN> {
 public:
     static constexpr std::int32_t empty = INT32_MIN;
     static constexpr std::int32_t internal = -1;  ///< the cell is split
     static constexpr std::int32_t new_leaf = -2;  ///< a leaf made by the closure (>= 0: original leaf index)
-
-    explicit CellStateMap(std::size_t expected = 16) { rehash(expected * 2 + 16); }
-    std::int32_t get(const CellKey& k) const {
-        std::size_t i = WordHash<CellKey>{}(k)&mask_;
-        while (true) {
-            const std::int32_t v = vals_[i];
-            if (v == empty) return empty;
-            if (keys_[i] == k) return v;
-            i = (i + 1) & mask_;
-        }
-    }
+    using FlatKeyMap::FlatKeyMap;
+    std::int32_t get(const CellKey& k) const { return find(k); }
     /// Sets the state of k; returns the previous state (empty if k was absent).
-    std::int32_t set(const CellKey& k, std::int32_t v) {
-        if ((size_ + 1) * 2 > vals_.size()) rehash(vals_.size() * 2);
-        std::size_t i = WordHash<CellKey>{}(k)&mask_;
-        while (true) {
-            if (vals_[i] == empty) {
-                keys_[i] = k;
-                vals_[i] = v;
-                ++size_;
-                return empty;
-            }
-            if (keys_[i] == k) {
-                const std::int32_t old = vals_[i];
-                vals_[i] = v;
-                return old;
-            }
-            i = (i + 1) & mask_;
-        }
-    }
-    std::size_t size() const { return size_; }
-
-private:
-    void rehash(std::size_t want) {
-        std::size_t cap = 16;
-        while (cap < want) cap <<= 1;
-        std::vector<CellKey> ok = std::move(keys_);
-        std::vector<std::int32_t> ov = std::move(vals_);
-        keys_.assign(cap, CellKey{});
-        vals_.assign(cap, empty);
-        mask_ = cap - 1;
-        size_ = 0;
-        for (std::size_t i = 0; i < ov.size(); ++i)
-            if (ov[i] != empty) set(ok[i], ov[i]);
-    }
-    std::vector<CellKey> keys_;
-    std::vector<std::int32_t> vals_;
-    std::size_t mask_ = 0;
-    std::size_t size_ = 0;
+    std::int32_t set(const CellKey& k, std::int32_t v) { return assign(k, v); }
 };
 
 /// Block offset of one level: bit a = shift along axis a; -1 = undecided.
