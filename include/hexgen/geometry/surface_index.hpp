@@ -245,6 +245,15 @@ private:
             return static_cast<float>(r * r * (1 + 1e-5));
         };
         float thr = inflate(best2);
+        // triangle packets: float distances err by < 2e-6 of the magnitude (triangle_packet.hpp); margin 1e-5
+        const double tri_slack = 1e-5 * mag;
+        auto inflate_tri = [tri_slack](double b2) {
+            if (!(b2 < std::numeric_limits<double>::infinity())) return std::numeric_limits<float>::infinity();
+            const double r = std::sqrt(b2) + tri_slack;
+            return static_cast<float>(r * r * (1 + 1e-5));
+        };
+        float tri_thr = inflate_tri(best2);
+        const bool float_ok = mag < 1e18;  // beyond, float squares may overflow: every triangle exactly
         struct Entry {
             std::int32_t ref, count;  ///< count > 0: leaf range; 0: wide node
             float d2;
@@ -258,15 +267,27 @@ private:
             const Entry e = stack[--top];
             if (e.d2 > thr) continue;
             if (e.count > 0) {
-                for (std::int32_t j = e.ref; j < e.ref + e.count; ++j) {
-                    const auto& c = bvh_.corners[j];
-                    const double h = c.normal.dot(p - c[0]);  // distance to the plane: a lower bound
-                    if (h * h > best2 * (1 + 1e-12)) continue;
-                    const double d2 = detail::triangle_distance2(p, c[0], c[1], c[2]);
-                    if (d2 < best2 || (d2 == best2 && j < best)) {
-                        if (d2 < best2) thr = inflate(d2);
-                        best2 = d2;
-                        best = j;
+                // float packet test first; every triangle it cannot rule out is evaluated exactly
+                const detail::TriPacket4* pk = bvh_.packets.data() + e.ref;
+                for (std::int32_t q = 0; q * 4 < e.count; ++q, ++pk) {
+                    float fd2[4];
+                    int lanes = pk->distance2(px, py, pz, tri_thr, fd2);
+                    if (!float_ok) lanes = (1 << pk->lanes) - 1;
+                    while (lanes) {
+                        const int k = std::countr_zero(static_cast<unsigned>(lanes));
+                        lanes &= lanes - 1;
+                        if (float_ok && fd2[k] > tri_thr) continue;  // the bound improved since the test
+                        const std::int32_t j = pk->first + k;
+                        const auto& c = bvh_.corners[j];
+                        const double d2 = detail::triangle_distance2(p, c[0], c[1], c[2]);
+                        if (d2 < best2 || (d2 == best2 && j < best)) {
+                            if (d2 < best2) {
+                                thr = inflate(d2);
+                                tri_thr = inflate_tri(d2);
+                            }
+                            best2 = d2;
+                            best = j;
+                        }
                     }
                 }
                 continue;

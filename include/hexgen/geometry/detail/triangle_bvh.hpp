@@ -13,7 +13,11 @@
 //   wide       the same tree collapsed to 4-wide nodes (BvhNode4, 128 bytes: the four child boxes as float
 //              structure-of-arrays, so the closest-point traversal tests four boxes at once), built from the
 //              binary nodes by opening the child of largest surface area until four children are collected.
-//              Its leaves are exactly the binary leaves (same triangle ranges).
+//              Its leaves are exactly the binary leaves (same triangle ranges); a wide leaf refers to its
+//              triangles' packets.
+//   packets    the leaves' triangles in float SoA packets of four (TriPacket4, triangle_packet.hpp), in leaf
+//              order: a leaf of count triangles starting at leaf position f has ceil(count / 4) consecutive
+//              packets, the first holding positions f .. f+3.
 // Split: 12-bin SAH along the longest axis of the centroid box; a node of at most 4 triangles, or of at most
 // 8 whose best split does not beat the leaf cost, is a leaf. Past depth 40, or when all centroids coincide,
 // the split is the object median (so the depth stays below 40 + log2(n) and the query stacks are bounded).
@@ -33,6 +37,7 @@
 #include "../../core/config.hpp"
 #include "../../core/parallel.hpp"
 #include "../../core/types.hpp"
+#include "triangle_packet.hpp"
 
 HEXGEN_NAMESPACE_BEGIN
 namespace detail {
@@ -59,9 +64,9 @@ static_assert(sizeof(BvhNode) == 32, "BVH nodes are 32 bytes");
 
 inline constexpr int bvh_max_stack = 128;  ///< depth bound is 40 + 31 + 1
 
-/// 4-wide node: child k has box (lo[.][k], hi[.][k]); count[k] > 0: a leaf range [child[k], child[k] +
-/// count[k]) of leaf-ordered triangles; count[k] == 0: the wide node child[k]; count[k] < 0: empty slot (its box
-/// is empty: lo = +inf, hi = -inf, so its distance is +inf).
+/// 4-wide node: child k has box (lo[.][k], hi[.][k]); count[k] > 0: a leaf of count[k] triangles, whose
+/// ceil(count[k] / 4) packets start at packets[child[k]]; count[k] == 0: the wide node child[k]; count[k] < 0:
+/// empty slot (its box is empty: lo = +inf, hi = -inf, so its distance is +inf).
 struct alignas(64) BvhNode4 {
     float lo[3][4];
     float hi[3][4];
@@ -137,12 +142,15 @@ struct TriangleBvh {
     std::vector<BvhNode4> wide;
     std::vector<Index> order;
     std::vector<LeafTriangle> corners;
+    std::vector<TriPacket4> packets;
 
     void build(const std::vector<Point>& pts, const std::vector<Tri>& tris, std::span<const Index> ids, int threads = 1) {
         const std::size_t m = ids.size();
         nodes.clear();
         order.assign(ids.begin(), ids.end());
         corners.clear();
+        packets.clear();
+        wide.clear();
         if (m == 0) return;
         // triangle references, moved by the partitions (sequential access): float boxes rounded outward
         std::vector<PrimRef> prim(m);
@@ -301,11 +309,42 @@ struct TriangleBvh {
             const Vec3 n = (lt.v[1] - lt.v[0]).cross(lt.v[2] - lt.v[0]);
             lt.normal = n.norm() > 0 ? Vec3(n.normalized()) : Vec3::Zero();
         });
-        collapse_wide();
+        const std::vector<std::int32_t> first_packet = build_packets(threads);
+        collapse_wide(first_packet);
     }
 
-    /// Builds `wide` from `nodes` (depth first, so a subtree's wide nodes are contiguous).
-    void collapse_wide() {
+    /// Fills `packets` in leaf order; returns the first packet of every leaf node (-1 for internal nodes).
+    std::vector<std::int32_t> build_packets(int threads) {
+        std::vector<std::int32_t> first_packet(nodes.size(), -1);
+        std::vector<std::int32_t> leaves;  // leaf nodes by their first leaf position
+        for (std::size_t i = 0; i < nodes.size(); ++i)
+            if (nodes[i].leaf()) leaves.push_back(static_cast<std::int32_t>(i));
+        std::sort(leaves.begin(), leaves.end(), [&](std::int32_t x, std::int32_t y) { return nodes[x].index < nodes[y].index; });
+        std::int32_t np = 0;
+        for (const std::int32_t l : leaves) {
+            first_packet[l] = np;
+            np += (nodes[l].count + 3) / 4;
+        }
+        packets.assign(static_cast<std::size_t>(np), TriPacket4{});
+        parallel_for(leaves.size(), threads, [&](std::size_t i) {
+            const BvhNode& nd = nodes[leaves[i]];
+            for (std::int32_t q = 0; q * 4 < nd.count; ++q) {
+                TriPacket4& pk = packets[first_packet[leaves[i]] + q];
+                pk.first = nd.index + 4 * q;
+                pk.lanes = std::min(4, nd.count - 4 * q);
+                for (int k = 0; k < pk.lanes; ++k) {
+                    const LeafTriangle& t = corners[pk.first + k];
+                    pk.set(k, t[0], t[1], t[2]);
+                }
+                pk.fill_from_lane0(pk.lanes);
+            }
+        }, 1024);
+        return first_packet;
+    }
+
+    /// Builds `wide` from `nodes` (depth first, so a subtree's wide nodes are contiguous); a leaf refers to
+    /// first_packet of its binary leaf.
+    void collapse_wide(const std::vector<std::int32_t>& first_packet) {
         wide.clear();
         if (nodes.empty()) return;
         wide.reserve(nodes.size() / 3 + 1);
@@ -363,7 +402,7 @@ struct TriangleBvh {
                     w.hi[a][k] = c.hi[a];
                 }
                 if (c.leaf()) {
-                    w.child[k] = c.index;
+                    w.child[k] = first_packet[list[k]];
                     w.count[k] = c.count;
                 } else {
                     w.child[k] = static_cast<std::int32_t>(wide.size());
