@@ -13,11 +13,11 @@
 //   wide       the same tree collapsed to 4-wide nodes (BvhNode4, 128 bytes: the four child boxes as float
 //              structure-of-arrays, so the closest-point traversal tests four boxes at once), built from the
 //              binary nodes by opening the child of largest surface area until four children are collected.
-//              Its leaves are exactly the binary leaves (same triangle ranges); a wide leaf refers to its
-//              triangles' packets.
-//   packets    the leaves' triangles in float SoA packets of four (TriPacket4, triangle_packet.hpp), in leaf
-//              order: a leaf of count triangles starting at leaf position f has ceil(count / 4) consecutive
-//              packets, the first holding positions f .. f+3.
+//              Its leaves are the top-most binary subtrees of at most wide_leaf_max triangles (a subtree's
+//              triangles are contiguous in leaf order); a wide leaf refers to its triangles' packets.
+//   packets    the wide leaves' triangles in float SoA packets of four (TriPacket4, triangle_packet.hpp), in
+//              leaf order: a wide leaf of count triangles starting at leaf position f has ceil(count / 4)
+//              consecutive packets, the first holding positions f .. f+3.
 // Split: 12-bin SAH along the longest axis of the centroid box; a node of at most 4 triangles, or of at most
 // 8 whose best split does not beat the leaf cost, is a leaf. Past depth 40, or when all centroids coincide,
 // the split is the object median (so the depth stays below 40 + log2(n) and the query stacks are bounded).
@@ -63,6 +63,9 @@ struct BvhNode {
 static_assert(sizeof(BvhNode) == 32, "BVH nodes are 32 bytes");
 
 inline constexpr int bvh_max_stack = 128;  ///< depth bound is 40 + 31 + 1
+/// A subtree of at most this many triangles is one leaf of the wide tree (its triangles in ceil(n / 4) packets):
+/// 12 measured fastest for closest points on armadillo and igea (4: the binary leaves, -7%; 8 and 16: within 2%).
+inline constexpr int wide_leaf_max = 12;
 
 /// 4-wide node: child k has box (lo[.][k], hi[.][k]); count[k] > 0: a leaf of count[k] triangles, whose
 /// ceil(count[k] / 4) packets start at packets[child[k]]; count[k] == 0: the wide node child[k]; count[k] < 0:
@@ -309,29 +312,54 @@ struct TriangleBvh {
             const Vec3 n = (lt.v[1] - lt.v[0]).cross(lt.v[2] - lt.v[0]);
             lt.normal = n.norm() > 0 ? Vec3(n.normalized()) : Vec3::Zero();
         });
-        const std::vector<std::int32_t> first_packet = build_packets(threads);
-        collapse_wide(first_packet);
+        std::vector<std::int32_t> size;
+        const std::vector<std::int32_t> first_packet = build_packets(threads, size);
+        collapse_wide(first_packet, size);
     }
 
-    /// Fills `packets` in leaf order; returns the first packet of every leaf node (-1 for internal nodes).
-    std::vector<std::int32_t> build_packets(int threads) {
-        std::vector<std::int32_t> first_packet(nodes.size(), -1);
-        std::vector<std::int32_t> leaves;  // leaf nodes by their first leaf position
-        for (std::size_t i = 0; i < nodes.size(); ++i)
-            if (nodes[i].leaf()) leaves.push_back(static_cast<std::int32_t>(i));
-        std::sort(leaves.begin(), leaves.end(), [&](std::int32_t x, std::int32_t y) { return nodes[x].index < nodes[y].index; });
+    /// Fills `packets` in leaf order, one run of packets per wide leaf: the top-most binary nodes holding at
+    /// most wide_leaf_max triangles (a subtree's triangles are contiguous in leaf order). Returns, per binary
+    /// node, the first packet of its wide leaf (-1: not a wide leaf), and the subtree sizes in `size`.
+    std::vector<std::int32_t> build_packets(int threads, std::vector<std::int32_t>& size) {
+        const std::size_t nn = nodes.size();
+        std::vector<std::int32_t> first(nn);
+        size.assign(nn, 0);
+        for (std::size_t i = nn; i-- > 0;) {  // children have larger indices than their parent
+            const BvhNode& nd = nodes[i];
+            if (nd.leaf()) {
+                first[i] = nd.index;
+                size[i] = nd.count;
+            } else {
+                first[i] = std::min(first[nd.index], first[nd.index + 1]);
+                size[i] = size[nd.index] + size[nd.index + 1];
+            }
+        }
+        std::vector<std::int32_t> leaves;  // wide leaves by their first leaf position
+        std::vector<std::int32_t> todo{0};
+        while (!todo.empty()) {
+            const std::int32_t i = todo.back();
+            todo.pop_back();
+            if (size[i] <= wide_leaf_max || nodes[i].leaf()) {
+                leaves.push_back(i);
+            } else {
+                todo.push_back(nodes[i].index);
+                todo.push_back(nodes[i].index + 1);
+            }
+        }
+        std::sort(leaves.begin(), leaves.end(), [&](std::int32_t x, std::int32_t y) { return first[x] < first[y]; });
+        std::vector<std::int32_t> first_packet(nn, -1);
         std::int32_t np = 0;
         for (const std::int32_t l : leaves) {
             first_packet[l] = np;
-            np += (nodes[l].count + 3) / 4;
+            np += (size[l] + 3) / 4;
         }
         packets.assign(static_cast<std::size_t>(np), TriPacket4{});
         parallel_for(leaves.size(), threads, [&](std::size_t i) {
-            const BvhNode& nd = nodes[leaves[i]];
-            for (std::int32_t q = 0; q * 4 < nd.count; ++q) {
-                TriPacket4& pk = packets[first_packet[leaves[i]] + q];
-                pk.first = nd.index + 4 * q;
-                pk.lanes = std::min(4, nd.count - 4 * q);
+            const std::int32_t l = leaves[i];
+            for (std::int32_t q = 0; q * 4 < size[l]; ++q) {
+                TriPacket4& pk = packets[first_packet[l] + q];
+                pk.first = first[l] + 4 * q;
+                pk.lanes = std::min(4, size[l] - 4 * q);
                 for (int k = 0; k < pk.lanes; ++k) {
                     const LeafTriangle& t = corners[pk.first + k];
                     pk.set(k, t[0], t[1], t[2]);
@@ -342,9 +370,9 @@ struct TriangleBvh {
         return first_packet;
     }
 
-    /// Builds `wide` from `nodes` (depth first, so a subtree's wide nodes are contiguous); a leaf refers to
-    /// first_packet of its binary leaf.
-    void collapse_wide(const std::vector<std::int32_t>& first_packet) {
+    /// Builds `wide` from `nodes` (depth first, so a subtree's wide nodes are contiguous); a binary node with
+    /// first_packet >= 0 is a wide leaf of size triangles.
+    void collapse_wide(const std::vector<std::int32_t>& first_packet, const std::vector<std::int32_t>& size) {
         wide.clear();
         if (nodes.empty()) return;
         wide.reserve(nodes.size() / 3 + 1);
@@ -360,18 +388,18 @@ struct TriangleBvh {
             std::int32_t list[4];
             int n = 0;
             const BvhNode& b = nodes[job.binary];
-            if (b.leaf()) {
+            if (first_packet[job.binary] >= 0) {
                 list[n++] = job.binary;
             } else {
                 list[n++] = b.index;
                 list[n++] = b.index + 1;
             }
-            while (n < 4) {  // open the internal entry of largest surface area
+            while (n < 4) {  // open the entry of largest surface area that is not a wide leaf
                 int pick = -1;
                 double area = -1;
                 for (int k = 0; k < n; ++k) {
                     const BvhNode& c = nodes[list[k]];
-                    if (c.leaf()) continue;
+                    if (first_packet[list[k]] >= 0) continue;
                     double d[3];
                     for (int a = 0; a < 3; ++a) d[a] = static_cast<double>(c.hi[a]) - c.lo[a];
                     const double h = d[0] * d[1] + d[1] * d[2] + d[2] * d[0];
@@ -401,9 +429,9 @@ struct TriangleBvh {
                     w.lo[a][k] = c.lo[a];
                     w.hi[a][k] = c.hi[a];
                 }
-                if (c.leaf()) {
+                if (first_packet[list[k]] >= 0) {
                     w.child[k] = first_packet[list[k]];
-                    w.count[k] = c.count;
+                    w.count[k] = size[list[k]];
                 } else {
                     w.child[k] = static_cast<std::int32_t>(wide.size());
                     w.count[k] = 0;
