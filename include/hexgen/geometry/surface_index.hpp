@@ -6,7 +6,9 @@
 // orientation are allowed). The constructor copies it, marks degenerate (zero-area) and duplicate triangles
 // as unused, repairs the orientation (orientation_repair.hpp) and builds
 //   - a BVH over the used triangles (detail/triangle_bvh.hpp) for exact closest points: a 4-wide float-box
-//     traversal (SSE where available), nearest child first, from the previous batch answer as first bound,
+//     traversal (SSE where available), nearest child first, from the previous batch answer as first bound;
+//     its leaves' triangles are tested four at a time in float (detail/triangle_packet.hpp) and only those the
+//     float test cannot rule out are evaluated exactly in double,
 //   - per-node dipole + second-order moments for the fast winding number (detail/fast_winding.hpp),
 //   - a nanoflann kd-tree over the vertices of used triangles (built on first use): nearest_vertex(), and,
 //     when SurfaceIndexOptions::seed_with_nearest_vertex is set, the starting bound of closest-point searches.

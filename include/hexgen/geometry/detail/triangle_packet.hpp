@@ -11,7 +11,8 @@
 //   n           unit normal
 // all computed in double, then rounded to float. distance2() returns the float squared distances of one point to
 // the four triangles, branch free: the plane distance when (u, v) is inside the triangle, else the nearest of the
-// three edges (segments). Unused lanes repeat lane 0.
+// three edges (segments). Unused lanes repeat lane 0. Without SSE it returns only the squared plane distance
+// (a lower bound; measured faster there than the full float distance).
 //
 // Accuracy (what the caller's margin must cover): rounding the data and the query to float moves the triangle
 // and the point by a few 1e-8 of the largest coordinate magnitude M (|corners|, |query|); the float arithmetic
@@ -106,7 +107,7 @@ struct alignas(16) TriPacket4 {
     }
 
     /// Float squared distances from (px, py, pz) to the four lanes into d2; returns the mask of the used lanes
-    /// (k < lanes) with d2 <= thr.
+    /// (k < lanes) with d2 <= thr. Without SSE, d2 is only the squared plane distance (a lower bound).
     int distance2(float px, float py, float pz, float thr, float* d2) const {
 #ifdef HEXGEN_PACKET_SSE
         const __m128 zero = _mm_setzero_ps(), one = _mm_set1_ps(1.0f);
@@ -140,28 +141,13 @@ struct alignas(16) TriPacket4 {
         _mm_storeu_ps(d2, d);
         return _mm_movemask_ps(_mm_cmple_ps(d, _mm_set1_ps(thr))) & ((1 << lanes) - 1);
 #else
+        // without SSE the full float distance costs more than it saves: the plane distance, a lower bound of
+        // the distance, is the test (the exact evaluation does the rest)
         int mask = 0;
         for (int k = 0; k < 4; ++k) {
-            const float ap[3] = {px - a[0][k], py - a[1][k], pz - a[2][k]};
-            auto segment = [&](const float* vv, const float* e, float ie) {
-                float t = (vv[0] * e[0] + vv[1] * e[1] + vv[2] * e[2]) * ie;
-                t = t < 0.0f ? 0.0f : (t > 1.0f ? 1.0f : t);
-                const float r[3] = {vv[0] - t * e[0], vv[1] - t * e[1], vv[2] - t * e[2]};
-                return r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
-            };
-            const float e1[3] = {ab[0][k], ab[1][k], ab[2][k]}, e2[3] = {ac[0][k], ac[1][k], ac[2][k]};
-            const float bp[3] = {ap[0] - e1[0], ap[1] - e1[1], ap[2] - e1[2]};
-            const float e3[3] = {e2[0] - e1[0], e2[1] - e1[1], e2[2] - e1[2]};
-            const float u = ap[0] * g1[0][k] + ap[1] * g1[1][k] + ap[2] * g1[2][k];
-            const float v = ap[0] * g2[0][k] + ap[1] * g2[1][k] + ap[2] * g2[2][k];
-            const float h = ap[0] * n[0][k] + ap[1] * n[1][k] + ap[2] * n[2][k];
-            float d;
-            if (u >= 0.0f && v >= 0.0f && u + v <= 1.0f)
-                d = h * h;
-            else
-                d = std::fmin(std::fmin(segment(ap, e1, iab[k]), segment(ap, e2, iac[k])), segment(bp, e3, ibc[k]));
-            d2[k] = d;
-            if (k < lanes && d <= thr) mask |= 1 << k;
+            const float h = (px - a[0][k]) * n[0][k] + (py - a[1][k]) * n[1][k] + (pz - a[2][k]) * n[2][k];
+            d2[k] = h * h;
+            if (k < lanes && d2[k] <= thr) mask |= 1 << k;
         }
         return mask;
 #endif
