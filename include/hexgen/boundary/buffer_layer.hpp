@@ -25,6 +25,12 @@
 //                  (positive against every core quad at a staircase corner): a point between the core
 //                  vertex and the surface, which unfolds but leaves the vertex off the surface (the
 //                  smoothing stage projects it back)
+// Reach (reach_rounds > 0, the surface is a SurfaceIndex): closest-point projection of the core never reaches
+// convex corners and the tips of parts thinner than the core can follow (tetrahedron corners, ear tips). Each
+// round indexes the projected quads, measures every input vertex against them, and for each one farther than
+// reach_factor x the local edge (farthest first, one move per quad per round) moves the target of the
+// nearest corner of its nearest projected quad onto it, or 1/2 or 1/4 of the way (then onto the surface),
+// when the buffer hexes at that vertex stay above min(reach_min_scaled_jacobian, their value) and unfolded.
 // Check of a buffer hex: scaled Jacobian > min_scaled_jacobian, no degenerate edge, and each corner of the
 // projected quad turns the same way as the core quad normal. Hexes still failing after the last level are
 // left as they are and counted in report.folded (the smoothing / untangling stage is the next line of defence).
@@ -47,6 +53,7 @@
 #include "../core/parallel.hpp"
 #include "../core/progress.hpp"
 #include "detail/hex_adjacency.hpp"
+#include "../geometry/surface_index.hpp"
 #include "../quality/scaled_jacobian.hpp"
 
 HEXGEN_NAMESPACE_BEGIN
@@ -60,6 +67,18 @@ struct BufferLayerOptions {
     int surface_rounds = 0;
     /// Blending fallback rounds, after the surface rounds (0: never leave the surface). Default 6.
     int blend_rounds = 6;
+    /// Reach rounds (see the header comment): input vertices farther than reach_factor x the local edge from
+    /// the projected boundary pull the nearest boundary vertex onto them (convex corners, tips of thin
+    /// parts the closest-point projection of the core never reaches). 0: off. Default 8 (rounds stop early
+    /// when no move is accepted).
+    int reach_rounds = 8;
+    /// A surface point is "not reached" when its distance to the projected boundary exceeds this x the mean
+    /// edge of the nearest projected quad. Default 1 (measured: 0.5 moves ~20x more vertices on armadillo and
+    /// the smoothing then ends lower, min SJ 0.093 -> 0.017).
+    double reach_factor = 1.0;
+    /// A reach move is accepted only when every buffer hex at the moved vertex keeps a scaled Jacobian above
+    /// min(this, its value before) and passes the folding check. Default 0.2.
+    double reach_min_scaled_jacobian = 0.2;
     /// Threads for the projections (<= 0: all hardware threads). Default 1.
     int threads = 1;
     /// Progress callback (stage name "buffer_layer").
@@ -72,6 +91,7 @@ struct BufferLayerReport {
     Index wrong_sheet = 0;    ///< vertices whose closest point faced away from the core normal (started at level 1)
     Index surface_smoothed = 0;  ///< vertices moved by the surface-smoothing fallback
     Index blended = 0;        ///< vertices whose target is off the surface (blending fallback)
+    Index reached = 0;        ///< reach moves accepted (vertices pulled onto unreached surface points)
     Index folded = 0;         ///< buffer hexes still failing the check after max_level
     Index buffer_hexes = 0;
     double min_buffer_scaled_jacobian = 1.0;  ///< over the buffer hexes of the unsplit layer
@@ -129,6 +149,118 @@ Point ray_target(const Surface& surface, const Point& p, const Vec3& n, const Po
     } else {
         return surface.closest_point(p + d * n).point;
     }
+}
+}  // namespace detail
+
+namespace detail {
+/// Scaled Jacobian of the buffer hex of boundary quad qi with targets `target`, or -2 when it folds (a
+/// degenerate hex, or a projected corner turning against the core quad normal `qn`).
+inline double buffer_hex_quality(const HexMesh& C, const BoundaryQuad& q, const std::vector<Index>& bid,
+                                 const std::vector<Point>& target, const Vec3& qn) {
+    std::array<Point, 8> P;
+    for (int k = 0; k < 4; ++k) {
+        P[k] = C.points[q.nodes[k]];
+        P[k + 4] = target[bid[q.nodes[k]]];
+    }
+    const HexJacobian J = hex_jacobian(P);
+    if (J.degenerate) return -2;
+    for (int k = 0; k < 4; ++k) {
+        const Vec3 e1 = P[4 + (k + 1) % 4] - P[4 + k], e2 = P[4 + (k + 3) % 4] - P[4 + k];
+        if (!(e1.cross(e2).dot(qn) > 0)) return -2;
+    }
+    return J.scaled_jacobian;
+}
+
+/// The reach rounds of add_buffer_layers (see the header comment of buffer_layer.hpp); returns the moves.
+template <class Surface>
+Index reach_surface(const HexMesh& C, const Surface& surface, const std::vector<Index>& bid, const std::vector<Index>& bverts,
+                    const std::vector<Vec3>& qnormal, std::vector<Point>& target, const BufferLayerOptions& opt) {
+    const SurfaceMesh& S = surface.surface();
+    const std::size_t nq = C.boundary.size(), nb = bverts.size();
+    if (nq == 0) return 0;
+    // input vertices of used triangles
+    std::vector<std::uint8_t> used(S.points.size(), 0);
+    for (Index t = 0; t < S.num_triangles(); ++t)
+        if (surface.uses_triangle(t))
+            for (Index v : S.triangles[t]) used[v] = 1;
+    std::vector<Point> samples;
+    for (std::size_t v = 0; v < S.points.size(); ++v)
+        if (used[v]) samples.push_back(S.points[v]);
+    if (samples.empty()) return 0;
+    // boundary vertex -> boundary quads (CSR)
+    std::vector<Index> qoff(nb + 1, 0), qadj(4 * nq);
+    for (const auto& q : C.boundary)
+        for (Index v : q.nodes) ++qoff[bid[v] + 1];
+    for (std::size_t i = 1; i <= nb; ++i) qoff[i] += qoff[i - 1];
+    {
+        std::vector<Index> fill(qoff.begin(), qoff.end() - 1);
+        for (std::size_t qi = 0; qi < nq; ++qi)
+            for (Index v : C.boundary[qi].nodes) qadj[fill[bid[v]]++] = static_cast<Index>(qi);
+    }
+    auto around = [&](std::size_t i) {
+        double w = 1;
+        for (Index j = qoff[i]; j < qoff[i + 1]; ++j) w = std::min(w, buffer_hex_quality(C, C.boundary[qadj[j]], bid, target, qnormal[qadj[j]]));
+        return w;
+    };
+    Index moves = 0;
+    std::vector<ClosestPoint> cp(samples.size());
+    std::vector<std::uint8_t> quad_done(nq, 0);
+    for (int round = 0; round < opt.reach_rounds; ++round) {
+        SurfaceMesh bs;
+        bs.points = target;
+        bs.triangles.reserve(2 * nq);
+        for (const auto& q : C.boundary) {
+            const Index a = bid[q.nodes[0]], b = bid[q.nodes[1]], c = bid[q.nodes[2]], d = bid[q.nodes[3]];
+            bs.triangles.push_back({a, b, c});
+            bs.triangles.push_back({a, c, d});
+        }
+        const SurfaceIndex bidx(bs, {.repair_orientation = false, .threads = opt.threads});
+        bidx.closest_points(samples, cp, opt.threads);
+        std::vector<std::pair<double, std::size_t>> far;  // (distance, sample)
+        for (std::size_t k = 0; k < samples.size(); ++k) {
+            if (cp[k].triangle < 0) continue;
+            const auto& q = C.boundary[static_cast<std::size_t>(cp[k].triangle) / 2].nodes;
+            double e = 0;
+            for (int j = 0; j < 4; ++j) e += (target[bid[q[j]]] - target[bid[q[(j + 1) % 4]]]).norm();
+            if (cp[k].distance > opt.reach_factor * 0.25 * e) far.emplace_back(cp[k].distance, k);
+        }
+        if (far.empty()) break;
+        std::sort(far.begin(), far.end(), [](const auto& a, const auto& b) { return a.first > b.first || (a.first == b.first && a.second < b.second); });
+        std::fill(quad_done.begin(), quad_done.end(), 0);
+        Index accepted = 0;
+        for (const auto& [dist, k] : far) {
+            const std::size_t qi = static_cast<std::size_t>(cp[k].triangle) / 2;
+            if (quad_done[qi]) continue;
+            quad_done[qi] = 1;
+            const Point& s = samples[k];
+            const auto& q = C.boundary[qi].nodes;
+            // corners of the quad, nearest to the sample first
+            std::array<std::pair<double, std::size_t>, 4> cand;
+            for (int j = 0; j < 4; ++j) cand[j] = {(target[bid[q[j]]] - s).norm(), bid[q[j]]};
+            std::sort(cand.begin(), cand.end());
+            bool moved = false;
+            for (const auto& [dd, i] : cand) {
+                const double need = std::min(around(i), opt.reach_min_scaled_jacobian);
+                const Point old = target[i];
+                for (double f : {1.0, 0.5, 0.25}) {
+                    target[i] = f == 1.0 ? s : surface.closest_point(Point(old + f * (s - old))).point;
+                    if ((target[i] - s).norm() < dd && around(i) > need) {
+                        moved = true;
+                        break;
+                    }
+                }
+                if (moved) {
+                    for (Index j = qoff[i]; j < qoff[i + 1]; ++j) quad_done[qadj[j]] = 1;
+                    break;
+                }
+                target[i] = old;
+            }
+            accepted += moved;
+        }
+        moves += accepted;
+        if (accepted == 0) break;
+    }
+    return moves;
 }
 }  // namespace detail
 
@@ -276,6 +408,9 @@ BufferLayerResult add_buffer_layers(const HexMesh& core, const Surface& surface,
                 target[i] = p + std::ldexp(1.0, -(L - 1 - S)) * (t1[i] - p).norm() * raw_normal[i];
             }
         }, 64);
+    }
+    if constexpr (requires { surface.surface(); surface.uses_triangle(Index{0}); }) {
+        if (opt.reach_rounds > 0) rep.reached = detail::reach_surface(C, surface, bid, bverts, qnormal, target, opt);
     }
     for (std::size_t i = 0; i < nb; ++i) {
         rep.normal_guided += level[i] >= 1;

@@ -309,6 +309,7 @@ inline std::string to_json(const MeshReport& r) {
         p.num("thin_cells_across", m.thin_cells_across);
         p.num("thin_halo", m.thin_halo);
         p.boolean("thin_local", m.thin_local);
+        p.integer("topology_retries", m.topology_retries);
         p.boolean("smoothing", m.smoothing);
         p.integer("threads", m.threads);
         p.integer("max_cells", static_cast<long long>(m.max_cells));
@@ -379,6 +380,7 @@ inline std::string to_json(const MeshReport& r) {
         p.integer("wrong_sheet", b.wrong_sheet);
         p.integer("surface_smoothed", b.surface_smoothed);
         p.integer("blended", b.blended);
+        p.integer("reached", b.reached);
         p.integer("folded", b.folded);
         p.integer("buffer_hexes", b.buffer_hexes);
         p.num("min_buffer_scaled_jacobian", b.min_buffer_scaled_jacobian);
