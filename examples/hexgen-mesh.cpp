@@ -46,8 +46,6 @@ const char* const usage_text =
     "  --thin-local           refine only near thin parts (fewer hexes; transitions reach the surface)\n"
     "  --thin-cells-across X  cells wanted across a thin part (default 4)\n"
     "  --thin-halo X          thin-part refinement reach beyond the thin part, in finest edges (default 4)\n"
-    "  --topology-retries N   mesh again up to N levels finer while the boundary topology differs from the\n"
-    "                         input's (default 2; 0: off; budget 400,000 hexes)\n"
     "  --no-smoothing         skip the quality improvement stage\n"
     "  --features none|auto|FILE  sharp features: none, detected, or a feature file (default none)\n"
     "  --feature-angle DEG    detection: dihedral angle away from flat that makes an edge sharp (default 30)\n"
@@ -217,9 +215,6 @@ int main(int argc, char** argv) {
             } else if (a == "--thin-halo") {
                 opt.thin_halo = parse_number<double>(a, value());
                 if (!(opt.thin_halo >= 0 && opt.thin_halo <= 100)) throw UsageError{"--thin-halo must be 0..100"};
-            } else if (a == "--topology-retries") {
-                opt.topology_retries = parse_number<int>(a, value());
-                if (!(opt.topology_retries >= 0 && opt.topology_retries <= 4)) throw UsageError{"--topology-retries must be 0..4"};
             } else if (a == "--no-smoothing") {
                 opt.smoothing = false;
             } else if (a == "--stage") {

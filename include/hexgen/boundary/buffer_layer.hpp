@@ -69,9 +69,11 @@ struct BufferLayerOptions {
     int blend_rounds = 6;
     /// Reach rounds (see the header comment): input vertices farther than reach_factor x the local edge from
     /// the projected boundary pull the nearest boundary vertex onto them (convex corners, tips of thin
-    /// parts the closest-point projection of the core never reaches). 0: off. Default 8 (rounds stop early
-    /// when no move is accepted).
-    int reach_rounds = 8;
+    /// parts the closest-point projection of the core never reaches). 0: off. Default 0 (off). Measured with
+    /// 8 rounds on the default pipeline (Hausdorff % of the diagonal, min SJ after smoothing): tetrahedron
+    /// 7.10 -> 5.41 (0.471 -> 0.408), armadillo 7.16 -> 6.27 (0.093 -> 0.089), spot 1.85 -> 1.22 (0.283 ->
+    /// 0.196), bunny, fandisk, fertility unchanged; the smoothing ends lower next to pulled vertices.
+    int reach_rounds = 0;
     /// A surface point is "not reached" when its distance to the projected boundary exceeds this x the mean
     /// edge of the nearest projected quad. Default 1 (measured: 0.5 moves ~20x more vertices on armadillo and
     /// the smoothing then ends lower, min SJ 0.093 -> 0.017).
@@ -153,7 +155,7 @@ Point ray_target(const Surface& surface, const Point& p, const Vec3& n, const Po
 }  // namespace detail
 
 namespace detail {
-/// Scaled Jacobian of the buffer hex of boundary quad qi with targets `target`, or -2 when it folds (a
+/// Scaled Jacobian of the buffer hex over boundary quad q with targets `target`, or -2 when it folds (a
 /// degenerate hex, or a projected corner turning against the core quad normal `qn`).
 inline double buffer_hex_quality(const HexMesh& C, const BoundaryQuad& q, const std::vector<Index>& bid,
                                  const std::vector<Point>& target, const Vec3& qn) {

@@ -57,9 +57,10 @@ MeshResult run_with_conform(const SurfaceMesh& surface, const MeshOptions& optio
 }
 }  // namespace detail
 
-namespace detail {
-/// try_mesh without the topology retries: the default pipeline and the thin-part fallback.
-inline MeshResult try_mesh_once(const SurfaceMesh& surface, const MeshOptions& options) {
+/// Runs the default pipeline; a meshing failure is reported in result.report (ok = false, message), not thrown.
+/// When the thin-part sizing refined the band (report.thin_extra_levels > 0) and the result has inverted hexes
+/// or failed, the surface is meshed again without it and the better result is returned (with a warning).
+inline MeshResult try_mesh(const SurfaceMesh& surface, const MeshOptions& options = {}) {
     if (options.buffer_layers != 1 && options.buffer_layers != 2) throw Error("mesh: buffer_layers must be 1 or 2");
     if (options.min_level < 0) throw Error("mesh: min_level must be >= 0");
     if (options.max_level > 20) throw Error("mesh: max_level must be <= 20");
@@ -92,45 +93,6 @@ inline MeshResult try_mesh_once(const SurfaceMesh& surface, const MeshOptions& o
             return r2;
         }
     }
-    return r;
-}
-}  // namespace detail
-
-/// Runs the default pipeline; a meshing failure is reported in result.report (ok = false, message), not thrown.
-/// When the thin-part sizing refined the band (report.thin_extra_levels > 0) and the result has inverted hexes
-/// or failed, the surface is meshed again without it and the better result is returned (with a warning).
-/// When the boundary topology of a valid final mesh differs from the closed, manifold input's, the surface
-/// is meshed again one level finer (MeshOptions::topology_retries, topology_max_hexes) and the first valid
-/// result with the input's topology is returned (with a note in the warnings).
-inline MeshResult try_mesh(const SurfaceMesh& surface, const MeshOptions& options = {}) {
-    MeshResult r = detail::try_mesh_once(surface, options);
-    const auto retry_wanted = [&](const MeshResult& x) {
-        return x.report.ok && options.stop_after == MeshStage::final && !x.report.topology_matches &&
-               x.report.input_topology.closed && x.report.input_topology.manifold && x.report.finest_level < 20;
-    };
-    int level = r.report.finest_level;
-    std::size_t hexes = r.report.hexes;
-    double seconds = r.report.seconds;
-    for (int k = 0; k < options.topology_retries && retry_wanted(r) && hexes * 4 <= options.topology_max_hexes && level < 20; ++k) {
-        MeshOptions o2 = options;
-        o2.max_level = ++level;
-        o2.topology_retries = 0;
-        MeshResult r2 = detail::try_mesh_once(surface, o2);
-        seconds += r2.report.seconds;
-        hexes = r2.report.hexes;
-        level = std::max(level, r2.report.finest_level);
-        const bool good = r2.report.ok && r2.report.topology_matches && (!r2.report.validated || r2.report.valid) &&
-                          r2.report.quality.below_0 == 0;
-        if (good) {
-            r2.report.warnings.push_back("the boundary topology differed from the input's at finest level " +
-                                         std::to_string(r.report.finest_level) + ": meshed at level " +
-                                         std::to_string(r2.report.finest_level));
-            r2.report.seconds = seconds;
-            return r2;
-        }
-        if (!r2.report.ok) break;
-    }
-    r.report.seconds = seconds;
     return r;
 }
 

@@ -62,14 +62,6 @@ struct MeshOptions {
     bool thin_local = false;
     /// thin_local: the refinement reaches this many finest edges beyond the thin triangles. Default 4.
     double thin_halo = 4.0;
-    /// Topology retries (pipeline/mesh.hpp, try_mesh): when the final mesh's boundary has other components or
-    /// Euler characteristics than the closed input (a handle or thin part lost in the buffer-zone clearance:
-    /// the cells are too coarse for it), the surface is meshed again with the finest level one deeper, up to
-    /// this many times, while the previous result has at most topology_max_hexes / 4 hexes; the first valid
-    /// result whose topology matches is returned, else the original one. Default 2; 0: off.
-    int topology_retries = 2;
-    /// Hex budget of the topology retries (a retry is skipped when it would likely exceed it). Default 400,000.
-    std::size_t topology_max_hexes = 400'000;
     int buffer_layers = 1;    ///< 1 or 2 hex layers between the core and the surface. Default 1.
     bool smoothing = true;    ///< run the quality stage (untangle, geometric flow, optimisation). Default on.
     bool fidelity = true;     ///< measure Hausdorff distance and volume difference for the report. Default on.

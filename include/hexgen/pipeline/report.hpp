@@ -309,7 +309,6 @@ inline std::string to_json(const MeshReport& r) {
         p.num("thin_cells_across", m.thin_cells_across);
         p.num("thin_halo", m.thin_halo);
         p.boolean("thin_local", m.thin_local);
-        p.integer("topology_retries", m.topology_retries);
         p.boolean("smoothing", m.smoothing);
         p.integer("threads", m.threads);
         p.integer("max_cells", static_cast<long long>(m.max_cells));
