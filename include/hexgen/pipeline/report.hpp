@@ -379,6 +379,7 @@ inline std::string to_json(const MeshReport& r) {
         p.integer("wrong_sheet", b.wrong_sheet);
         p.integer("surface_smoothed", b.surface_smoothed);
         p.integer("blended", b.blended);
+        p.integer("reached", b.reached);
         p.integer("folded", b.folded);
         p.integer("buffer_hexes", b.buffer_hexes);
         p.num("min_buffer_scaled_jacobian", b.min_buffer_scaled_jacobian);
