@@ -1,6 +1,7 @@
 // hexgen/quality/improve.hpp
 // The quality-improvement stage: pillow (when needed) -> untangle -> surface fit (optional) -> geometric flow
-// -> optimisation of the worst hexes -> max-min sweep (optional) -> polishing flow -> re-project / untangle
+// -> optimisation of the worst hexes -> max-min sweep (optional) -> joint patch optimisation (optional)
+// -> polishing flow -> re-project / untangle
 // again if needed, with a report per step.
 //
 //   template <class Surface>
@@ -31,6 +32,7 @@
 #include "boundary_pillow.hpp"
 #include "geometric_flow.hpp"
 #include "optimize.hpp"
+#include "patch_optimize.hpp"
 #include "surface_fit.hpp"
 #include "untangle.hpp"
 
@@ -62,6 +64,10 @@ struct ImproveOptions {
         o.max_passes = 40;
         return o;
     }();
+    bool run_patch = false;                        ///< after the max-min sweep, joint optimisation of the worst
+                                                   ///< hexes' corners (patch_optimize.hpp); the pipeline turns it on
+    PatchOptimizeOptions patch{};                  ///< its budgets
+    bool patch_moves_sharp = false;                ///< the patch step may move sharp-turn vertices (caller's locks hold)
     bool run_flow = true;                          ///< run the geometric flow
     bool run_optimize = true;                      ///< run the optimisation of the worst hexes
     double quality_target = 0.5;                   ///< status is target_not_reached when min SJ ends below it
@@ -102,7 +108,7 @@ struct ImproveStep {
 struct ImproveReport {
     ImproveStatus status = ImproveStatus::ok;
     QualityStats before{};        ///< on entry
-    ImproveStep fit{}, pillow{}, untangle{}, flow{}, optimize{}, max_min{}, polish{}, final_repair{};
+    ImproveStep fit{}, pillow{}, untangle{}, flow{}, optimize{}, max_min{}, patch{}, polish{}, final_repair{};
     SurfaceFitReport fit_report{};
     QualityStats after{};         ///< on exit
     PillowReport pillow_report{};
@@ -113,6 +119,7 @@ struct ImproveReport {
     double deviation_after = 0.0;    ///< ... on exit
     OptimizeReport optimize_report{};
     OptimizeReport max_min_report{};
+    PatchOptimizeReport patch_report{};
     UntangleReport repair_report{};  ///< second untangle after optimisation (only if needed)
     Index hexes_pillowed = 0;        ///< hexes added by pillowing
     Index hexes_untangled = 0;       ///< inverted hexes fixed (all untangle runs)
@@ -247,21 +254,34 @@ ImproveReport improve_quality(HexMesh& mesh, const Surface& surface, const Impro
         r.max_min_report = run_step(r.max_min, opt.max_min, 0.8, optimize);
     else
         r.max_min.quality = r.optimize.quality;
-    // 4b. polish: a few flow sweeps that only raise the mean (never the minimum down)
+    // 4b. joint optimisation of the worst hexes' corners (where one vertex at a time is stuck)
+    if (opt.run_patch)
+        r.patch_report = run_step(r.patch, opt.patch, 0.8, [&](PatchOptimizeOptions o) {
+            if (opt.patch_moves_sharp) {  // only the caller's locks hold (sharp-turn vertices may slide)
+                o.locked.assign(mesh.points.size(), 0);
+                for (std::size_t i = 0; i < std::min(o.locked.size(), opt.locked.size()); ++i) o.locked[i] = opt.locked[i] ? 1 : 0;
+            }
+            return optimize_patches(mesh, surface, o);
+        });
+    else
+        r.patch.quality = r.max_min.quality;
+    // 4c. polish: a few flow sweeps that only raise the mean (never the minimum down)
     if (opt.run_flow && opt.polish_iterations > 0) {
         GeometricFlowOptions fo = opt.flow;
         fo.iterations = opt.polish_iterations;
         fo.require_mean_gain = true;
         r.polish_report = run_step(r.polish, fo, 1.0, flow);
     } else {
-        r.polish.quality = r.max_min.quality;
+        r.polish.quality = r.patch.quality;
     }
     opt.progress.report("improve", 0.9);
 
     // 5. repair: vertices left off the surface go back where possible, then untangle what is still inverted
     {
         const auto t0 = clock::now();
-        r.off_surface_vertices = reproject_boundary(mesh, surface, opt.threads, locked);
+        // floor: the re-projection may not take a hex below the minimum reached so far (nor below 0.2)
+        const double floor = std::max(0.2, r.polish.quality.min);
+        r.off_surface_vertices = reproject_boundary(mesh, surface, opt.threads, locked, floor);
         const QualityStats s = detail::stats_of(mesh, opt.threads);
         if (s.inverted > 0) {
             UntangleOptions uo = opt.untangle;

@@ -14,7 +14,11 @@ struct SmoothStage {
     /// settings: surface fit after the untangling (every boundary vertex onto the surface, then untangled: measured on
     /// sphere.off, Hausdorff 1.21% -> 0.18% of the diagonal and the worst buffer hexes no longer held flat),
     /// 4 flow sweeps, optimisation of hexes below 0.3 in at most 4 passes (mean-aware), then a max-min sweep
-    /// on the worst band (hexes below 0.6, at most 40 passes, stops on stall). No wall-clock budget: the
+    /// on the worst band (hexes below 0.6, at most 40 passes, stops on stall), then the joint optimisation of
+    /// the worst hexes' corners (quality/patch_optimize.hpp: hexes below 0.6, 6 passes of at most 400 hexes;
+    /// boundary corners, sharp-turn ones included, may leave the surface by 0.15 edge lengths, never farther
+    /// than the stage's deviation bound; measured: bunny 0.153 -> 0.20, fandisk 0.088 -> 0.110, fertility
+    /// 0.136 -> 0.155, where the one-vertex optimiser had stopped). No wall-clock budget: the
     /// iteration budgets bound the work, and a time limit would make the mesh depend on the machine's load
     /// (measured: validity of ~80k-hex meshes changed with the load under the old 30 s limit).
     ImproveOptions improve = [] {
@@ -24,6 +28,9 @@ struct SmoothStage {
         o.optimize.threshold = 0.3;
         o.optimize.max_passes = 4;
         o.run_max_min = true;
+        o.run_patch = true;
+        o.patch.max_offset = 0.15;
+        o.patch_moves_sharp = true;
         o.max_seconds = 0;
         o.fit.max_seconds = 0;
         return o;
@@ -50,6 +57,7 @@ struct SmoothStage {
         add("flow", r.flow.ran, r.flow.quality, r.flow.seconds);
         add("optimize", r.optimize.ran, r.optimize.quality, r.optimize.seconds);
         add("max_min", r.max_min.ran, r.max_min.quality, r.max_min.seconds);
+        add("patch", r.patch.ran, r.patch.quality, r.patch.seconds);
         add("polish", r.polish.ran, r.polish.quality, r.polish.seconds);
         add("repair", r.final_repair.ran, r.final_repair.quality, r.final_repair.seconds);
         out.vertices_fitted = static_cast<std::size_t>(r.fit_report.off_before - r.fit_report.off_after);

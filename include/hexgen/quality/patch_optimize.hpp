@@ -1,0 +1,274 @@
+// hexgen/quality/patch_optimize.hpp
+// Joint optimisation of the worst hexes: all movable corners of a bad hex move together, by ascent of the
+// soft minimum of the scaled-Jacobian samples of every hex around them (the "patch").
+//
+//   template <class Surface>
+//   PatchOptimizeReport optimize_patches(HexMesh& mesh, const Surface& surface, const PatchOptimizeOptions& = {});
+//
+// Why: the per-vertex optimiser (optimize.hpp) stops where raising the worst hex needs two or more of its
+// corners to move at once (each one alone would lower a neighbour). Here the up-to-24 coordinates of the
+// hex's corners are one ascent variable: numerical gradient of the soft minimum (log-sum-exp, `temperature`,
+// samples above `clip` count as clip) over the patch, boundary corners in their tangent planes and
+// re-projected onto the surface, backtracking line search; a step is taken only when the true minimum of
+// the patch rises and no patch hex inverts (so the mesh minimum never falls) and the boundary stays within
+// max_deviation of the surface.
+// Worklist: each pass takes the hexes below min(threshold, floor + band), worst first (ties by index), at
+// most max_hexes_per_pass of them, and optimises each one's patch in turn (serial: deterministic and
+// independent of the thread count). A hex whose patch minimum did not rise by min_gain is "stuck" and left
+// out (of the worklist and of the floor, the minimum over the hexes not stuck) until one of its corners moves
+// in another patch, so the passes work up the quality band past hexes that cannot improve. Stops when no
+// hex is left below the band, or after max_passes.
+// Input: a hex mesh (mesh.boundary computed when empty) and a surface projector (`closest_point(p).point`).
+// Output: mesh.points changed in place.
+#pragma once
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <type_traits>
+#include <vector>
+
+#include "detail/smooth_common.hpp"
+
+HEXGEN_NAMESPACE_BEGIN
+
+struct PatchOptimizeOptions {
+    double threshold = 0.6;           ///< only hexes below this are optimised
+    double band = 0.05;               ///< a pass takes the hexes below min(threshold, mesh minimum + band)
+    int max_passes = 6;               ///< passes over the worklist (iteration budget)
+    int max_hexes_per_pass = 400;     ///< worst hexes optimised per pass (work bound)
+    int steps = 8;                    ///< ascent steps per patch
+    int line_search = 6;              ///< step halvings per ascent step
+    double initial_step = 0.1;        ///< first trial step (largest corner move), times the hex's mean edge length
+    double temperature = 60.0;        ///< soft-min sharpness
+    double clip = 0.8;                ///< samples above this count as this in the soft minimum
+    double min_gain = 1e-3;           ///< a patch whose minimum rises by less is stuck (see the header comment)
+    double max_projection_jump = 0.5; ///< boundary corner: reject when re-projection moves it more (x edge length)
+    bool move_boundary = true;        ///< false: boundary vertices stay where they are
+    double max_offset = 0.0;          ///< > 0: boundary corners move in 3D and may leave the surface by at most
+                                      ///< this x edge length (and never farther than max_deviation); 0: on it
+    double max_deviation = std::numeric_limits<double>::infinity();  ///< boundary moves may not take the local
+                                      ///< surface deviation (quad centres / edge midpoints to surface) above this
+    int threads = 0;                  ///< for the quality evaluation only; results do not depend on it
+    double max_seconds = 0.0;         ///< safety-net time budget (<= 0: none)
+    std::vector<std::uint8_t> locked; ///< per vertex, 1 = never move
+};
+
+struct PatchOptimizeReport {
+    Index patches = 0;             ///< patches optimised (hex visits)
+    Index improved = 0;            ///< patches whose minimum rose
+    Index vertices_moved = 0;      ///< distinct vertices moved
+    int passes = 0;                ///< passes run
+    bool time_budget_hit = false;  ///< stopped by max_seconds
+};
+
+namespace detail {
+
+/// The patch of a hex: its movable corners and every hex incident to one of them.
+struct HexPatch {
+    std::vector<Index> verts;  ///< movable corners
+    std::vector<Index> hexes;  ///< hexes touching a movable corner (sorted, unique)
+};
+
+/// Soft minimum, true minimum and inverted count of the samples of the listed hexes at the mesh's points.
+struct PatchEval {
+    double soft = -std::numeric_limits<double>::infinity();
+    double min = -1.0;
+    int inverted = 0;
+};
+inline PatchEval eval_patch(const HexMesh& m, const std::vector<Index>& hexes, double T, double clip) {
+    double mn = std::numeric_limits<double>::infinity(), s = 0.0, truemin = std::numeric_limits<double>::infinity();
+    int inv = 0;
+    for (Index h : hexes) {
+        const double q = hex_min_quality(m.corners(h), [&](double x) {
+            x = std::min(x, clip);
+            if (x < mn) {
+                s = (s == 0.0 ? 0.0 : s * std::exp(-T * (mn - x))) + 1.0;
+                mn = x;
+            } else {
+                s += std::exp(-T * (x - mn));
+            }
+        });
+        truemin = std::min(truemin, q);
+        inv += q <= 0.0;
+    }
+    PatchEval e;
+    if (s == 0.0) return e;
+    e.soft = mn - std::log(s) / T;
+    e.min = truemin;
+    e.inverted = inv;
+    return e;
+}
+
+}  // namespace detail
+
+template <class Surface>
+PatchOptimizeReport optimize_patches(HexMesh& mesh, const Surface& surface, const PatchOptimizeOptions& opt = {}) {
+    PatchOptimizeReport r;
+    detail::ensure_boundary(mesh);
+    if (mesh.hexes.empty()) return r;
+    const detail::SmoothTopology t = detail::build_topology(mesh);
+    detail::LocalContext ctx{mesh, t};
+    const detail::Deadline deadline = detail::Deadline::in_seconds(opt.max_seconds);
+    constexpr bool has_surface = !std::is_same_v<Surface, detail::NoSurface>;
+    const std::vector<detail::VertexMode> mode =
+        detail::vertex_modes(mesh, t, opt.locked, has_surface && opt.move_boundary);
+    const bool check_dev = opt.max_deviation < std::numeric_limits<double>::infinity();
+
+    std::vector<double> q;
+    detail::all_hex_quality(mesh, q, opt.threads);
+    std::vector<std::uint8_t> ever(mesh.points.size(), 0), hmark(mesh.hexes.size(), 0);
+    // stuck: a patch that did not rise; skipped until a vertex of the hex moves (in another patch)
+    std::vector<std::uint8_t> stuck(mesh.hexes.size(), 0);
+
+    // one patch: returns true when its minimum rose
+    auto optimise = [&](Index h0) {
+        detail::HexPatch p;
+        for (Index v : mesh.hexes[h0])
+            if (mode[v] != detail::VertexMode::fixed && std::find(p.verts.begin(), p.verts.end(), v) == p.verts.end())
+                p.verts.push_back(v);
+        if (p.verts.empty()) return false;
+        for (Index v : p.verts)
+            for (Index k = t.v2h_offset[v]; k < t.v2h_offset[v + 1]; ++k)
+                if (!hmark[t.v2h[k]]) {
+                    hmark[t.v2h[k]] = 1;
+                    p.hexes.push_back(t.v2h[k]);
+                }
+        for (Index h : p.hexes) hmark[h] = 0;
+        std::sort(p.hexes.begin(), p.hexes.end());
+        const std::size_t n = p.verts.size();
+        double L = 0.0;
+        for (const auto& e : hex_topology::edges) L += (mesh.points[mesh.hexes[h0][e[0]]] - mesh.points[mesh.hexes[h0][e[1]]]).norm();
+        L /= 12.0;
+        if (!(L > 0)) return false;
+        // per boundary corner: its deviation bound (never below what it has now) and tangent normal
+        std::vector<double> dev_bound(n, opt.max_deviation);
+        std::vector<Vec3> normal(n, Vec3::Zero());
+        std::vector<std::uint8_t> frozen(n, 0);
+        for (std::size_t i = 0; i < n; ++i) {
+            const Index v = p.verts[i];
+            if (mode[v] != detail::VertexMode::on_surface) continue;
+            if (check_dev) dev_bound[i] = std::max(opt.max_deviation, ctx.surface_deviation(surface, v, mesh.points[v]));
+            normal[i] = ctx.boundary_normal(v);
+            if (normal[i].squaredNorm() == 0) normal[i] = detail::surface_normal(surface, mesh.points[v]);
+            if (normal[i].squaredNorm() == 0) frozen[i] = 1;
+        }
+        std::vector<Point> x(n), saved(n);
+        for (std::size_t i = 0; i < n; ++i) x[i] = mesh.points[p.verts[i]];
+        const std::vector<Point> start = x;
+        detail::PatchEval cur = detail::eval_patch(mesh, p.hexes, opt.temperature, opt.clip);
+        const double start_min = cur.min;
+        if (cur.min >= opt.clip) return false;
+        const double hstep = 1e-4 * L;
+        double step = opt.initial_step * L;
+        std::vector<Vec3> g(n);
+        for (int it = 0; it < opt.steps; ++it) {
+            // forward-difference gradient of the soft minimum, per corner coordinate
+            double gmax = 0.0;
+            for (std::size_t i = 0; i < n; ++i) {
+                g[i] = Vec3::Zero();
+                if (frozen[i]) continue;
+                Point& pv = mesh.points[p.verts[i]];
+                for (int d = 0; d < 3; ++d) {
+                    const double keep = pv[d];
+                    pv[d] = keep + hstep;
+                    g[i][d] = (detail::eval_patch(mesh, p.hexes, opt.temperature, opt.clip).soft - cur.soft) / hstep;
+                    pv[d] = keep;
+                }
+                if (mode[p.verts[i]] == detail::VertexMode::on_surface && !(opt.max_offset > 0)) g[i] -= g[i].dot(normal[i]) * normal[i];
+                gmax = std::max(gmax, g[i].norm());
+            }
+            if (!(gmax > 1e-12)) break;
+            bool accepted = false;
+            double a = step;
+            for (int ls = 0; ls < opt.line_search && !accepted; ++ls, a *= 0.5) {
+                // a corner whose trial position is not admissible stays where it is (the others still move)
+                bool any = false;
+                for (std::size_t i = 0; i < n; ++i) {
+                    if (frozen[i] || g[i].squaredNorm() == 0) continue;
+                    Point y = x[i] + (a / gmax) * g[i];
+                    bool admissible = true;
+                    if (mode[p.verts[i]] == detail::VertexMode::on_surface) {
+                        const Point yp = detail::surface_point(surface, y);
+                        if (opt.max_offset > 0) {  // off the surface, bounded
+                            const double d = (yp - y).norm();
+                            if (d > opt.max_offset * L || (check_dev && d > dev_bound[i])) admissible = false;
+                        } else {
+                            if ((yp - y).norm() > opt.max_projection_jump * L) admissible = false;
+                            y = yp;
+                        }
+                    }
+                    if (admissible) {
+                        mesh.points[p.verts[i]] = y;
+                        any = true;
+                    }
+                }
+                if (any) {
+                    const detail::PatchEval e = detail::eval_patch(mesh, p.hexes, opt.temperature, opt.clip);
+                    bool ok = e.inverted <= cur.inverted && e.min > cur.min + 1e-9;
+                    for (std::size_t i = 0; i < n && ok && check_dev; ++i)
+                        if (mode[p.verts[i]] == detail::VertexMode::on_surface &&
+                            ctx.surface_deviation(surface, p.verts[i], mesh.points[p.verts[i]]) > dev_bound[i])
+                            ok = false;
+                    if (ok) {
+                        for (std::size_t i = 0; i < n; ++i) x[i] = mesh.points[p.verts[i]];
+                        cur = e;
+                        accepted = true;
+                        step = std::min(2.0 * a, opt.initial_step * L);
+                    }
+                }
+                if (!accepted)
+                    for (std::size_t i = 0; i < n; ++i) mesh.points[p.verts[i]] = x[i];
+            }
+            if (!accepted || cur.min >= opt.clip) break;
+            for (std::size_t i = 0; i < n; ++i)
+                if (mode[p.verts[i]] == detail::VertexMode::on_surface && !frozen[i]) {
+                    const Vec3 nn = ctx.boundary_normal(p.verts[i]);
+                    if (nn.squaredNorm() > 0) normal[i] = nn;
+                }
+        }
+        for (std::size_t i = 0; i < n; ++i) mesh.points[p.verts[i]] = x[i];
+        bool moved = false;
+        for (std::size_t i = 0; i < n; ++i) {
+            const bool mv = x[i] != start[i];
+            ever[p.verts[i]] |= mv;
+            moved |= mv;
+        }
+        for (Index h : p.hexes) {
+            q[h] = detail::hex_min_quality(mesh.corners(h));
+            if (moved) stuck[h] = 0;
+        }
+        return cur.min > start_min + opt.min_gain;
+    };
+
+    for (int pass = 0; pass < opt.max_passes; ++pass) {
+        if (deadline.passed()) {
+            r.time_budget_hit = true;
+            break;
+        }
+        double floor = std::numeric_limits<double>::infinity();
+        for (Index h = 0; h < mesh.num_hexes(); ++h)
+            if (!stuck[h]) floor = std::min(floor, q[h]);
+        const double below = std::min(opt.threshold, floor + opt.band);
+        std::vector<Index> work;
+        for (Index h = 0; h < mesh.num_hexes(); ++h)
+            if (q[h] < below && !stuck[h]) work.push_back(h);
+        if (work.empty()) break;
+        std::sort(work.begin(), work.end(), [&](Index a, Index b) { return q[a] < q[b] || (q[a] == q[b] && a < b); });
+        if (static_cast<int>(work.size()) > opt.max_hexes_per_pass) work.resize(static_cast<std::size_t>(std::max(0, opt.max_hexes_per_pass)));
+        Index improved = 0;
+        for (Index h : work) {
+            if (q[h] >= below || stuck[h]) continue;  // raised (or tried) by an earlier patch of this pass
+            ++r.patches;
+            const bool rose = optimise(h);
+            if (!rose) stuck[h] = 1;
+            improved += rose;
+        }
+        r.improved += improved;
+        ++r.passes;  // hexes that did not rise are stuck now: the next pass's floor and band move up past them
+    }
+    for (std::uint8_t b : ever) r.vertices_moved += b;
+    return r;
+}
+
+HEXGEN_NAMESPACE_END

@@ -1,0 +1,123 @@
+// Joint optimisation of the worst hexes' corners (quality/patch_optimize.hpp) and its step in improve_quality.
+#include <hexgen/quality/improve.hpp>
+#include <hexgen/quality/optimize.hpp>
+#include <hexgen/quality/patch_optimize.hpp>
+
+#include <doctest/doctest.h>
+
+#include <random>
+
+#include "test_smooth_support.hpp"
+#include "test_support.hpp"
+
+using namespace hexgen;
+using namespace hexgen_test;
+
+namespace {
+HexMesh sphere_mesh(double h) {
+    return build_buffer_mesh(SphereSurface{}, h, Point(-1.1, -1.1, -1.1), Point(1.1, 1.1, 1.1), 1);
+}
+QualityStats stats(const HexMesh& m) { return detail::stats_of(m, 1); }
+
+// a 5x5x5 grid whose interior vertices are shaken (no hex inverted)
+HexMesh shaken_grid(unsigned seed) {
+    HexMesh m = grid_mesh(5, 5, 5);
+    detail::ensure_boundary(m);
+    const detail::SmoothTopology t = detail::build_topology(m);
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> u(-0.3, 0.3);
+    for (Index v = 0; v < m.num_points(); ++v)
+        if (!t.on_boundary[v]) m.points[v] += Vec3(u(rng), u(rng), u(rng));
+    return m;
+}
+}  // namespace
+
+TEST_CASE("optimize_patches: a perfect grid does not move") {
+    HexMesh m = grid_mesh(3, 3, 3);
+    const std::vector<Point> before = m.points;
+    detail::NoSurface none;
+    const PatchOptimizeReport r = optimize_patches(m, none);
+    CHECK(r.patches == 0);
+    CHECK(m.points == before);
+}
+
+TEST_CASE("optimize_patches raises the minimum of a shaken grid and never inverts a hex") {
+    HexMesh m = shaken_grid(3);
+    const QualityStats s0 = stats(m);
+    REQUIRE(s0.inverted == 0);
+    REQUIRE(s0.min < 0.6);
+    detail::NoSurface none;
+    PatchOptimizeOptions o;
+    o.threads = 1;
+    const PatchOptimizeReport r = optimize_patches(m, none, o);
+    const QualityStats s1 = stats(m);
+    CHECK(r.patches > 0);
+    CHECK(r.improved > 0);
+    CHECK(r.vertices_moved > 0);
+    CHECK(s1.min > s0.min + 0.05);
+    CHECK(s1.inverted == 0);
+    // the boundary (no surface given) stays fixed
+    const HexMesh g = grid_mesh(5, 5, 5);
+    detail::ensure_boundary(m);
+    const detail::SmoothTopology t = detail::build_topology(m);
+    for (Index v = 0; v < m.num_points(); ++v)
+        if (t.on_boundary[v]) CHECK(m.points[v] == g.points[v]);
+}
+
+TEST_CASE("optimize_patches: locked vertices stay, results do not depend on the thread count") {
+    HexMesh a = shaken_grid(7), b = a;
+    std::vector<std::uint8_t> locked(a.points.size(), 0);
+    for (std::size_t i = 0; i < locked.size(); i += 3) locked[i] = 1;
+    const std::vector<Point> before = a.points;
+    detail::NoSurface none;
+    PatchOptimizeOptions o;
+    o.locked = locked;
+    o.threads = 1;
+    optimize_patches(a, none, o);
+    o.threads = 2;
+    optimize_patches(b, none, o);
+    CHECK(a.points == b.points);
+    for (std::size_t i = 0; i < locked.size(); ++i)
+        if (locked[i]) CHECK(a.points[i] == before[i]);
+}
+
+TEST_CASE("optimize_patches after optimize_worst on a sphere: minimum kept or raised, boundary near the surface") {
+    const SphereSurface sphere;
+    HexMesh m = sphere_mesh(0.12);
+    OptimizeOptions oo;
+    oo.threads = 2;
+    optimize_worst(m, sphere, oo);
+    const QualityStats s0 = stats(m);
+    for (double offset : {0.0, 0.15}) {
+        HexMesh w = m;
+        PatchOptimizeOptions o;
+        o.threads = 2;
+        o.max_offset = offset;
+        optimize_patches(w, sphere, o);
+        const QualityStats s1 = stats(w);
+        CHECK(s1.min >= s0.min);
+        CHECK(s1.inverted == 0);
+        double worst = 0.0;
+        for (const auto& q : w.boundary)
+            for (Index v : q.nodes) worst = std::max(worst, std::abs(sphere.signed_distance(w.points[v])));
+        CHECK(worst <= (offset > 0 ? 0.15 * 0.12 * 1.5 : 1e-9));  // edge lengths near the surface are ~h
+    }
+}
+
+TEST_CASE("improve_quality: the patch step runs after the max-min sweep and keeps its minimum") {
+    const SphereSurface sphere;
+    HexMesh m = sphere_mesh(0.12);
+    ImproveOptions o;
+    o.threads = 2;
+    o.run_max_min = true;
+    o.run_patch = true;
+    o.patch.max_offset = 0.15;
+    o.patch_moves_sharp = true;
+    o.max_seconds = 0;
+    const ImproveReport r = improve_quality(m, sphere, o);
+    CHECK(r.patch.ran);
+    CHECK(r.patch.quality.min >= r.max_min.quality.min);
+    CHECK(r.after.min >= r.patch.quality.min - 1e-12);  // polish and repair do not undo it
+    CHECK(r.inverted_remaining == 0);
+    CHECK(r.status != ImproveStatus::inverted_remaining);
+}
