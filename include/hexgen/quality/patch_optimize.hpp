@@ -9,7 +9,8 @@
 // corners to move at once (each one alone would lower a neighbour). Here the up-to-24 coordinates of the
 // hex's corners are one ascent variable: numerical gradient of the soft minimum (log-sum-exp, `temperature`,
 // samples above `clip` count as clip) over the patch, boundary corners in their tangent planes and
-// re-projected onto the surface, backtracking line search; a step is taken only when the true minimum of
+// re-projected onto the surface (or, with max_offset > 0 in patches below offset_below, in 3D within a bounded
+// distance of it), backtracking line search; a step is taken only when the true minimum of
 // the patch rises and no patch hex inverts (so the mesh minimum never falls) and the boundary stays within
 // max_deviation of the surface.
 // Worklist: each pass takes the hexes below min(threshold, floor + band), worst first (ties by index), at
@@ -47,6 +48,9 @@ struct PatchOptimizeOptions {
     bool move_boundary = true;        ///< false: boundary vertices stay where they are
     double max_offset = 0.0;          ///< > 0: boundary corners move in 3D and may leave the surface by at most
                                       ///< this x edge length (and never farther than max_deviation); 0: on it
+    double offset_below = 0.3;        ///< ... only in patches whose minimum is below this (the pipeline's snap
+                                      ///< stage may pull vertices back onto the surface down to 0.3, so moves
+                                      ///< off it above that would be partly undone)
     double max_deviation = std::numeric_limits<double>::infinity();  ///< boundary moves may not take the local
                                       ///< surface deviation (quad centres / edge midpoints to surface) above this
     int threads = 0;                  ///< for the quality evaluation only; results do not depend on it
@@ -159,6 +163,7 @@ PatchOptimizeReport optimize_patches(HexMesh& mesh, const Surface& surface, cons
         detail::PatchEval cur = detail::eval_patch(mesh, p.hexes, opt.temperature, opt.clip);
         const double start_min = cur.min;
         if (cur.min >= opt.clip) return false;
+        const bool off_surface = opt.max_offset > 0 && cur.min < opt.offset_below;
         const double hstep = 1e-4 * L;
         double step = opt.initial_step * L;
         std::vector<Vec3> g(n);
@@ -175,7 +180,7 @@ PatchOptimizeReport optimize_patches(HexMesh& mesh, const Surface& surface, cons
                     g[i][d] = (detail::eval_patch(mesh, p.hexes, opt.temperature, opt.clip).soft - cur.soft) / hstep;
                     pv[d] = keep;
                 }
-                if (mode[p.verts[i]] == detail::VertexMode::on_surface && !(opt.max_offset > 0)) g[i] -= g[i].dot(normal[i]) * normal[i];
+                if (mode[p.verts[i]] == detail::VertexMode::on_surface && !off_surface) g[i] -= g[i].dot(normal[i]) * normal[i];
                 gmax = std::max(gmax, g[i].norm());
             }
             if (!(gmax > 1e-12)) break;
@@ -190,7 +195,7 @@ PatchOptimizeReport optimize_patches(HexMesh& mesh, const Surface& surface, cons
                     bool admissible = true;
                     if (mode[p.verts[i]] == detail::VertexMode::on_surface) {
                         const Point yp = detail::surface_point(surface, y);
-                        if (opt.max_offset > 0) {  // off the surface, bounded
+                        if (off_surface) {  // off the surface, bounded
                             const double d = (yp - y).norm();
                             if (d > opt.max_offset * L || (check_dev && d > dev_bound[i])) admissible = false;
                         } else {
