@@ -30,6 +30,8 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <numeric>
 #include <queue>
@@ -60,6 +62,9 @@ struct PreserveOptions {
     double quality_floor = 0.05;    ///< a move may lower a hex's scaled Jacobian down to max(this, the mesh minimum on
                                     ///< entry), never below (nor below the hex's own entry value if that is lower).
                                     ///< So the mesh minimum never drops. Default 0.05.
+    bool floor_everywhere = false;  ///< every hex a move touches must end at >= quality_floor, also one that was below
+                                    ///< it (or inverted) on entry: for a mesh that is smoothed afterwards with the
+                                    ///< feature vertices locked, which could not repair such a hex. Default off.
     int flow_iterations = 3;        ///< geometric-flow sweeps of each locked quality pass. Default 3.
     int optimize_passes = 3;        ///< worst-hex optimisation passes (hexes below 0.3) of each quality pass. Default 3.
     int move_passes = 2;            ///< guarded-move passes over the feature nodes per round. Default 2.
@@ -424,7 +429,9 @@ inline FeatureReport preserve_features(HexMesh& mesh, const SurfaceIndex& surfac
     double min_on_entry = std::numeric_limits<double>::infinity();
     for (Index hI = 0; hI < mesh.num_hexes(); ++hI) entry_sj[hI] = sj(hI), min_on_entry = std::min(min_on_entry, entry_sj[hI]);
     const double floor_bound = std::max(opt.quality_floor, min_on_entry);
-    auto bound_of = [&](Index hI) { return std::min(entry_sj[hI], floor_bound) - 1e-12; };
+    auto bound_of = [&](Index hI) {
+        return (opt.floor_everywhere ? opt.quality_floor : std::min(entry_sj[hI], floor_bound)) - 1e-12;
+    };
     const std::vector<std::uint8_t> locked = r.locked();
     std::vector<Index> order_nodes;  // corners first, then chain nodes in curve order (longest curves first)
     for (const Index v : r.corner_nodes)
@@ -540,13 +547,27 @@ inline FeatureReport preserve_features(HexMesh& mesh, const SurfaceIndex& surfac
     const double diag = surface.diagonal() > 0 ? surface.diagonal() : 1.0;
     for (std::size_t ci = 0; ci < fs.curves.size(); ++ci) {
         CurveChain& ch = r.chains[ci];
-        if (!ch.preserved) { ch.hausdorff = std::numeric_limits<double>::infinity(); continue; }
+        if (!ch.preserved) { ch.hausdorff = std::numeric_limits<double>::infinity();
+            if (std::getenv("HEXGEN_FEATURE_DEBUG")) std::fprintf(stderr, "curve %zu closed %d len %.4f pts %zu NOT PRESERVED\n", ci, int(fs.curves[ci].closed), fs.curves[ci].length() / diag, fs.curves[ci].points.size());
+            continue; }
         ++r.curves_preserved;
         std::vector<Point> cp;
         for (const Index v : ch.nodes) cp.push_back(mesh.points[v]);
         if (fs.curves[ci].closed && !cp.empty()) cp.push_back(cp.front());
         ch.hausdorff = detail::polyline_hausdorff(cp, fs.curves[ci].points, std::max(1, opt.hausdorff_samples));
         r.max_hausdorff = std::max(r.max_hausdorff, ch.hausdorff);
+        if (std::getenv("HEXGEN_FEATURE_DEBUG")) {  // DEBUG (not to commit)
+            std::vector<Point> tp, op;
+            double off = 0; int noff = 0;
+            for (const Index v : ch.nodes) { tp.push_back(target[v]); op.push_back(old[v]);
+                const double d = (mesh.points[v] - target[v]).norm(); off = std::max(off, d); noff += d > eps; }
+            if (fs.curves[ci].closed && !tp.empty()) tp.push_back(tp.front()), op.push_back(op.front());
+            const double th = detail::polyline_hausdorff(tp, fs.curves[ci].points, 4);
+            const double oh = detail::polyline_hausdorff(op, fs.curves[ci].points, 4);
+            std::fprintf(stderr, "curve %zu closed %d len %.4f pts %zu nodes %zu H %.4f%% Htarget %.4f%% Hentry %.4f%% off %d maxoff %.4f%% h %.4f%%\n",
+                ci, int(fs.curves[ci].closed), fs.curves[ci].length() / diag, fs.curves[ci].points.size(), ch.nodes.size(),
+                100 * ch.hausdorff / diag, 100 * th / diag, 100 * oh / diag, noff, 100 * off / diag, 100 * h / diag);
+        }
     }
     r.max_hausdorff_relative = r.max_hausdorff / diag;
     for (std::size_t i = 0; i < fs.corners.size(); ++i) {

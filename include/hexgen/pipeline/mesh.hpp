@@ -10,8 +10,10 @@
 //   conform  hanging-node removal (2-refinement or 3-refinement policy): a conforming hex mesh
 //   core     buffer-zone clearance (boundary/buffer_zone.hpp)
 //   buffer   projection onto the surface and buffer layers (boundary/buffer_layer.hpp)
+//   feature-lock  sharp features put on the mesh and locked for the smoothing, when MeshOptions::features
 //   smooth   quality improvement (quality/improve.hpp), when MeshOptions::smoothing
 //   snap     boundary vertices left off the surface are moved onto it where the hexes allow
+//   features sharp-feature chains, remaining moves and the report, when MeshOptions::features
 // MeshOptions::stop_after ends the run after tree, conform, core or final (all stages).
 // Bad input: open, self-intersecting or inconsistently oriented surfaces are meshed where the winding
 // number says "inside", with a warning in the report; a surface that encloses nothing or an exceeded cell
@@ -32,6 +34,7 @@
 #include "stages/buffer_stage.hpp"
 #include "stages/conform_stage.hpp"
 #include "stages/core_stage.hpp"
+#include "stages/feature_lock_stage.hpp"
 #include "stages/feature_stage.hpp"
 #include "stages/index_stage.hpp"
 #include "stages/smooth_stage.hpp"
@@ -45,7 +48,8 @@ HEXGEN_NAMESPACE_BEGIN
 namespace detail {
 template <class Policy, class Conform>
 MeshResult run_default_pipeline(const SurfaceMesh& surface, const MeshOptions& options) {
-    Pipeline<Policy, IndexStage, TreeStage, ConformStage<Conform>, CoreStage, BufferStage, SmoothStage, SnapStage, FeatureStage> p;
+    Pipeline<Policy, IndexStage, TreeStage, ConformStage<Conform>, CoreStage, BufferStage, FeatureLockStage, SmoothStage, SnapStage,
+             FeatureStage> p;
     return p.run(surface, options);
 }
 template <class Policy>

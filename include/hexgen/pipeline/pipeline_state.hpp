@@ -3,7 +3,9 @@
 // and MeshResult, the pipeline's output (mesh + report).
 #pragma once
 #include <chrono>
+#include <cstdint>
 #include <memory>
+#include <vector>
 
 #include "../core/hex_mesh.hpp"
 #include "../core/surface_mesh.hpp"
@@ -29,6 +31,8 @@ struct PipelineState {
     std::unique_ptr<Tree<CellPolicyT>> tree;
     HexMesh mesh;
     MeshReport report;
+    std::vector<std::uint8_t> locked;  ///< per mesh vertex, 1 = the smoothing never moves it (feature vertices
+                                       ///< put there by FeatureLockStage); empty = none
 };
 
 namespace detail {

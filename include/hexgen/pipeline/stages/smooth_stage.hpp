@@ -76,6 +76,10 @@ struct SmoothStage {
         ImproveOptions io = improve;
         io.threads = s.options.threads;
         io.progress = s.options.progress;
+        if (!s.locked.empty()) {  // feature vertices (feature_lock_stage.hpp) replace the sharp-turn locking
+            io.locked = s.locked;
+            io.feature_angle_deg = 180.0;
+        }
         const ImproveReport r = improve_quality(s.mesh, *s.index, io);
         s.report.smoothing_ran = true;
         s.report.smoothing_status = to_string(r.status);

@@ -1,0 +1,132 @@
+// hexgen/pipeline/stages/feature_lock_stage.hpp
+// FeatureLockStage: sharp features put on the mesh before the smoothing, and held there by it.
+//
+// Runs between the buffer stage and the smoothing when MeshOptions::features.mode is not none and
+// MeshOptions::smoothing is on (otherwise it does nothing). Same method as FeatureStage (boundary pillow layer
+// first when a hex has two or more boundary faces, then preserve_features: corners -> mesh vertices, curves ->
+// Dijkstra chains projected onto the curve with guarded moves), on the projected mesh, whose hexes still have
+// room to move. The feature vertices that reached their curve or corner go into PipelineState::locked, which
+// the smoothing stage (smooth_stage.hpp) and so its untangling, fit, flow and optimisation never move: the
+// whole smoothing then works around the features instead of the final FeatureStage fighting the smoothed mesh
+// (measured on the six CAD models, see the README). Guard: when the preservation leaves more inverted hexes
+// than the mesh had, the mesh is put back and nothing is locked. The final FeatureStage still runs (chains,
+// remaining moves, report).
+#pragma once
+#include <string>
+#include <vector>
+
+#include "../../quality/surface_fit.hpp"
+#include "../../quality/untangle.hpp"
+#include "feature_stage.hpp"
+
+HEXGEN_NAMESPACE_BEGIN
+
+/// Feature preservation before the smoothing, with the preserved vertices locked for it (see the header comment).
+struct FeatureLockStage {
+    /// FeatureStage's settings, but every hex a move touches must end at scaled Jacobian >= 0.1, also one that
+    /// was worse on entry (the projected mesh has inverted hexes; measured on fandisk with the entry bound: hexes
+    /// at 1e-15 held by locked, collinear chain nodes, which the smoothing could not repair). Threads are taken
+    /// from MeshOptions.
+    PreserveOptions preserve = [] {
+        PreserveOptions o = FeatureStage{}.preserve;
+        o.quality_floor = 0.1;
+        o.floor_everywhere = true;
+        return o;
+    }();
+    bool pillow = true;  ///< boundary pillow layer first when some hex has >= 2 boundary faces. Default on.
+    double unlock_below = 0.0;  ///< feature vertices within two hex rings of a hex below this scaled Jacobian are
+                                ///< not locked (0: lock all). Default 0.2.
+    bool fit_first = true;  ///< untangle and fit the boundary to the surface (as the smoothing does first) before
+                            ///< placing the features. Default on.
+    static const char* name() { return "feature-lock"; }
+    static MeshStage completes() { return MeshStage::final; }
+    static bool is_prefix() { return false; }
+
+    template <class State>
+    void run(State& s, StageReport& st) const {
+        st.cells = s.mesh.hexes.size();
+        s.locked.clear();
+        if (s.options.features.mode == MeshOptions::Features::Mode::none || !s.options.smoothing) {
+            st.message = "off";
+            return;
+        }
+        const FeatureSet fs = FeatureStage::feature_set_of(*s.surface, s.options);
+        if (fs.curves.empty() && fs.corners.empty()) {
+            st.message = "no features";
+            return;
+        }
+        if (s.mesh.boundary.empty()) compute_boundary(s.mesh);
+        const HexMesh before = s.mesh;
+        auto inverted = [](const HexMesh& m) {
+            Index n = 0;
+            for (Index h = 0; h < m.num_hexes(); ++h) n += scaled_jacobian(m.corners(h)) <= 0 ? 1 : 0;
+            return n;
+        };
+        const Index inverted_before = inverted(before);
+        if (pillow && count_multi_boundary_hexes(s.mesh) > 0) {
+            PillowOptions po;
+            po.threads = s.options.threads;
+            pillow_boundary(s.mesh, po);
+        }
+        if (fit_first) {
+            // the smoothing's first two steps, so that the features are put on the mesh it will smooth: a
+            // vertex that the fit later puts on a crease next to locked chain nodes flattens its hex for good
+            // (measured on fandisk without this: hexes at SJ 1e-15 after the fit, min SJ 0.0056 at the end)
+            UntangleOptions uo;
+            uo.threads = s.options.threads;
+            uo.max_seconds = 0;
+            untangle(s.mesh, *s.index, uo);
+            SurfaceFitOptions fo;
+            fo.threads = s.options.threads;
+            fo.max_seconds = 0;
+            fit_boundary_to_surface(s.mesh, *s.index, fo);
+        }
+        PreserveOptions po = preserve;
+        po.threads = s.options.threads;
+        const FeatureReport r = preserve_features(s.mesh, *s.index, fs, po);
+        if (r.inverted_after > inverted_before) {
+            s.mesh = before;
+            st.message = "reverted (" + std::to_string(r.inverted_after) + " inverted hexes); nothing locked";
+            return;
+        }
+        // lock the feature vertices that are on their curve / at their corner
+        const SurfaceMesh& sm = s.index->surface();
+        const double tol = 1e-9 * (s.index->diagonal() > 0 ? s.index->diagonal() : 1.0);
+        s.locked.assign(s.mesh.points.size(), 0);
+        std::size_t n_locked = 0, n_feature = 0;
+        for (std::size_t i = 0; i < r.corner_nodes.size(); ++i) {
+            const Index v = r.corner_nodes[i];
+            if (v == invalid_index) continue;
+            ++n_feature;
+            if ((s.mesh.points[v] - sm.points[fs.corners[i]]).norm() <= tol) s.locked[v] = 1, ++n_locked;
+        }
+        for (Index v = 0; v < s.mesh.num_points(); ++v) {
+            if (r.constraint[v] != VertexConstraint::curve || r.curve_of_vertex[v] == invalid_index) continue;
+            ++n_feature;
+            const FeatureCurve& c = fs.curves[static_cast<std::size_t>(r.curve_of_vertex[v])];
+            if (closest_point_on_polyline(s.mesh.points[v], c.points).distance <= tol) s.locked[v] = 1, ++n_locked;
+        }
+        // free the feature vertices near hexes still poor (SJ < unlock_below): the smoothing must be able to
+        // repair those (measured on fandisk: locked neighbours held hexes flattened by the fit at SJ 0.003)
+        std::size_t n_freed = 0;
+        if (unlock_below > 0) {
+            std::vector<std::uint8_t> near(s.mesh.points.size(), 0);
+            for (Index h = 0; h < s.mesh.num_hexes(); ++h)
+                if (scaled_jacobian(s.mesh.corners(h)) < unlock_below)
+                    for (const Index v : s.mesh.hexes[h]) near[v] = 1;
+            for (Index h = 0; h < s.mesh.num_hexes(); ++h) {
+                bool touch = false;
+                for (const Index v : s.mesh.hexes[h]) touch = touch || near[v] == 1;
+                if (touch)
+                    for (const Index v : s.mesh.hexes[h]) near[v] = near[v] ? near[v] : 2;
+            }
+            for (std::size_t v = 0; v < near.size(); ++v)
+                if (near[v] && s.locked[v]) s.locked[v] = 0, ++n_freed, --n_locked;
+        }
+        if (s.mesh.boundary.empty()) compute_boundary(s.mesh);
+        st.message = std::to_string(n_freed) + " freed near poor hexes, " + std::to_string(n_locked) + " of " + std::to_string(n_feature) + " feature vertices locked, " +
+                     std::to_string(r.curves_preserved) + " of " + std::to_string(r.curves_found) + " curves";
+    }
+};
+
+HEXGEN_NAMESPACE_END
