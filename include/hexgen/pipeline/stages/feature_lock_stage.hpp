@@ -12,6 +12,7 @@
 // than the mesh had, the mesh is put back and nothing is locked. The final FeatureStage still runs (chains,
 // remaining moves, report).
 #pragma once
+#include <algorithm>
 #include <string>
 #include <vector>
 
@@ -34,8 +35,9 @@ struct FeatureLockStage {
         return o;
     }();
     bool pillow = true;  ///< boundary pillow layer first when some hex has >= 2 boundary faces. Default on.
-    double unlock_below = 0.0;  ///< feature vertices within two hex rings of a hex below this scaled Jacobian are
-                                ///< not locked (0: lock all). Default 0.2.
+    double unlock_below = 0.2;  ///< feature vertices of hexes below this scaled Jacobian (and unlock_rings - 1 hex
+                                ///< rings around them) are not locked (0: lock all). Default 0.2.
+    int unlock_rings = 1;       ///< see unlock_below. Default 1.
     bool fit_first = true;  ///< untangle and fit the boundary to the surface (as the smoothing does first) before
                             ///< placing the features. Default on.
     static const char* name() { return "feature-lock"; }
@@ -114,14 +116,30 @@ struct FeatureLockStage {
             for (Index h = 0; h < s.mesh.num_hexes(); ++h)
                 if (scaled_jacobian(s.mesh.corners(h)) < unlock_below)
                     for (const Index v : s.mesh.hexes[h]) near[v] = 1;
-            for (Index h = 0; h < s.mesh.num_hexes(); ++h) {
-                bool touch = false;
-                for (const Index v : s.mesh.hexes[h]) touch = touch || near[v] == 1;
-                if (touch)
-                    for (const Index v : s.mesh.hexes[h]) near[v] = near[v] ? near[v] : 2;
+            for (int ring = 1; ring < unlock_rings; ++ring) {
+                for (Index h = 0; h < s.mesh.num_hexes(); ++h) {
+                    bool touch = false;
+                    for (const Index v : s.mesh.hexes[h]) touch = touch || near[v] == ring;
+                    if (touch)
+                        for (const Index v : s.mesh.hexes[h]) near[v] = near[v] ? near[v] : static_cast<std::uint8_t>(ring + 1);
+                }
             }
             for (std::size_t v = 0; v < near.size(); ++v)
                 if (near[v] && s.locked[v]) s.locked[v] = 0, ++n_freed, --n_locked;
+        }
+        // two locked vertices at one position (chain nodes of two curves projected onto a shared end) could
+        // never be separated by the smoothing: neither is locked
+        {
+            std::vector<Index> lv;
+            for (Index v = 0; v < s.mesh.num_points(); ++v)
+                if (s.locked[v]) lv.push_back(v);
+            std::sort(lv.begin(), lv.end(), [&](Index a, Index b) { return s.mesh.points[a].x() < s.mesh.points[b].x(); });
+            std::vector<Index> clash;
+            for (std::size_t i = 0; i < lv.size(); ++i)
+                for (std::size_t j = i + 1; j < lv.size() && s.mesh.points[lv[j]].x() - s.mesh.points[lv[i]].x() <= 1e3 * tol; ++j)
+                    if ((s.mesh.points[lv[j]] - s.mesh.points[lv[i]]).norm() <= 1e3 * tol) clash.push_back(lv[i]), clash.push_back(lv[j]);
+            for (const Index v : clash)
+                if (s.locked[v]) s.locked[v] = 0, ++n_freed, --n_locked;
         }
         if (s.mesh.boundary.empty()) compute_boundary(s.mesh);
         st.message = std::to_string(n_freed) + " freed near poor hexes, " + std::to_string(n_locked) + " of " + std::to_string(n_feature) + " feature vertices locked, " +
