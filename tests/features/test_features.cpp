@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <limits>
 
 #include <hexgen/features/detect_features.hpp>
 #include <hexgen/features/feature_file.hpp>
@@ -249,4 +250,80 @@ TEST_CASE("feature preservation on CAD models" * doctest::skip()) {
         WARN(r.report.quality.min >= 0.3);
         WARN(r.report.seconds <= 1.5 * plain.report.seconds);
     }
+}
+
+namespace {
+// test stages around the smoothing: the first records the locked vertices' positions, the second checks them
+struct LockProbe {
+    std::vector<Index>* ids;
+    std::vector<Point>* where;
+    static const char* name() { return "lock-probe"; }
+    static MeshStage completes() { return MeshStage::final; }
+    static bool is_prefix() { return false; }
+    template <class State>
+    void run(State& s, StageReport&) const {
+        ids->clear();
+        where->clear();
+        for (std::size_t v = 0; v < s.locked.size(); ++v)
+            if (s.locked[v]) ids->push_back(static_cast<Index>(v)), where->push_back(s.mesh.points[v]);
+    }
+};
+struct LockCheck {
+    const std::vector<Index>* ids;
+    const std::vector<Point>* where;
+    std::size_t* moved;
+    static const char* name() { return "lock-check"; }
+    static MeshStage completes() { return MeshStage::final; }
+    static bool is_prefix() { return false; }
+    template <class State>
+    void run(State& s, StageReport&) const {
+        *moved = 0;
+        for (std::size_t i = 0; i < ids->size(); ++i) *moved += s.mesh.points[(*ids)[i]] != (*where)[i] ? 1 : 0;
+    }
+};
+}  // namespace
+
+TEST_CASE("feature-lock stage: features placed before the smoothing stay where they are through it") {
+    MeshOptions o = box_options();
+    o.features.mode = MeshOptions::Features::Mode::detect;
+    std::vector<Index> ids;
+    std::vector<Point> where;
+    std::size_t moved = 99;
+    Pipeline<CubeCell, IndexStage, TreeStage, ConformStage<TwoRefinement>, CoreStage, BufferStage, FeatureLockStage, LockProbe,
+             SmoothStage, LockCheck, SnapStage, FeatureStage>
+        p{IndexStage{}, TreeStage{}, ConformStage<TwoRefinement>{}, CoreStage{}, BufferStage{}, FeatureLockStage{},
+          LockProbe{&ids, &where}, SmoothStage{}, LockCheck{&ids, &where, &moved}, SnapStage{}, FeatureStage{}};
+    const MeshResult r = p.run(turned_box(), o);
+    REQUIRE(r.report.ok);
+    MESSAGE("turned box: " << ids.size() << " feature vertices locked for the smoothing, min SJ " << r.report.quality.min
+                           << ", " << r.report.features.curves_within_tolerance << "/12 curves within 0.2%");
+    CHECK(ids.size() > 20);  // corners and chain nodes reached their curve before the smoothing
+    CHECK(moved == 0);       // and the smoothing left them there
+    CHECK(r.report.quality.below_0 == 0);
+    CHECK(r.report.valid);
+    // every locked vertex is on the surface's edges: at distance 0 from the input box's feature curves
+    const FeatureSet fs = detect_features(turned_box());
+    for (std::size_t i = 0; i < ids.size(); ++i) {
+        double d = std::numeric_limits<double>::infinity();
+        for (const FeatureCurve& c : fs.curves) d = std::min(d, closest_point_on_polyline(r.mesh.points[ids[i]], c.points).distance);
+        CHECK(d <= 1e-9);
+    }
+    // the default pipeline runs the same stages
+    const MeshResult d = mesh(turned_box(), o);
+    bool has_lock = false;
+    for (const auto& st : d.report.stages) has_lock |= st.name == std::string("feature-lock");
+    CHECK(has_lock);
+    CHECK(d.mesh.points == r.mesh.points);
+}
+
+TEST_CASE("feature-lock stage does nothing with features off or smoothing off") {
+    MeshOptions o = box_options();
+    const MeshResult r = mesh(turned_box(), o);
+    for (const auto& st : r.report.stages)
+        if (st.name == std::string("feature-lock")) CHECK(st.message == "off");
+    o.features.mode = MeshOptions::Features::Mode::detect;
+    o.smoothing = false;
+    const MeshResult n = mesh(turned_box(), o);
+    for (const auto& st : n.report.stages)
+        if (st.name == std::string("feature-lock")) CHECK(st.message == "off");
 }

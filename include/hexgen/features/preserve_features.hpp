@@ -30,8 +30,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
-#include <cstdio>
-#include <cstdlib>
 #include <limits>
 #include <numeric>
 #include <queue>
@@ -547,27 +545,13 @@ inline FeatureReport preserve_features(HexMesh& mesh, const SurfaceIndex& surfac
     const double diag = surface.diagonal() > 0 ? surface.diagonal() : 1.0;
     for (std::size_t ci = 0; ci < fs.curves.size(); ++ci) {
         CurveChain& ch = r.chains[ci];
-        if (!ch.preserved) { ch.hausdorff = std::numeric_limits<double>::infinity();
-            if (std::getenv("HEXGEN_FEATURE_DEBUG")) std::fprintf(stderr, "curve %zu closed %d len %.4f pts %zu NOT PRESERVED\n", ci, int(fs.curves[ci].closed), fs.curves[ci].length() / diag, fs.curves[ci].points.size());
-            continue; }
+        if (!ch.preserved) { ch.hausdorff = std::numeric_limits<double>::infinity(); continue; }
         ++r.curves_preserved;
         std::vector<Point> cp;
         for (const Index v : ch.nodes) cp.push_back(mesh.points[v]);
         if (fs.curves[ci].closed && !cp.empty()) cp.push_back(cp.front());
         ch.hausdorff = detail::polyline_hausdorff(cp, fs.curves[ci].points, std::max(1, opt.hausdorff_samples));
         r.max_hausdorff = std::max(r.max_hausdorff, ch.hausdorff);
-        if (std::getenv("HEXGEN_FEATURE_DEBUG")) {  // DEBUG (not to commit)
-            std::vector<Point> tp, op;
-            double off = 0; int noff = 0;
-            for (const Index v : ch.nodes) { tp.push_back(target[v]); op.push_back(old[v]);
-                const double d = (mesh.points[v] - target[v]).norm(); off = std::max(off, d); noff += d > eps; }
-            if (fs.curves[ci].closed && !tp.empty()) tp.push_back(tp.front()), op.push_back(op.front());
-            const double th = detail::polyline_hausdorff(tp, fs.curves[ci].points, 4);
-            const double oh = detail::polyline_hausdorff(op, fs.curves[ci].points, 4);
-            std::fprintf(stderr, "curve %zu closed %d len %.4f pts %zu nodes %zu H %.4f%% Htarget %.4f%% Hentry %.4f%% off %d maxoff %.4f%% h %.4f%%\n",
-                ci, int(fs.curves[ci].closed), fs.curves[ci].length() / diag, fs.curves[ci].points.size(), ch.nodes.size(),
-                100 * ch.hausdorff / diag, 100 * th / diag, 100 * oh / diag, noff, 100 * off / diag, 100 * h / diag);
-        }
     }
     r.max_hausdorff_relative = r.max_hausdorff / diag;
     for (std::size_t i = 0; i < fs.corners.size(); ++i) {
