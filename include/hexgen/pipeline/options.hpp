@@ -70,11 +70,14 @@ struct MeshOptions {
     std::size_t max_cells = 20'000'000;  ///< cell budget of the tree; exceeding it is an error. Default 2e7.
     Progress progress{};      ///< progress / cancel callback (stage names "index", "tree", ...). Default none.
     MeshStage stop_after = MeshStage::final;  ///< last stage to run. Default final.
-    // --- sharp features (features/, pipeline/stages/feature_stage.hpp) ---------------------------------
+    // --- sharp features (features/, pipeline/stages/feature_lock_stage.hpp, feature_stage.hpp) ---------
     /// Sharp-feature preservation: feature curves become chains of mesh edges, corners mesh vertices.
     struct Features {
         enum class Mode { none, detect, file };
-        Mode mode = Mode::none;     ///< none, detected by dihedral angle, or read from `file`. Default none.
+        Mode mode = Mode::none;     ///< none, detected by dihedral angle, or read from `file`. Default none
+                                    ///< (measured with detect: bunny.obj finds 221 curves in its scan noise and
+                                    ///< its min SJ drops 0.153 -> 0.087, 1.4x the CPU time; the tetrahedron keeps
+                                    ///< 1 of its 4 corners; cube and sphere unchanged).
         std::string file;           ///< feature file (features/feature_file.hpp) when mode == file
         double angle_degrees = 30;  ///< detection: an edge is sharp when its faces' normals differ by more. Default 30.
     };

@@ -1,8 +1,10 @@
 // hexgen/pipeline/stages/feature_stage.hpp
 // FeatureStage: sharp-feature preservation inside the pipeline (MeshOptions::features).
 //
-// Input: the pipeline state after the buffer layers, smoothing and snap (boundary vertices on the surface), the
-// input surface and its SurfaceIndex. Features come from detect_features (mode detect, angle from the options)
+// Input: the pipeline state after the buffer layers, the feature-lock stage (feature_lock_stage.hpp: features
+// placed on the projected mesh and held by the smoothing), smoothing and snap (boundary vertices on the surface),
+// the input surface and its SurfaceIndex. The chains are found again here (the locked vertices lie on their
+// curves, so the shortest paths go through them) and the feature vertices the lock stage left short are moved. Features come from detect_features (mode detect, angle from the options)
 // or read_feature_file (mode file; a malformed or out-of-range file fails the stage with file:line).
 // Method: boundary pillowing first when a hex still has two or more boundary faces (such a hex cannot follow a
 // sharp edge), then preserve_features (features/preserve_features.hpp): corners -> mesh vertices, curves ->
