@@ -60,6 +60,9 @@ struct PreserveOptions {
     double quality_floor = 0.05;    ///< a move may lower a hex's scaled Jacobian down to max(this, the mesh minimum on
                                     ///< entry), never below (nor below the hex's own entry value if that is lower).
                                     ///< So the mesh minimum never drops. Default 0.05.
+    bool floor_everywhere = false;  ///< every hex a move touches must end at >= quality_floor, also one that was below
+                                    ///< it (or inverted) on entry: for a mesh that is smoothed afterwards with the
+                                    ///< feature vertices locked, which could not repair such a hex. Default off.
     int flow_iterations = 3;        ///< geometric-flow sweeps of each locked quality pass. Default 3.
     int optimize_passes = 3;        ///< worst-hex optimisation passes (hexes below 0.3) of each quality pass. Default 3.
     int move_passes = 2;            ///< guarded-move passes over the feature nodes per round. Default 2.
@@ -424,7 +427,9 @@ inline FeatureReport preserve_features(HexMesh& mesh, const SurfaceIndex& surfac
     double min_on_entry = std::numeric_limits<double>::infinity();
     for (Index hI = 0; hI < mesh.num_hexes(); ++hI) entry_sj[hI] = sj(hI), min_on_entry = std::min(min_on_entry, entry_sj[hI]);
     const double floor_bound = std::max(opt.quality_floor, min_on_entry);
-    auto bound_of = [&](Index hI) { return std::min(entry_sj[hI], floor_bound) - 1e-12; };
+    auto bound_of = [&](Index hI) {
+        return (opt.floor_everywhere ? opt.quality_floor : std::min(entry_sj[hI], floor_bound)) - 1e-12;
+    };
     const std::vector<std::uint8_t> locked = r.locked();
     std::vector<Index> order_nodes;  // corners first, then chain nodes in curve order (longest curves first)
     for (const Index v : r.corner_nodes)
