@@ -109,6 +109,82 @@ TEST_CASE("buffer zone removes an edge pinch, a vertex pinch and a dangling hex"
     }
 }
 
+namespace {
+/// CellBoxes, except that one vertex is inside but closer than eps_s to the "surface" (a dent).
+struct DentedBoxes {
+    CellBoxes boxes;
+    Point dent;
+    std::vector<Point> more{};
+    double signed_distance(const Point& p) const {
+        bool d = (p - dent).norm() < 1e-9;
+        for (const Point& q : more) d = d || (p - q).norm() < 1e-9;
+        return d ? -0.1 : boxes.signed_distance(p);
+    }
+};
+}  // namespace
+
+TEST_CASE("buffer zone rule 5: a near vertex inside a plate cuts no tunnel, a hole of the input stays") {
+    const HexMesh grid = uniform_grid(Point(0, 0, 0), 1.0, {8, 8, 4});
+    const DentedBoxes plate{{{{0, 8, 0, 8, 1, 3}}}, Point(4, 4, 2)};  // 8 x 8 x 2 cells, dent in the middle
+    SUBCASE("without rule 5 the 8 hexes at the dent are a hole through the plate") {
+        const BufferZoneResult z = clear_buffer_zone(grid, plate, {.fill_tunnels = false});
+        check_core_is_manifold(z);
+        CHECK(z.core.num_hexes() == 128 - 8);
+        CHECK(boundary_topology(z.core).euler_total() == 0);
+        CHECK(z.report.filled_tunnels == 0);
+    }
+    SUBCASE("rule 5 puts them back: the core is a ball like the input") {
+        const BufferZoneResult z = clear_buffer_zone(grid, plate);
+        check_core_is_manifold(z);
+        CHECK(z.report.filled_tunnels == 8);
+        CHECK(z.core.num_hexes() == 128);
+        CHECK(boundary_topology(z.core).euler_total() == 2);
+    }
+    SUBCASE("a real hole (vertices outside) is not filled") {
+        const CellBoxes holed{{{0, 8, 0, 3, 1, 3}, {0, 8, 5, 8, 1, 3}, {0, 3, 3, 5, 1, 3}, {5, 8, 3, 5, 1, 3}}};
+        const BufferZoneResult z = clear_buffer_zone(grid, holed);
+        check_core_is_manifold(z);
+        CHECK(z.report.filled_tunnels == 0);
+        CHECK(boundary_topology(z.core).euler_total() == 0);
+    }
+    SUBCASE("a dent at the plate's face grows no bump") {
+        const DentedBoxes top{{{{0, 8, 0, 8, 1, 3}}}, Point(4, 4, 3)};
+        const BufferZoneResult z = clear_buffer_zone(grid, top);
+        check_core_is_manifold(z);
+        CHECK(z.report.filled_tunnels == 0);
+        CHECK(boundary_topology(z.core).euler_total() == 2);
+    }
+}
+
+TEST_CASE("buffer zone rule 3 fill: two dents whose holes touch along an edge leave the plate whole") {
+    // the stars of (3,3,2) and (5,5,2) are two 2 x 2 holes through the plate, touching along the edge x = y = 4
+    const HexMesh grid = uniform_grid(Point(0, 0, 0), 1.0, {8, 8, 4});
+    const DentedBoxes plate{{{{0, 8, 0, 8, 1, 3}}}, Point(3, 3, 2), {Point(5, 5, 2)}};
+    SUBCASE("deleting at the pinch keeps at least one hole") {
+        const BufferZoneResult z = clear_buffer_zone(grid, plate, {.fill_tunnels = false, .fill_pinches = false});
+        check_core_is_manifold(z);
+        CHECK(z.report.removed_non_manifold > 0);
+        CHECK(z.report.filled_pinches == 0);
+        CHECK(boundary_topology(z.core).euler_total() <= 0);
+    }
+    SUBCASE("filling the pinch, then the tunnels, gives the input's ball") {
+        const BufferZoneResult z = clear_buffer_zone(grid, plate);
+        check_core_is_manifold(z);
+        CHECK(z.report.removed_non_manifold == 0);
+        CHECK(z.report.filled_pinches > 0);
+        CHECK(z.report.filled_tunnels > 0);
+        CHECK(z.core.num_hexes() == 128);
+        CHECK(boundary_topology(z.core).euler_total() == 2);
+    }
+    SUBCASE("a pinch whose empty hexes have a corner outside is resolved by deleting, as before") {
+        const CellBoxes blocks{{{0, 2, 0, 2, 0, 2}, {2, 4, 2, 4, 0, 2}}};
+        const BufferZoneResult z = clear_buffer_zone(grid, blocks, {.eps_factor = 0.0, .min_component_hexes = 1});
+        check_core_is_manifold(z);
+        CHECK(z.report.filled_pinches == 0);
+        CHECK(z.report.removed_non_manifold == 2);
+    }
+}
+
 TEST_CASE("buffer zone is deterministic across thread counts") {
     const Torus t{1.0, 0.4};
     const HexMesh g = grid_around(1.5, 1.5, 0.5, 0.1);

@@ -28,6 +28,14 @@
 //     K largest components are kept (ties: lowest first hex id), plus any other with at least
 //     keep_fraction of the largest one's hexes: a pinched-off fragment of a thin part is dropped while
 //     the input's own components survive. The pipeline sets K to the input's number of components.
+//  5. tunnels (fill_tunnels, once, after rules 2-4 have converged): for every vertex inside the surface but
+//     closer than eps_s (rule 1 deleted its hexes), the deleted hexes around it are put back together when
+//     all their corners are inside, no centroid was found outside, and adding them raises the kept solid's
+//     Euler characteristic (a near vertex in a plate or bar one to two cells thick cut a hole or a gap
+//     the input does not have; the core boundary's characteristic rises by 2 per closed tunnel). Stars
+//     whose addition only grows the core (no change) or joins parts are left out; a hole of the input has
+//     a corner outside and stays. Stars are tested in vertex order against the current kept set; rules 2-4
+//     then run again (they may delete the put-back hexes; rule 5 does not run twice).
 // The result is deterministic (no dependence on thread count): every round decides on the whole current
 // state, then deletes.
 //
@@ -40,6 +48,7 @@
 #include <cmath>
 #include <cstdint>
 #include <numeric>
+#include <span>
 #include <vector>
 
 #include "../core/hex_mesh.hpp"
@@ -62,6 +71,13 @@ struct BufferZoneOptions {
     /// on bunny with a one-level-finer thin part, the stepped core boundary folds more buffer hexes: 364
     /// instead of 102, 182 inverted after smoothing instead of 3).
     int clear_transition_rounds = 0;
+    /// Rule 5: put back deleted all-inside hexes whose deletion cut a tunnel the input does not have.
+    /// Default true.
+    bool fill_tunnels = true;
+    /// Rule 3: resolve a pinch by putting back the deleted hexes around it when they all have their
+    /// corners inside the surface and no centroid outside (each hex at most once), instead of deleting
+    /// kept hexes (which in a plate one or two cells thick cuts a hole the input does not have). Default true.
+    bool fill_pinches = true;
     /// Safety cap on cleanup rounds (each round removes at least one hex). Default 10000.
     int max_rounds = 10000;
     /// Threads for the distance queries (<= 0: all hardware threads). Default 1.
@@ -77,6 +93,8 @@ struct BufferZoneReport {
     Index removed_weak = 0;          ///< rule 2: attached by <= 1 face
     Index removed_non_manifold = 0;  ///< rule 3
     Index removed_small = 0;         ///< rule 4: tiny or surplus components
+    Index filled_pinches = 0;        ///< rule 3: empty inside hexes put back to resolve a pinch
+    Index filled_tunnels = 0;        ///< rule 5: deleted hexes put back to close a spurious tunnel
     int rounds = 0;                  ///< cleanup rounds run
     Index components = 0;            ///< face-connected components of the core
     Index core_hexes = 0;
@@ -142,6 +160,39 @@ inline void resolve_pinch(const HexMesh& m, const std::vector<Index>& nb, const 
         if (groups == 1 || uf.find(i) != best) kill[kept[i]] = 1;
 }
 
+/// Change of the kept solid's Euler characteristic V - E + F - H when the hexes `add` (not kept, distinct)
+/// are added: the sum of (-1)^dim over the corners, edges, faces and hexes of `add` that no kept hex has.
+inline std::int64_t added_euler(const HexMesh& m, const VertexHexes& vh, const std::vector<Index>& nb,
+                                const std::vector<std::uint8_t>& keep, std::span<const Index> add,
+                                std::vector<std::uint64_t>& scratch) {
+    auto in_add = [&](Index g) { return std::find(add.begin(), add.end(), g) != add.end(); };
+    auto kept_at = [&](Index a, Index b) {  // a kept hex has corner a (and b, when b != invalid_index)
+        for (Index g : vh.of(a))
+            if (keep[g] && (b == invalid_index || hex_has(m.hexes[g], b))) return true;
+        return false;
+    };
+    std::int64_t d = -static_cast<std::int64_t>(add.size());
+    scratch.clear();
+    for (Index h : add) {
+        const Hex& H = m.hexes[h];
+        for (int f = 0; f < 6; ++f) {
+            const Index g = nb[6 * h + f];
+            if (g != invalid_index && (keep[g] || (in_add(g) && g < h))) continue;
+            ++d;
+        }
+        for (const auto& e : hex_topology::edges) {
+            const auto a = static_cast<std::uint32_t>(H[e[0]]), b = static_cast<std::uint32_t>(H[e[1]]);
+            if (!kept_at(H[e[0]], H[e[1]])) scratch.push_back((std::uint64_t(std::min(a, b)) << 32) | std::max(a, b));
+        }
+        for (Index v : H)
+            if (!kept_at(v, invalid_index)) scratch.push_back((std::uint64_t(v) << 32) | std::uint64_t(v));
+    }
+    std::sort(scratch.begin(), scratch.end());
+    scratch.erase(std::unique(scratch.begin(), scratch.end()), scratch.end());
+    for (std::uint64_t k : scratch) d += ((k >> 32) == (k & 0xffffffffu)) ? 1 : -1;  // corner +1, edge -1
+    return d;
+}
+
 }  // namespace detail
 
 /// Buffer-zone clearance of a conforming hex mesh against a surface (see the header comment).
@@ -173,6 +224,7 @@ BufferZoneResult clear_buffer_zone(const HexMesh& mesh, const Surface& surface, 
     });
     std::vector<std::uint8_t> keep(nh, 0);
     std::vector<Index> need_centre;
+    std::vector<std::uint8_t> centre_out(nh, 0);  // deleted because the centroid is outside
     for (Index h = 0; h < nh; ++h) {
         bool ok = true, certified = false;
         const Point c = hex_centroid(mesh, h);
@@ -190,13 +242,14 @@ BufferZoneResult clear_buffer_zone(const HexMesh& mesh, const Surface& surface, 
         std::vector<double> dc(cs.size());
         signed_distances(surface, std::span<const Point>(cs), std::span<double>(dc), opt.threads);
         for (std::size_t i = 0; i < cs.size(); ++i)
-            if (!(dc[i] < 0)) keep[need_centre[i]] = 0;
+            if (!(dc[i] < 0)) keep[need_centre[i]] = 0, centre_out[need_centre[i]] = 1;
     }
     for (Index h = 0; h < nh; ++h) rep.removed_near += !keep[h];
 
     // rules 2-4, repeated
     std::vector<std::uint8_t> kill(nh, 0);
-    std::vector<Index> kept_here;
+    std::vector<Index> kept_here, empty_here;
+    std::vector<std::uint8_t> grow(nh, 0);  // rule 3 fill: 1 = put back this round, 2 = was put back
     SmallUnionFind uf;
     std::vector<std::uint64_t> edge_keys;
     std::vector<std::pair<Index, Index>> vq;  // (vertex, boundary quad)
@@ -205,6 +258,7 @@ BufferZoneResult clear_buffer_zone(const HexMesh& mesh, const Surface& surface, 
     if (auto it = mesh.cell_attributes.find("transition"); it != mesh.cell_attributes.end() && it->second.size() == static_cast<std::size_t>(nh))
         transition = &it->second;
     int transition_rounds = 0;
+    bool tunnels_filled = false;
     for (;;) {
         if (++rep.rounds > opt.max_rounds) throw Error("buffer zone: cleanup did not converge");
         opt.progress.report("buffer_zone", 0.5 + 0.5 * (1.0 - 1.0 / (1 + rep.rounds)));
@@ -269,6 +323,17 @@ BufferZoneResult clear_buffer_zone(const HexMesh& mesh, const Surface& surface, 
         std::sort(vq.begin(), vq.end());
         bool changed = false;
         Index pinched = 0;
+        // rule 3 fill: the empty hexes at the pinch are put back instead when all of them may be
+        auto fill_pinch = [&] {
+            if (!opt.fill_pinches || empty_here.empty()) return false;
+            for (Index h : empty_here) {
+                if (grow[h] != 0 || centre_out[h]) return false;
+                for (Index w : mesh.hexes[h])
+                    if (!(dist[w] < 0)) return false;
+            }
+            for (Index h : empty_here) grow[h] = 1;
+            return true;
+        };
         for (std::size_t i = 0; i < edge_keys.size();) {
             std::size_t j = i;
             while (j < edge_keys.size() && edge_keys[j] == edge_keys[i]) ++j;
@@ -276,9 +341,10 @@ BufferZoneResult clear_buffer_zone(const HexMesh& mesh, const Surface& surface, 
                 const Index e[2] = {static_cast<Index>(edge_keys[i] >> 32), static_cast<Index>(edge_keys[i] & 0xffffffffu)};
                 bad_vertex[e[0]] = bad_vertex[e[1]] = 1;  // handled by the edge, not again by the vertex
                 kept_here.clear();
+                empty_here.clear();
                 for (Index h : vh.of(e[0]))
-                    if (keep[h] && hex_has(mesh.hexes[h], e[1])) kept_here.push_back(h);
-                resolve_pinch(mesh, nb, kept_here, std::span<const Index>(e, 2), kill, uf);
+                    if (hex_has(mesh.hexes[h], e[1])) (keep[h] ? kept_here : empty_here).push_back(h);
+                if (!fill_pinch()) resolve_pinch(mesh, nb, kept_here, std::span<const Index>(e, 2), kill, uf);
                 ++pinched;
             }
             i = j;
@@ -305,10 +371,10 @@ BufferZoneResult clear_buffer_zone(const HexMesh& mesh, const Surface& surface, 
                 for (int a = 0; a < n; ++a) fans += uf.find(a) == a;
                 if (fans > 1) {
                     kept_here.clear();
-                    for (Index h : vh.of(v))
-                        if (keep[h]) kept_here.push_back(h);
+                    empty_here.clear();
+                    for (Index h : vh.of(v)) (keep[h] ? kept_here : empty_here).push_back(h);
                     const Index vv[1] = {v};
-                    resolve_pinch(mesh, nb, kept_here, std::span<const Index>(vv, 1), kill, uf);
+                    if (!fill_pinch()) resolve_pinch(mesh, nb, kept_here, std::span<const Index>(vv, 1), kill, uf);
                     ++pinched;
                 }
             }
@@ -320,6 +386,11 @@ BufferZoneResult clear_buffer_zone(const HexMesh& mesh, const Surface& surface, 
                 keep[h] = 0;
                 kill[h] = 0;
                 ++rep.removed_non_manifold;
+                changed = true;
+            } else if (grow[h] == 1) {
+                keep[h] = 1;
+                grow[h] = 2;  // never again
+                ++rep.filled_pinches;
                 changed = true;
             }
         HEXGEN_ASSERT(changed || pinched == 0, "a non-manifold configuration was found but nothing was deleted");
@@ -368,6 +439,35 @@ BufferZoneResult clear_buffer_zone(const HexMesh& mesh, const Surface& surface, 
         rep.removed_small += small;
         rep.components = ncomp;
         if (small) continue;
+
+        // rule 5: once
+        if (opt.fill_tunnels && !tunnels_filled) {
+            tunnels_filled = true;
+            Index filled = 0;
+            std::vector<Index> star;
+            std::vector<std::uint64_t> scratch;
+            for (std::size_t v = 0; v < np; ++v) {
+                if (!near[v] || !(dist[v] < 0)) continue;  // a near vertex inside the surface
+                star.clear();
+                bool all_in = true;
+                for (Index h : vh.of(static_cast<Index>(v))) {
+                    if (keep[h]) continue;
+                    bool in = !centre_out[h];
+                    for (Index w : mesh.hexes[h]) in = in && dist[w] < 0;
+                    if (!in) {
+                        all_in = false;
+                        break;
+                    }
+                    star.push_back(h);
+                }
+                if (!all_in || star.empty()) continue;
+                if (added_euler(mesh, vh, nb, keep, star, scratch) <= 0) continue;
+                for (Index h : star) keep[h] = 1;
+                filled += static_cast<Index>(star.size());
+            }
+            rep.filled_tunnels = filled;
+            if (filled) continue;
+        }
         break;
     }
 

@@ -364,6 +364,8 @@ inline std::string to_json(const MeshReport& r) {
         p.integer("removed_weak", z.removed_weak);
         p.integer("removed_non_manifold", z.removed_non_manifold);
         p.integer("removed_small", z.removed_small);
+        p.integer("filled_pinches", z.filled_pinches);
+        p.integer("filled_tunnels", z.filled_tunnels);
         p.integer("rounds", z.rounds);
         p.integer("components", z.components);
         p.integer("core_hexes", z.core_hexes);
