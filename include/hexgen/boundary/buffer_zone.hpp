@@ -22,7 +22,10 @@
 //     boundary vertex whose boundary quads form more than one fan (Fig. 7 c), the kept hexes around that
 //     edge / vertex are split into groups connected through faces containing it; the largest group stays
 //     (ties: the group with the smallest hex id) and the others are deleted. If they form one group (the
-//     empty side is what is pinched) all of them are deleted.
+//     empty side is what is pinched) all of them are deleted. With fill_pinches (default) the pinch is
+//     instead resolved by putting back the deleted hexes around the edge / vertex when every one of them
+//     has all corners inside the surface, no centroid found outside and was not put back before: deleting
+//     kept hexes there cuts a hole through a plate one or two cells thick (hook: 3 spurious handles).
 //  4. components: face-connected components of fewer than min_component_hexes hexes are deleted (default 8:
 //     smaller pieces cannot carry a buffer layer of sensible quality). With keep_components = K > 0 only the
 //     K largest components are kept (ties: lowest first hex id), plus any other with at least
