@@ -20,6 +20,10 @@ struct CoreStage {
         zo.threads = s.options.threads;
         if (zo.keep_components == 0 && s.report.input.num_components > 0) zo.keep_components = s.report.input.num_components;
         zo.progress = s.options.progress;
+        // the fills put back hexes judged inside by the signed distance, whose sign is only a guess on an open
+        // or non-manifold input (measured: elephant-with-holes min SJ 0.008 -> 0.001, dragon mean SJ 0.853 ->
+        // 0.841 with them): there they are off
+        if (!s.report.input_topology.manifold) zo.fill_pinches = zo.fill_tunnels = false;
         st.cells = s.mesh.hexes.size();
         BufferZoneResult z = clear_buffer_zone(s.mesh, *s.index, zo);
         s.report.buffer_zone = z.report;
