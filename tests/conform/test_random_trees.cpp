@@ -65,7 +65,7 @@ TEST_CASE("random multi-level trees: valid, conforming, positive, exact volume")
     CHECK(ok == runs);
     MESSAGE(runs << " random trees: worst min SJ " << worst << ", propagated splits " << propagated
                  << " (non-manifold " << fixes << ")");
-    CHECK(worst > 0.1);
+    CHECK(worst >= 0.2);  // before any smoothing
 }
 
 TEST_CASE("refine-once entry point and report") {
@@ -134,6 +134,7 @@ TEST_CASE("1000 random trees (manual run: --no-skip -tc='1000*')" * doctest::ski
         leaves += r.report.leaves;
     }
     CHECK(ok == 1000);
+    CHECK(worst >= 0.2);
     MESSAGE("1000 random trees: valid " << ok << ", worst min SJ " << worst << ", mean of mean SJ " << mean / 1000
                                         << ", propagated splits " << propagated << " over " << leaves << " final leaves");
 }

@@ -96,7 +96,8 @@ TEST_CASE("node pattern table: 256 configurations, classes and pillowability") {
 
 TEST_CASE("quarter template: positive hexes, conforming block of four, matching sides") {
     namespace T = two_refinement_template;
-    for (bool tuned : {false, true}) {
+    for (int variant : {0, 1, 2}) {  // canonical, tuned (RD path), octree
+        const bool tuned = variant > 0;
         // reference block: four mirrored quarters on [0,2]^2 x [0,1], fine side z = 0 (edge 1/2), coarse z = 1
         HexMesh m;
         std::map<std::array<long, 3>, Index> ids;
@@ -111,7 +112,7 @@ TEST_CASE("quarter template: positive hexes, conforming block of four, matching 
             for (int qy = 0; qy < 2; ++qy) {
                 Index id[T::num_nodes];
                 for (int i = 0; i < T::num_nodes; ++i) {
-                    const auto& r = tuned ? T::nodes[i].tuned : T::nodes[i].canonical;
+                    const auto& r = variant == 2 ? T::nodes[i].octree : tuned ? T::nodes[i].tuned : T::nodes[i].canonical;
                     id[i] = node(Point(qx ? 2 - r[0] : r[0], qy ? 2 - r[1] : r[1], 0.5 * r[2]));
                 }
                 for (const auto& hx : T::hexes) {
@@ -134,8 +135,30 @@ TEST_CASE("quarter template: positive hexes, conforming block of four, matching 
         CHECK(c.interior_boundary_quads == 0);
         CHECK(c.open_edges == 0);
         CHECK(std::abs(c.volume - 2.0) < 1e-12);
-        MESSAGE(std::string(tuned ? "tuned" : "canonical") << " block on slab 1/2: min SJ " << min_sj);
-        CHECK(min_sj > (tuned ? 0.34 : 0.2));
+        MESSAGE(std::string(variant == 2 ? "octree" : tuned ? "tuned" : "canonical") << " block on slab 1/2: min SJ " << min_sj);
+        CHECK(min_sj > (variant == 1 ? 0.34 : 0.2));
+    }
+}
+
+TEST_CASE("octree template table: one side-face pattern on both block sides, mirror-plane nodes on their planes") {
+    namespace T = two_refinement_template;
+    const auto& n = T::nodes;
+    // A.0 (Y = 0 side) and T0.a (X = 0 side) are the same side node in face coordinates (s, Z); so are B.0 / T0.1
+    CHECK(n[3].octree[0] == n[12].octree[1]);
+    CHECK(n[3].octree[2] == n[12].octree[2]);
+    CHECK(n[3].octree[1] == 0.0);
+    CHECK(n[12].octree[0] == 0.0);
+    CHECK(n[4].octree[2] == n[19].octree[2]);
+    for (int i = 0; i < T::num_nodes; ++i) {
+        const TemplateNode& t = n[i];
+        if (t.kind == TemplateNodeKind::Fine || t.kind == TemplateNodeKind::Copy) CHECK(t.octree == t.canonical);
+        // nodes on a face or edge of the quarter stay on it (the fine face, the copies, the sides, the mirror planes)
+        for (int a = 0; a < 3; ++a)
+            if (t.canonical[a] == 0.0 || t.canonical[a] == 1.0) CHECK(t.octree[a] == t.canonical[a]);
+        for (int a = 0; a < 3; ++a) {
+            CHECK(t.octree[a] >= 0.0);
+            CHECK(t.octree[a] <= 1.0);
+        }
     }
 }
 
@@ -176,7 +199,7 @@ TEST_CASE("all 256 configurations of a 2x2x2 block, inside a coarser neighbourho
     }
     CHECK(failures == 0);
     MESSAGE("256 x 2 embedded configurations: worst min SJ " << worst << ", " << fixes << " needed non-manifold splits");
-    CHECK(worst > 0.1);
+    CHECK(worst >= 0.2);  // before any smoothing (octree table; 0.139 with the tuned table)
 }
 
 TEST_CASE("local optimisation of the new nodes lifts the worst patterns above 0.2 and keeps the mesh valid") {

@@ -90,25 +90,31 @@ struct LeafIndex {
     GridKey lo{}, hi{};
     int max_level = 0;
 
-    explicit LeafIndex(const LeafMesh& lm)
+    /// Builds both maps; with threads != 1 the vertex map and the cell map are built at the same time.
+    explicit LeafIndex(const LeafMesh& lm, int threads = 1)
         : vertex_of_key(lm.keys.size()), leaf_of_cell(lm.hexes.size()), max_level(lm.max_level) {
-        for (Index v = 0; v < lm.num_vertices(); ++v) vertex_of_key.insert(lm.keys[v], v);
-        lo = {INT64_MAX, INT64_MAX, INT64_MAX};
-        hi = {INT64_MIN, INT64_MIN, INT64_MIN};
-        for (const GridKey& k : lm.keys)
-            for (int a = 0; a < 3; ++a) {
-                lo[a] = std::min(lo[a], k[a]);
-                hi[a] = std::max(hi[a], k[a]);
+        parallel_for(2, threads, [&](std::size_t task) {
+            if (task == 0) {
+                for (Index v = 0; v < lm.num_vertices(); ++v) vertex_of_key.insert(lm.keys[v], v);
+                lo = {INT64_MAX, INT64_MAX, INT64_MAX};
+                hi = {INT64_MIN, INT64_MIN, INT64_MIN};
+                for (const GridKey& k : lm.keys)
+                    for (int a = 0; a < 3; ++a) {
+                        lo[a] = std::min(lo[a], k[a]);
+                        hi[a] = std::max(hi[a], k[a]);
+                    }
+                return;
             }
-        for (Index c = 0; c < lm.num_leaves(); ++c) {
-            const GridKey& m = lm.keys[lm.hexes[c][0]];
-            const GridKey& M = lm.keys[lm.hexes[c][6]];
-            const std::int64_t h = cell_size(lm.level[c]);
-            if (M[0] - m[0] != h || M[1] - m[1] != h || M[2] - m[2] != h)
-                throw Error("conform: leaf is not an axis-aligned cube of its level's size (octree cells expected)",
-                            ErrorLocation{{}, -1, -1, c});
-            leaf_of_cell.insert(CellKey{m[0], m[1], m[2], lm.level[c]}, c);
-        }
+            for (Index c = 0; c < lm.num_leaves(); ++c) {
+                const GridKey& m = lm.keys[lm.hexes[c][0]];
+                const GridKey& M = lm.keys[lm.hexes[c][6]];
+                const std::int64_t h = cell_size(lm.level[c]);
+                if (M[0] - m[0] != h || M[1] - m[1] != h || M[2] - m[2] != h)
+                    throw Error("conform: leaf is not an axis-aligned cube of its level's size (octree cells expected)",
+                                ErrorLocation{{}, -1, -1, c});
+                leaf_of_cell.insert(CellKey{m[0], m[1], m[2], lm.level[c]}, c);
+            }
+        }, 1);
     }
     std::int64_t cell_size(int level) const { return std::int64_t{1} << (max_level - level); }
     Index leaf_at(const GridKey& min_corner, int level) const {

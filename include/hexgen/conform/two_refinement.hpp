@@ -230,7 +230,7 @@ inline HexMesh build_two_refinement_mesh(const LeafMesh& lm, const detail::LeafI
         Index id[T::num_nodes];
         for (int i = 0; i < T::num_nodes; ++i) {
             const TemplateNode& n = T::nodes[i];
-            const auto& r = opt.tuned_template ? n.tuned : n.canonical;
+            const auto& r = opt.tuned_template ? n.octree : n.canonical;
             switch (n.kind) {
                 case TemplateNodeKind::Fine: id[i] = fine[n.a][n.b]; break;
                 case TemplateNodeKind::Copy: id[i] = copy[n.a][n.b]; break;
@@ -385,7 +385,7 @@ struct TwoRefinement {
                     lm = tree.leaf_mesh();
                 }
             }
-            const detail::LeafIndex ix(lm);
+            const detail::LeafIndex ix(lm, opt.threads);
             const auto ta = std::chrono::steady_clock::now();
             TransitionAnalysis A = analyze_transitions(lm, ix, opt.threads);
             rep.time_analysis_s += detail::seconds_since(ta);

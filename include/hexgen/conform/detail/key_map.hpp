@@ -4,6 +4,7 @@
 // power-of-two capacity, no erase). Inputs: Key with operator== and a hash functor, and the value that marks an
 // empty slot (never stored; default invalid_index); output: find / insert / assign.
 #pragma once
+#include <array>
 #include <cstdint>
 #include <cstring>
 #include <vector>
@@ -40,6 +41,14 @@ struct WordHash {
     }
 };
 
+/// Key equality of the hot loops: operator== of the key, and component-wise for exact grid keys (std::array's
+/// operator== goes through an out-of-line memcmp call, 7% of the conform stage's time).
+template <class Key>
+inline bool key_equal(const Key& a, const Key& b) { return a == b; }
+inline bool key_equal(const std::array<std::int64_t, 3>& a, const std::array<std::int64_t, 3>& b) {
+    return a[0] == b[0] && a[1] == b[1] && a[2] == b[2];
+}
+
 template <class Key, class Hash = WordHash<Key>, Index Empty = invalid_index>
 class FlatKeyMap {
 public:
@@ -51,7 +60,7 @@ public:
         while (true) {
             const Index v = vals_[i];
             if (v == Empty) return Empty;
-            if (keys_[i] == k) return v;
+            if (key_equal(keys_[i], k)) return v;
             i = (i + 1) & mask_;
         }
     }
@@ -66,7 +75,7 @@ public:
                 ++size_;
                 return v;
             }
-            if (keys_[i] == k) return vals_[i];
+            if (key_equal(keys_[i], k)) return vals_[i];
             i = (i + 1) & mask_;
         }
     }
@@ -81,7 +90,7 @@ public:
                 ++size_;
                 return Empty;
             }
-            if (keys_[i] == k) {
+            if (key_equal(keys_[i], k)) {
                 const Index old = vals_[i];
                 vals_[i] = v;
                 return old;

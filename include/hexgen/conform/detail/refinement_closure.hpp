@@ -160,9 +160,11 @@ private:
         int level;
         bool operator<(const NodeRef& o) const {
             if (level != o.level) return level < o.level;
-            return k < o.k;
+            if (k[0] != o.k[0]) return k[0] < o.k[0];
+            if (k[1] != o.k[1]) return k[1] < o.k[1];
+            return k[2] < o.k[2];
         }
-        bool operator==(const NodeRef& o) const { return level == o.level && k == o.k; }
+        bool operator==(const NodeRef& o) const { return level == o.level && k[0] == o.k[0] && k[1] == o.k[1] && k[2] == o.k[2]; }
     };
 
     std::int64_t size(int L) const { return std::int64_t{1} << (M_ - L); }

@@ -198,7 +198,7 @@ public:
                 inserted = true;
                 return next_index;
             }
-            if (keys_[i] == k) {
+            if (keys_[i][0] == k[0] && keys_[i][1] == k[1] && keys_[i][2] == k[2]) {
                 inserted = false;
                 return vals_[i];
             }
@@ -211,7 +211,7 @@ public:
         std::size_t i = slot(k);
         while (true) {
             if (vals_[i] < 0) return -1;
-            if (keys_[i] == k) return vals_[i];
+            if (keys_[i][0] == k[0] && keys_[i][1] == k[1] && keys_[i][2] == k[2]) return vals_[i];
             i = (i + 1) & mask_;
         }
     }
