@@ -4,11 +4,14 @@
 //   sphere_shell  the cells crossing a sphere of radius 0.3 (unit root), down to `depth`
 //   surface_band  the cells near sphere.off / bunny.obj (public data; skipped when absent), down to `depth`
 // Counters: requested (splits made by the request), propagated (extra splits made by the stage: pairing,
-// non-manifold, balance), out_hexes, hexes_per_s (output hexes per second of conform time). The tree is
-// rebuilt outside the timed region each iteration. Target: >= 1e6 output hexes/s on 2 threads.
+// non-manifold, balance), out_hexes, hexes_per_s (output hexes per second of conform wall time),
+// hexes_per_cpu_s (per second of process CPU time of the conform call, all threads: the figure to quote on a
+// shared machine). The tree is rebuilt outside the timed region each iteration. Target: >= 1e6 output
+// hexes/s on 2 threads.
 //   ./bench/bench_propagation --benchmark_counters_tabular=true
 #include <benchmark/benchmark.h>
 
+#include <ctime>
 #include <filesystem>
 #include <memory>
 
@@ -23,6 +26,13 @@ using namespace hexgen;
 
 namespace {
 
+/// CPU seconds of the whole process (all threads).
+double process_cpu_seconds() {
+    timespec t{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+    return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
 Box unit_box() {
     Box b;
     b.extend(Point(0, 0, 0));
@@ -34,14 +44,16 @@ template <class MakeTree>
 void run(benchmark::State& state, MakeTree make) {
     const int threads = 2;
     std::int64_t hexes = 0, requested = 0, propagated = 0, pairing = 0, nonmanifold = 0, balance = 0;
-    double conform_time = 0, min_sj = 1;
+    double conform_time = 0, conform_cpu = 0, min_sj = 1;
     for (auto _ : state) {
         state.PauseTiming();
         std::size_t req = 0;
         auto tree = make(req);
         state.ResumeTiming();
         const auto t0 = std::chrono::steady_clock::now();
+        const double c0 = process_cpu_seconds();
         ConformResult r = conform_two_refinement(*tree, ConformOptions{.threads = threads});
+        conform_cpu += process_cpu_seconds() - c0;
         conform_time += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         benchmark::DoNotOptimize(r.mesh.hexes.data());
         hexes = r.report.hexes_out;
@@ -63,6 +75,7 @@ void run(benchmark::State& state, MakeTree make) {
     state.counters["out_hexes"] = static_cast<double>(hexes);
     state.counters["min_sj"] = min_sj;
     state.counters["hexes_per_s"] = benchmark::Counter(static_cast<double>(hexes) * state.iterations() / conform_time);
+    state.counters["hexes_per_cpu_s"] = benchmark::Counter(static_cast<double>(hexes) * state.iterations() / conform_cpu);
     state.SetComplexityN(hexes);
 }
 

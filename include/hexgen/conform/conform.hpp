@@ -36,9 +36,10 @@ struct ConformOptions {
     int max_iterations = 0;          ///< cap on refine/re-balance rounds before giving up (throws); 0 = no cap
                                      ///< (the default: the rounds only add splits, bounded by full refinement)
     double pillow_distance = 0.5;    ///< pillow copy offset, as a fraction of the coarse edge (note: 1/2)
-    bool tuned_template = true;      ///< 2-refinement: use the tuned interior node positions of the template
+    bool tuned_template = true;      ///< 2-refinement: tuned template node positions (octree: the `octree` column of
+                                     ///< two_refinement_template.hpp, RD: `tuned`); false: the canonical ones
     int smoothing_sweeps = 0;        ///< local optimisation sweeps of the stage's new nodes around poor hexes
-                                     ///< (0 = off; 8 lifts the worst case of all 2x2x2 patterns 0.139 -> 0.215)
+                                     ///< (0 = off; 8 lift the worst case of all 2x2x2 patterns 0.204 -> 0.220)
     double smoothing_threshold = 0.22;  ///< ... hexes below this scaled Jacobian are the poor ones
     bool compute_quality = true;     ///< fill min / mean scaled Jacobian in the report
     bool shifted_blocks = true;      ///< octree 2-refinement: pair refined cells in 2x2x2 blocks on the grid shifted

@@ -23,7 +23,8 @@
 // Octree (CubeCell) leaves take the axis-pattern path below; any other parallelepiped tree (RhombicCell) takes the
 // topological + geometric path of two_refinement_generic.hpp (chosen at run time: leaves not axis cubes).
 // Measured (tests/conform): every 2x2x2 pattern inside a coarse neighbourhood and at a domain corner, 1000
-// random 4-level forests: all valid; worst min scaled Jacobian 0.139 (0.215 with 8 optimisation sweeps).
+// random 4-level forests: all valid; worst min scaled Jacobian 0.204 with the octree template table (0.139
+// with the note's tuned table; 0.220 with 8 optimisation sweeps).
 #pragma once
 #include <chrono>
 #include <span>

@@ -20,11 +20,12 @@
 // faces (the note's Nelder-Mead variant), so tuned and canonical blocks still match; the RD path uses it.
 // `octree` (the octree path, ConformOptions::tuned_template) is a max-min of the scaled Jacobian of the
 // octree conform output before any smoothing (Nelder-Mead over the 14 free coordinates below, pillow offset
-// 1/2 coarse edge, objective the minimum over all 512 embedded 2x2x2 configurations of tests/conform and 60
-// random 4-level forests): worst hex 0.139 (tuned) -> 0.203. It also moves the block side-face pattern,
+// 1/2 coarse edge, over all 512 embedded 2x2x2 configurations of tests/conform and 60 random 4-level
+// forests; objective: minimum scaled Jacobian up to 0.204, then the mean over the pillowed and template
+// hexes): worst hex 0.139 (tuned) -> 0.204, mean of those hexes 0.48. It also moves the side-face pattern,
 // the same way on every side face, so blocks still match each other whatever their pair direction or
-// mirroring (the pattern in face coordinates (s, Z), s from the macro corner: (0.4416, 0.2524) and
-// (1, 0.5654) and their mirror images, i.e. A.0 / T0.a and B.0 / T0.1 agree), but no longer match
+// mirroring (the pattern in face coordinates (s, Z), s from the macro corner: (0.4669, 0.2162) and
+// (1, 0.3545) and their mirror images, i.e. A.0 / T0.a and B.0 / T0.1 agree), but no longer match
 // `canonical` or `tuned` blocks (one table per mesh). Nodes on X = 1 / Y = 1 stay on those mirror planes.
 // Each node has a kind saying how it is shared (see TemplateNodeKind).
 #pragma once
@@ -65,26 +66,26 @@ inline constexpr std::array<TemplateNode, num_nodes> nodes{{
     {K::Fine,     0, 0, -1, 0, {0.0, 0.0, 0.0}, {0.0, 0.0, 0.0}, {0.0, 0.0, 0.0}},      //  0 f0.0
     {K::Fine,     1, 0, -1, 0, {0.5, 0.0, 0.0}, {0.5, 0.0, 0.0}, {0.5, 0.0, 0.0}},      //  1 f1.0
     {K::Fine,     2, 0, -1, 0, {1.0, 0.0, 0.0}, {1.0, 0.0, 0.0}, {1.0, 0.0, 0.0}},      //  2 f2.0
-    {K::Side,    -1,-1,  0, 0, {0.5, 0.0, 0.5}, {0.5, 0.0, 0.5}, {0.4416, 0.0, 0.2524}},      //  3 A.0
-    {K::Vertical, 1, 0, -1, 0, {1.0, 0.0, 0.5}, {1.0, 0.0, 0.5}, {1.0, 0.0, 0.5654}},      //  4 B.0
+    {K::Side,    -1,-1,  0, 0, {0.5, 0.0, 0.5}, {0.5, 0.0, 0.5}, {0.4669, 0.0, 0.2162}},      //  3 A.0
+    {K::Vertical, 1, 0, -1, 0, {1.0, 0.0, 0.5}, {1.0, 0.0, 0.5}, {1.0, 0.0, 0.3545}},      //  4 B.0
     {K::Copy,     0, 0, -1, 0, {0.0, 0.0, 1.0}, {0.0, 0.0, 1.0}, {0.0, 0.0, 1.0}},      //  5 T0.0
     {K::Copy,     1, 0, -1, 0, {1.0, 0.0, 1.0}, {1.0, 0.0, 1.0}, {1.0, 0.0, 1.0}},      //  6 T1.0
     // layer .a (Y = 1/2)
     {K::Fine,     0, 1, -1, 0, {0.0, 0.5, 0.0}, {0.0, 0.5, 0.0}, {0.0, 0.5, 0.0}},      //  7 f0.a
     {K::Fine,     1, 1, -1, 0, {0.5, 0.5, 0.0}, {0.5, 0.5, 0.0}, {0.5, 0.5, 0.0}},      //  8 f1.a
     {K::Fine,     2, 1, -1, 0, {1.0, 0.5, 0.0}, {1.0, 0.5, 0.0}, {1.0, 0.5, 0.0}},      //  9 f2.a
-    {K::Interior,-1,-1, -1, 0, {0.5, 0.5, 0.25}, {0.5, 0.485, 0.105}, {0.3962, 0.4531, 0.1263}}, // 10 A.a
-    {K::Side,    -1,-1,  1, 0, {1.0, 0.5, 0.25}, {1.0, 0.485, 0.105}, {1.0, 0.4277, 0.4038}}, // 11 B.a
-    {K::Side,    -1,-1,  3, 0, {0.0, 0.5, 0.5}, {0.0, 0.5, 0.5}, {0.0, 0.4416, 0.2524}},      // 12 T0.a
-    {K::Side,    -1,-1,  1, 1, {1.0, 0.5, 0.5}, {1.0, 0.4, 0.7}, {1.0, 0.5236, 0.6451}},      // 13 T1.a
+    {K::Interior,-1,-1, -1, 0, {0.5, 0.5, 0.25}, {0.5, 0.485, 0.105}, {0.4913, 0.4572, 0.1273}}, // 10 A.a
+    {K::Side,    -1,-1,  1, 0, {1.0, 0.5, 0.25}, {1.0, 0.485, 0.105}, {1.0, 0.4516, 0.4561}}, // 11 B.a
+    {K::Side,    -1,-1,  3, 0, {0.0, 0.5, 0.5}, {0.0, 0.5, 0.5}, {0.0, 0.4669, 0.2162}},      // 12 T0.a
+    {K::Side,    -1,-1,  1, 1, {1.0, 0.5, 0.5}, {1.0, 0.4, 0.7}, {1.0, 0.5387, 0.6356}},      // 13 T1.a
     // layer .1 (Y = 1): the mirror plane of the block
     {K::Fine,     0, 2, -1, 0, {0.0, 1.0, 0.0}, {0.0, 1.0, 0.0}, {0.0, 1.0, 0.0}},      // 14 f0.1
     {K::Fine,     1, 2, -1, 0, {0.5, 1.0, 0.0}, {0.5, 1.0, 0.0}, {0.5, 1.0, 0.0}},      // 15 f1.1
     {K::Fine,     2, 2, -1, 0, {1.0, 1.0, 0.0}, {1.0, 1.0, 0.0}, {1.0, 1.0, 0.0}},      // 16 f2.1
-    {K::Side,    -1,-1,  2, 0, {0.5, 1.0, 0.25}, {0.5, 1.0, 0.12}, {0.5208, 1.0, 0.1827}},    // 17 A.1
-    {K::Vertical, 1, 1, -1, 0, {1.0, 1.0, 0.25}, {1.0, 1.0, 0.12}, {1.0, 1.0, 0.2626}},    // 18 B.1
-    {K::Vertical, 0, 1, -1, 0, {0.0, 1.0, 0.5}, {0.0, 1.0, 0.5}, {0.0, 1.0, 0.5654}},      // 19 T0.1
-    {K::Vertical, 1, 1, -1, 1, {1.0, 1.0, 0.5}, {1.0, 1.0, 0.8}, {1.0, 1.0, 0.6853}},      // 20 T1.1
+    {K::Side,    -1,-1,  2, 0, {0.5, 1.0, 0.25}, {0.5, 1.0, 0.12}, {0.4842, 1.0, 0.15}},    // 17 A.1
+    {K::Vertical, 1, 1, -1, 0, {1.0, 1.0, 0.25}, {1.0, 1.0, 0.12}, {1.0, 1.0, 0.2771}},    // 18 B.1
+    {K::Vertical, 0, 1, -1, 0, {0.0, 1.0, 0.5}, {0.0, 1.0, 0.5}, {0.0, 1.0, 0.3545}},      // 19 T0.1
+    {K::Vertical, 1, 1, -1, 1, {1.0, 1.0, 0.5}, {1.0, 1.0, 0.8}, {1.0, 1.0, 0.7508}},      // 20 T1.1
     {K::Copy,     0, 1, -1, 0, {0.0, 1.0, 1.0}, {0.0, 1.0, 1.0}, {0.0, 1.0, 1.0}},      // 21 U0
     {K::Copy,     1, 1, -1, 0, {1.0, 1.0, 1.0}, {1.0, 1.0, 1.0}, {1.0, 1.0, 1.0}},      // 22 U1
 }};
