@@ -36,8 +36,10 @@ struct ConformOptions {
     int max_iterations = 0;          ///< cap on refine/re-balance rounds before giving up (throws); 0 = no cap
                                      ///< (the default: the rounds only add splits, bounded by full refinement)
     double pillow_distance = 0.5;    ///< pillow copy offset, as a fraction of the coarse edge (note: 1/2)
-    bool tuned_template = true;      ///< 2-refinement: tuned template node positions (octree: the `octree` column of
-                                     ///< two_refinement_template.hpp, RD: `tuned`); false: the canonical ones
+    bool tuned_template = true;      ///< 2-refinement: tuned template node positions (octree: see octree_table, RD:
+                                     ///< the `tuned` column of two_refinement_template.hpp); false: the canonical ones
+    bool octree_table = true;        ///< octree 2-refinement, with tuned_template: the `octree` column (worst hex
+                                     ///< before smoothing 0.204) instead of `tuned` (0.139)
     int smoothing_sweeps = 0;        ///< local optimisation sweeps of the stage's new nodes around poor hexes
                                      ///< (0 = off; 8 lift the worst case of all 2x2x2 patterns 0.204 -> 0.220)
     double smoothing_threshold = 0.22;  ///< ... hexes below this scaled Jacobian are the poor ones

@@ -231,7 +231,7 @@ inline HexMesh build_two_refinement_mesh(const LeafMesh& lm, const detail::LeafI
         Index id[T::num_nodes];
         for (int i = 0; i < T::num_nodes; ++i) {
             const TemplateNode& n = T::nodes[i];
-            const auto& r = opt.tuned_template ? n.octree : n.canonical;
+            const auto& r = !opt.tuned_template ? n.canonical : opt.octree_table ? n.octree : n.tuned;
             switch (n.kind) {
                 case TemplateNodeKind::Fine: id[i] = fine[n.a][n.b]; break;
                 case TemplateNodeKind::Copy: id[i] = copy[n.a][n.b]; break;

@@ -37,6 +37,11 @@ struct ConformStage {
     void run(State& s, StageReport& st) const {
         ConformOptions co;
         co.threads = s.options.threads;
+        // the note's tuned template table, not the octree max-min one: after the pipeline's smoothing the
+        // octree table measured no better (sweep of sphere, bunny, decimated-max, fandisk, spot, anchor_dense:
+        // min SJ 0.493 vs 0.515 on the sphere, 0.124 vs 0.111 on anchor_dense, mean -0.002), although it
+        // lifts the conform output's worst hex 0.139 -> 0.204
+        co.octree_table = false;
         ConformResult r = conform<ConformPolicy>(*s.tree, co);
         s.mesh = std::move(r.mesh);
         if (s.mesh.boundary.empty()) compute_boundary(s.mesh);
