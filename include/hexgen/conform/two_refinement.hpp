@@ -23,7 +23,8 @@
 // Octree (CubeCell) leaves take the axis-pattern path below; any other parallelepiped tree (RhombicCell) takes the
 // topological + geometric path of two_refinement_generic.hpp (chosen at run time: leaves not axis cubes).
 // Measured (tests/conform): every 2x2x2 pattern inside a coarse neighbourhood and at a domain corner, 1000
-// random 4-level forests: all valid; worst min scaled Jacobian 0.139 (0.215 with 8 optimisation sweeps).
+// random 4-level forests: all valid; worst min scaled Jacobian 0.204 with the octree template table (0.139
+// with the note's tuned table; 0.220 with 8 optimisation sweeps).
 #pragma once
 #include <chrono>
 #include <span>
@@ -230,7 +231,7 @@ inline HexMesh build_two_refinement_mesh(const LeafMesh& lm, const detail::LeafI
         Index id[T::num_nodes];
         for (int i = 0; i < T::num_nodes; ++i) {
             const TemplateNode& n = T::nodes[i];
-            const auto& r = opt.tuned_template ? n.tuned : n.canonical;
+            const auto& r = !opt.tuned_template ? n.canonical : opt.octree_table ? n.octree : n.tuned;
             switch (n.kind) {
                 case TemplateNodeKind::Fine: id[i] = fine[n.a][n.b]; break;
                 case TemplateNodeKind::Copy: id[i] = copy[n.a][n.b]; break;
@@ -385,7 +386,7 @@ struct TwoRefinement {
                     lm = tree.leaf_mesh();
                 }
             }
-            const detail::LeafIndex ix(lm);
+            const detail::LeafIndex ix(lm, opt.threads);
             const auto ta = std::chrono::steady_clock::now();
             TransitionAnalysis A = analyze_transitions(lm, ix, opt.threads);
             rep.time_analysis_s += detail::seconds_since(ta);
