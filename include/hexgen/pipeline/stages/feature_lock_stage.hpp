@@ -57,19 +57,7 @@ struct FeatureLockStage {
             st.message = "no features";
             return;
         }
-        if (s.mesh.boundary.empty()) compute_boundary(s.mesh);
-        const HexMesh before = s.mesh;
-        auto inverted = [](const HexMesh& m) {
-            Index n = 0;
-            for (Index h = 0; h < m.num_hexes(); ++h) n += scaled_jacobian(m.corners(h)) <= 0 ? 1 : 0;
-            return n;
-        };
-        const Index inverted_before = inverted(before);
-        if (pillow && count_multi_boundary_hexes(s.mesh) > 0) {
-            PillowOptions po;
-            po.threads = s.options.threads;
-            pillow_boundary(s.mesh, po);
-        }
+        const auto [before, inverted_before] = FeatureStage::start(s.mesh, pillow, s.options.threads);
         if (fit_first) {
             // the smoothing's first two steps, so that the features are put on the mesh it will smooth: a
             // vertex that the fit later puts on a crease next to locked chain nodes flattens its hex for good

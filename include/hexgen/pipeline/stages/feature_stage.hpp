@@ -47,6 +47,24 @@ struct FeatureStage {
         return detect_features(surface, fo);
     }
 
+    /// The common start of both feature stages: boundary quads computed, a copy of the mesh to restore and
+    /// its inverted-hex count, then (when `pillow_first` and some hex has >= 2 boundary faces) a boundary pillow.
+    struct Start {
+        HexMesh before;
+        Index inverted_before = 0;
+    };
+    static Start start(HexMesh& mesh, bool pillow_first, int threads) {
+        if (mesh.boundary.empty()) compute_boundary(mesh);
+        Start out{mesh, 0};
+        for (Index h = 0; h < mesh.num_hexes(); ++h) out.inverted_before += scaled_jacobian(mesh.corners(h)) <= 0 ? 1 : 0;
+        if (pillow_first && count_multi_boundary_hexes(mesh) > 0) {
+            PillowOptions po;
+            po.threads = threads;
+            pillow_boundary(mesh, po);
+        }
+        return out;
+    }
+
     template <class State>
     void run(State& s, StageReport& st) const {
         st.cells = s.mesh.hexes.size();
@@ -69,19 +87,7 @@ struct FeatureStage {
             fr.seconds = detail::pipeline_seconds(t0);
             return;
         }
-        if (s.mesh.boundary.empty()) compute_boundary(s.mesh);
-        const HexMesh before = s.mesh;
-        auto inverted = [](const HexMesh& m) {
-            Index n = 0;
-            for (Index h = 0; h < m.num_hexes(); ++h) n += scaled_jacobian(m.corners(h)) <= 0 ? 1 : 0;
-            return n;
-        };
-        const Index inverted_before = inverted(before);
-        if (pillow && count_multi_boundary_hexes(s.mesh) > 0) {
-            PillowOptions po;
-            po.threads = s.options.threads;
-            pillow_boundary(s.mesh, po);
-        }
+        const auto [before, inverted_before] = start(s.mesh, pillow, s.options.threads);
         PreserveOptions po = preserve;
         po.threads = s.options.threads;
         const FeatureReport r = preserve_features(s.mesh, *s.index, fs, po);
