@@ -240,20 +240,18 @@ private:
         // against the bound inflated by slack_ (1e-6 of the coordinate magnitude, > 10x the rounding) and a
         // relative 1e-5, so no box holding a triangle within the bound is ever pruned.
         const double mag = std::max({box_mag_, std::abs(p[0]), std::abs(p[1]), std::abs(p[2])});
-        const double slack = 1e-6 * mag;
-        auto inflate = [slack](double b2) {
+        // the squared float bound for an exact squared distance b2, widened by `slack` and a relative 1e-5
+        auto inflated = [](double b2, double slack) {
             if (!(b2 < std::numeric_limits<double>::infinity())) return std::numeric_limits<float>::infinity();
             const double r = std::sqrt(b2) + slack;
             return static_cast<float>(r * r * (1 + 1e-5));
         };
-        float thr = inflate(best2);
+        const double slack = 1e-6 * mag;
         // triangle packets: float distances err by < 2e-6 of the magnitude (triangle_packet.hpp); margin 1e-5
         const double tri_slack = 1e-5 * mag;
-        auto inflate_tri = [tri_slack](double b2) {
-            if (!(b2 < std::numeric_limits<double>::infinity())) return std::numeric_limits<float>::infinity();
-            const double r = std::sqrt(b2) + tri_slack;
-            return static_cast<float>(r * r * (1 + 1e-5));
-        };
+        auto inflate = [&](double b2) { return inflated(b2, slack); };
+        auto inflate_tri = [&](double b2) { return inflated(b2, tri_slack); };
+        float thr = inflate(best2);
         float tri_thr = inflate_tri(best2);
         const bool float_ok = mag < 1e18;  // beyond, float squares may overflow: every triangle exactly
         struct Entry {

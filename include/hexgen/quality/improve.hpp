@@ -148,8 +148,12 @@ ImproveReport improve_quality(HexMesh& mesh, const Surface& surface, const Impro
     opt.progress.report("improve", 0.0);
 
     // locked vertices: caller's + sharp boundary turns of the input
-    std::vector<std::uint8_t> locked(mesh.points.size(), 0);
-    for (std::size_t i = 0; i < std::min(locked.size(), opt.locked.size()); ++i) locked[i] = opt.locked[i] ? 1 : 0;
+    auto caller_locks = [&] {  // the caller's locks over the mesh's current vertices (0/1)
+        std::vector<std::uint8_t> l(mesh.points.size(), 0);
+        for (std::size_t i = 0; i < std::min(l.size(), opt.locked.size()); ++i) l[i] = opt.locked[i] ? 1 : 0;
+        return l;
+    };
+    std::vector<std::uint8_t> locked = caller_locks();
     {
         const detail::SmoothTopology t = detail::build_topology(mesh);
         std::vector<double> q;
@@ -257,10 +261,7 @@ ImproveReport improve_quality(HexMesh& mesh, const Surface& surface, const Impro
     // 4b. joint optimisation of the worst hexes' corners (where one vertex at a time is stuck)
     if (opt.run_patch)
         r.patch_report = run_step(r.patch, opt.patch, 0.8, [&](PatchOptimizeOptions o) {
-            if (opt.patch_moves_sharp) {  // only the caller's locks hold (sharp-turn vertices may slide)
-                o.locked.assign(mesh.points.size(), 0);
-                for (std::size_t i = 0; i < std::min(o.locked.size(), opt.locked.size()); ++i) o.locked[i] = opt.locked[i] ? 1 : 0;
-            }
+            if (opt.patch_moves_sharp) o.locked = caller_locks();  // only the caller's locks hold (sharp-turn vertices may slide)
             return optimize_patches(mesh, surface, o);
         });
     else

@@ -81,24 +81,17 @@ struct PatchEval {
     int inverted = 0;
 };
 inline PatchEval eval_patch(const HexMesh& m, const std::vector<Index>& hexes, double T, double clip) {
-    double mn = std::numeric_limits<double>::infinity(), s = 0.0, truemin = std::numeric_limits<double>::infinity();
+    SoftMin soft{T, clip};
+    double truemin = std::numeric_limits<double>::infinity();
     int inv = 0;
     for (Index h : hexes) {
-        const double q = hex_min_quality(m.corners(h), [&](double x) {
-            x = std::min(x, clip);
-            if (x < mn) {
-                s = (s == 0.0 ? 0.0 : s * std::exp(-T * (mn - x))) + 1.0;
-                mn = x;
-            } else {
-                s += std::exp(-T * (x - mn));
-            }
-        });
+        const double q = hex_min_quality(m.corners(h), [&](double x) { soft.add(x); });
         truemin = std::min(truemin, q);
         inv += q <= 0.0;
     }
     PatchEval e;
-    if (s == 0.0) return e;
-    e.soft = mn - std::log(s) / T;
+    if (soft.empty()) return e;
+    e.soft = soft.value();
     e.min = truemin;
     e.inverted = inv;
     return e;
@@ -157,7 +150,7 @@ PatchOptimizeReport optimize_patches(HexMesh& mesh, const Surface& surface, cons
             if (normal[i].squaredNorm() == 0) normal[i] = detail::surface_normal(surface, mesh.points[v]);
             if (normal[i].squaredNorm() == 0) frozen[i] = 1;
         }
-        std::vector<Point> x(n), saved(n);
+        std::vector<Point> x(n);
         for (std::size_t i = 0; i < n; ++i) x[i] = mesh.points[p.verts[i]];
         const std::vector<Point> start = x;
         detail::PatchEval cur = detail::eval_patch(mesh, p.hexes, opt.temperature, opt.clip);

@@ -242,6 +242,26 @@ struct Deadline {
 // ----------------------------------------------------------------------------------------------------------
 // local evaluation and optimisation of one vertex
 
+/// Streaming soft minimum (log-sum-exp with temperature T, shifted by the running minimum so no exp
+/// overflows) of the samples added; samples above `clip` count as `clip`.
+struct SoftMin {
+    double T;
+    double clip = 1.0;
+    double mn = std::numeric_limits<double>::infinity();
+    double s = 0.0;
+    void add(double q) {
+        q = std::min(q, clip);
+        if (q < mn) {
+            s = (s == 0.0 ? 0.0 : s * std::exp(-T * (mn - q))) + 1.0;
+            mn = q;
+        } else {
+            s += std::exp(-T * (q - mn));
+        }
+    }
+    bool empty() const { return s == 0.0; }
+    double value() const { return mn - std::log(s) / T; }
+};
+
 struct LocalEval {
     double min = 1.0;   ///< minimum scaled-Jacobian sample over the incident hexes
     double soft = 1.0;  ///< soft minimum (log-sum-exp with the given temperature)
@@ -300,22 +320,14 @@ struct LocalContext {
     /// instead of the scaled Jacobian ones.
     LocalEval eval(Index v, const Point& x, double temperature, double clip = 1.0, double jac_scale = 0.0,
                    bool per_hex_scale = true) const {
-        double mn = std::numeric_limits<double>::infinity(), s = 0.0, sum = 0.0, truemin = std::numeric_limits<double>::infinity();
+        SoftMin soft{temperature, clip};
+        double sum = 0.0, truemin = std::numeric_limits<double>::infinity();
         int inv = 0;
-        const double T = temperature;
         for (Index k = t.v2h_offset[v]; k < t.v2h_offset[v + 1]; ++k) {
             const Hex& h = m.hexes[t.v2h[k]];
             std::array<Point, 8> P;
             for (int i = 0; i < 8; ++i) P[i] = h[i] == v ? x : m.points[h[i]];
-            auto sink = [&](double q) {
-                q = std::min(q, clip);
-                if (q < mn) {
-                    s = (s == 0.0 ? 0.0 : s * std::exp(-T * (mn - q))) + 1.0;
-                    mn = q;
-                } else {
-                    s += std::exp(-T * (q - mn));
-                }
-            };
+            auto sink = [&](double q) { soft.add(q); };
             double hq;
             if (jac_scale > 0 && !per_hex_scale) {
                 hq = hex_min_jacobian(P, 1.0 / jac_scale, sink);
@@ -333,9 +345,9 @@ struct LocalContext {
             inv += hq <= 0.0;
         }
         LocalEval e;
-        if (s == 0.0) return e;
+        if (soft.empty()) return e;
         e.min = truemin;
-        e.soft = mn - std::log(s) / T;
+        e.soft = soft.value();
         e.mean = sum / static_cast<double>(t.valence(v));
         e.inverted = inv;
         return e;
