@@ -121,7 +121,7 @@ GeometricFlowReport geometric_flow(HexMesh& mesh, const Surface& surface, const 
             d = c / w - x;
         }
         if (d.norm() < opt.min_move * L) return false;
-        const detail::LocalEval before = ctx.eval(v, x, 40.0);
+        const detail::LocalEval before = ctx.eval_plain(v, x);
         const bool check_dev = bnd && opt.max_deviation < std::numeric_limits<double>::infinity();
         const double dev_limit = check_dev ? std::max(opt.max_deviation, ctx.surface_deviation(surface, v, x)) : 0.0;
         double lam = opt.relaxation;
@@ -132,7 +132,7 @@ GeometricFlowReport geometric_flow(HexMesh& mesh, const Surface& surface, const 
                 if ((p - y).norm() > 0.5 * L) continue;
                 y = p;
             }
-            const detail::LocalEval e = ctx.eval(v, y, 40.0);
+            const detail::LocalEval e = ctx.eval_plain(v, y);
             if (e.min >= before.min && e.inverted <= before.inverted && (!opt.require_mean_gain || e.mean >= before.mean) &&
                 (!check_dev || ctx.surface_deviation(surface, v, y) <= dev_limit)) {
                 mesh.points[v] = y;

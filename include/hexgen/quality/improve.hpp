@@ -24,6 +24,7 @@
 // own normals) and the caller's `locked` vertices never move.
 #pragma once
 #include <chrono>
+#include <ctime>
 #include <limits>
 #include <string_view>
 #include <vector>
@@ -102,6 +103,7 @@ inline const char* to_string(ImproveStatus s) {
 struct ImproveStep {
     QualityStats quality{};  ///< after the step
     double seconds = 0.0;    ///< wall time of the step
+    double cpu_seconds = 0.0;  ///< CPU time of the step, all threads of the process (std::clock)
     bool ran = false;        ///< false when the step was skipped
 };
 
@@ -129,6 +131,7 @@ struct ImproveReport {
     Index inverted_remaining = 0;    ///< inverted or degenerate hexes at the end: > 0 means FAILURE
     bool time_budget_hit = false;    ///< a step stopped on the time safety net
     double seconds = 0.0;            ///< total wall time
+    double cpu_seconds = 0.0;        ///< total CPU time, all threads of the process (std::clock)
 };
 
 template <class Surface>
@@ -136,6 +139,8 @@ ImproveReport improve_quality(HexMesh& mesh, const Surface& surface, const Impro
     using clock = std::chrono::steady_clock;
     const auto t_start = clock::now();
     auto since = [](clock::time_point a) { return std::chrono::duration<double>(clock::now() - a).count(); };
+    auto cpu_now = [] { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC; };
+    const double cpu_start = cpu_now();
     auto left = [&]() {
         if (opt.max_seconds <= 0) return 0.0;
         return std::max(1e-3, opt.max_seconds - since(t_start));
@@ -165,6 +170,7 @@ ImproveReport improve_quality(HexMesh& mesh, const Surface& surface, const Impro
     // 1. pillow
     {
         const auto t0 = clock::now();
+        const double c0 = cpu_now();
         const bool need = opt.pillow == PillowMode::always ||
                           (opt.pillow == PillowMode::when_needed && count_multi_boundary_hexes(mesh) > 0);
         if (need) {
@@ -179,6 +185,7 @@ ImproveReport improve_quality(HexMesh& mesh, const Surface& surface, const Impro
             r.pillow.quality = r.before;
         }
         r.pillow.seconds = since(t0);
+        r.pillow.cpu_seconds = cpu_now() - c0;
     }
     for (std::uint8_t b : locked) r.locked_vertices += b;
     opt.progress.report("improve", 0.1);
@@ -186,6 +193,7 @@ ImproveReport improve_quality(HexMesh& mesh, const Surface& surface, const Impro
     // 2. untangle
     {
         const auto t0 = clock::now();
+        const double c0 = cpu_now();
         UntangleOptions uo = opt.untangle;
         uo.threads = opt.threads;
         uo.locked = locked;
@@ -194,6 +202,7 @@ ImproveReport improve_quality(HexMesh& mesh, const Surface& surface, const Impro
         r.untangle.ran = r.untangle_report.inverted_before > 0;
         r.untangle.quality = detail::stats_of(mesh, opt.threads);
         r.untangle.seconds = since(t0);
+        r.untangle.cpu_seconds = cpu_now() - c0;
         r.time_budget_hit |= r.untangle_report.time_budget_hit;
     }
     opt.progress.report("improve", 0.3);
@@ -201,6 +210,7 @@ ImproveReport improve_quality(HexMesh& mesh, const Surface& surface, const Impro
     // 2b. surface fit: boundary vertices onto the surface (then untangled on it; undone where that fails)
     if (opt.fit_to_surface) {
         const auto t0 = clock::now();
+        const double c0 = cpu_now();
         SurfaceFitOptions fo = opt.fit;
         fo.threads = opt.threads;
         fo.locked = locked;
@@ -209,6 +219,7 @@ ImproveReport improve_quality(HexMesh& mesh, const Surface& surface, const Impro
         r.fit.ran = true;
         r.fit.quality = detail::stats_of(mesh, opt.threads);
         r.fit.seconds = since(t0);
+        r.fit.cpu_seconds = cpu_now() - c0;
         r.time_budget_hit |= r.fit_report.time_budget_hit;
     } else {
         r.fit.quality = r.untangle.quality;
@@ -227,6 +238,7 @@ ImproveReport improve_quality(HexMesh& mesh, const Surface& surface, const Impro
     // time left when a budget is set); records the step's quality, time and budget flag.
     auto run_step = [&](ImproveStep& step, auto o, double share, auto&& call) {
         const auto t0 = clock::now();
+        const double c0 = cpu_now();
         o.threads = opt.threads;
         o.locked = locked;
         o.max_seconds = opt.max_seconds > 0 ? share * left() : 0.0;
@@ -235,6 +247,7 @@ ImproveReport improve_quality(HexMesh& mesh, const Surface& surface, const Impro
         step.ran = true;
         step.quality = detail::stats_of(mesh, opt.threads);
         step.seconds = since(t0);
+        step.cpu_seconds = cpu_now() - c0;
         r.time_budget_hit |= rep.time_budget_hit;
         return rep;
     };
@@ -280,6 +293,7 @@ ImproveReport improve_quality(HexMesh& mesh, const Surface& surface, const Impro
     // 5. repair: vertices left off the surface go back where possible, then untangle what is still inverted
     {
         const auto t0 = clock::now();
+        const double c0 = cpu_now();
         // floor: the re-projection may not take a hex below the minimum reached so far (nor below 0.2)
         const double floor = std::max(0.2, r.polish.quality.min);
         r.off_surface_vertices = reproject_boundary(mesh, surface, opt.threads, locked, floor);
@@ -296,6 +310,7 @@ ImproveReport improve_quality(HexMesh& mesh, const Surface& surface, const Impro
         }
         r.final_repair.quality = detail::stats_of(mesh, opt.threads);
         r.final_repair.seconds = since(t0);
+        r.final_repair.cpu_seconds = cpu_now() - c0;
     }
     r.after = r.final_repair.quality;
     {
@@ -311,6 +326,7 @@ ImproveReport improve_quality(HexMesh& mesh, const Surface& surface, const Impro
                : r.after.min < opt.quality_target    ? ImproveStatus::target_not_reached
                                                      : ImproveStatus::ok;
     r.seconds = since(t_start);
+    r.cpu_seconds = cpu_now() - cpu_start;
     opt.progress.report("improve", 1.0);
     return r;
 }

@@ -79,11 +79,11 @@ Index reproject_boundary(HexMesh& mesh, const Surface& surface, int threads = 0,
     for (int round = 0; round < 4; ++round) {
         detail::color_pass(t, offv, threads, moved, [&](Index v) {
             const Point x = mesh.points[v];
-            const double before = ctx.eval(v, x, 40.0).min;
+            const double before = ctx.eval_plain(v, x).min;
             for (double lam : {1.0, 0.5, 0.25}) {
                 const Point target = detail::surface_point(surface, x);
                 const Point y = lam == 1.0 ? target : Point(x + lam * (target - x));
-                const double after = ctx.eval(v, y, 40.0).min;
+                const double after = ctx.eval_plain(v, y).min;
                 if (after > 0.0 && after >= std::min(before, floor)) {
                     mesh.points[v] = y;
                     return lam == 1.0;

@@ -353,6 +353,29 @@ struct LocalContext {
         return e;
     }
 
+    /// Like eval(), without the soft minimum (no exponentials): min, mean and inverted count of the scaled
+    /// Jacobians of the hexes at v with v placed at x (soft is set to min). Same min/mean/inverted as eval().
+    LocalEval eval_plain(Index v, const Point& x) const {
+        double sum = 0.0, truemin = std::numeric_limits<double>::infinity();
+        int inv = 0;
+        for (Index k = t.v2h_offset[v]; k < t.v2h_offset[v + 1]; ++k) {
+            const Hex& h = m.hexes[t.v2h[k]];
+            std::array<Point, 8> P;
+            for (int i = 0; i < 8; ++i) P[i] = h[i] == v ? x : m.points[h[i]];
+            const double hq = hex_min_quality(P);
+            sum += hq;
+            truemin = std::min(truemin, hq);
+            inv += hq <= 0.0;
+        }
+        LocalEval e;
+        if (t.valence(v) == 0) return e;
+        e.min = truemin;
+        e.soft = truemin;
+        e.mean = sum / static_cast<double>(t.valence(v));
+        e.inverted = inv;
+        return e;
+    }
+
     /// Largest distance to the surface of the boundary quads at v (with v placed at x), sampled at the quad
     /// centres and at the midpoint of the edge leaving v (each edge at v is the leaving edge of one quad):
     /// a local one-sided Hausdorff estimate (the vertices themselves lie on the surface).
@@ -373,7 +396,7 @@ struct LocalContext {
         }
         return d;
     }
-    double local_min(Index v) const { return eval(v, m.points[v], 40.0).min; }
+    double local_min(Index v) const { return eval_plain(v, m.points[v]).min; }
 
     /// Mean length of the hex edges at v.
     double edge_length(Index v) const {
