@@ -145,6 +145,12 @@ void BM_improve_bunny(benchmark::State& state) {
         {"c_untangle", &r.untangle}, {"c_fit", &r.fit}, {"c_flow", &r.flow}, {"c_optimize", &r.optimize},
         {"c_max_min", &r.max_min}, {"c_patch", &r.patch}, {"c_polish", &r.polish}, {"c_repair", &r.final_repair}};
     for (const auto& [name, st] : steps) state.counters[name] = st->cpu_seconds;
+    state.counters["flow_active"] = r.flow_report.active_vertices;
+    state.counters["flow_moves"] = r.flow_report.moves;
+    state.counters["polish_active"] = r.polish_report.active_vertices;
+    state.counters["polish_moves"] = r.polish_report.moves;
+    state.counters["patches"] = r.patch_report.patches;
+    state.counters["opt_visits"] = r.optimize_report.visits;
 }
 BENCHMARK(BM_improve_bunny)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
 }  // namespace

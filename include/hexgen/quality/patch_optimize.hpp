@@ -14,8 +14,8 @@
 // the patch rises and no patch hex inverts (so the mesh minimum never falls) and the boundary stays within
 // max_deviation of the surface.
 // Worklist: each pass takes the hexes below min(threshold, floor + band), worst first (ties by index), at
-// most max_hexes_per_pass of them, and optimises each one's patch in turn (serial: deterministic and
-// independent of the thread count). A hex whose patch minimum did not rise by min_gain is "stuck" and left
+// most max_hexes_per_pass of them, and optimises each one's patch in turn (in rounds of patches that share
+// no hex, run in parallel: the same result as the serial loop, on any thread count). A hex whose patch minimum did not rise by min_gain is "stuck" and left
 // out (of the worklist and of the floor, the minimum over the hexes not stuck) until one of its corners moves
 // in another patch, so the passes work up the quality band past hexes that cannot improve. Stops when no
 // hex is left below the band, or after max_passes.
@@ -114,25 +114,27 @@ PatchOptimizeReport optimize_patches(HexMesh& mesh, const Surface& surface, cons
 
     std::vector<double> q;
     detail::all_hex_quality(mesh, q, opt.threads);
-    std::vector<std::uint8_t> ever(mesh.points.size(), 0), hmark(mesh.hexes.size(), 0);
+    std::vector<std::uint8_t> ever(mesh.points.size(), 0);
     // stuck: a patch that did not rise; skipped until a vertex of the hex moves (in another patch)
     std::vector<std::uint8_t> stuck(mesh.hexes.size(), 0);
 
-    // one patch: returns true when its minimum rose
-    auto optimise = [&](Index h0) {
+    // the patch of a hex (depends on the topology and the vertex modes only)
+    auto patch_of = [&](Index h0) {
         detail::HexPatch p;
         for (Index v : mesh.hexes[h0])
             if (mode[v] != detail::VertexMode::fixed && std::find(p.verts.begin(), p.verts.end(), v) == p.verts.end())
                 p.verts.push_back(v);
-        if (p.verts.empty()) return false;
         for (Index v : p.verts)
-            for (Index k = t.v2h_offset[v]; k < t.v2h_offset[v + 1]; ++k)
-                if (!hmark[t.v2h[k]]) {
-                    hmark[t.v2h[k]] = 1;
-                    p.hexes.push_back(t.v2h[k]);
-                }
-        for (Index h : p.hexes) hmark[h] = 0;
+            for (Index k = t.v2h_offset[v]; k < t.v2h_offset[v + 1]; ++k) p.hexes.push_back(t.v2h[k]);
         std::sort(p.hexes.begin(), p.hexes.end());
+        p.hexes.erase(std::unique(p.hexes.begin(), p.hexes.end()), p.hexes.end());
+        return p;
+    };
+
+    // one patch: returns true when its minimum rose. Reads the points of p.hexes only, writes the points of
+    // p.verts and q / stuck of p.hexes only (so patches with disjoint hex sets may run at the same time).
+    auto optimise = [&](Index h0, const detail::HexPatch& p) {
+        if (p.verts.empty()) return false;
         const std::size_t n = p.verts.size();
         double L = 0.0;
         for (const auto& e : hex_topology::edges) L += (mesh.points[mesh.hexes[h0][e[0]]] - mesh.points[mesh.hexes[h0][e[1]]]).norm();
@@ -239,6 +241,8 @@ PatchOptimizeReport optimize_patches(HexMesh& mesh, const Surface& surface, cons
         return cur.min > start_min + opt.min_gain;
     };
 
+    std::vector<std::uint32_t> claim(mesh.hexes.size(), 0);  // round stamp of the last claim of a hex
+    std::uint32_t stamp = 0;
     for (int pass = 0; pass < opt.max_passes; ++pass) {
         if (deadline.passed()) {
             r.time_budget_hit = true;
@@ -254,13 +258,51 @@ PatchOptimizeReport optimize_patches(HexMesh& mesh, const Surface& surface, cons
         if (work.empty()) break;
         std::sort(work.begin(), work.end(), [&](Index a, Index b) { return q[a] < q[b] || (q[a] == q[b] && a < b); });
         if (static_cast<int>(work.size()) > opt.max_hexes_per_pass) work.resize(static_cast<std::size_t>(std::max(0, opt.max_hexes_per_pass)));
+        // The worklist is processed in rounds: a round takes, in worklist order, every patch whose hexes
+        // (and its own hex) meet no hex of a patch taken or passed over earlier in the round, and runs them in
+        // parallel. Patches that share no hex do not see each other's moves, and two patches that share one run
+        // in worklist order, so the result is that of the serial worst-first loop, on any thread count.
+        std::vector<detail::HexPatch> patches(work.size());
+        parallel_for(work.size(), opt.threads, [&](std::size_t i) {
+            patches[i] = patch_of(work[i]);
+            patches[i].hexes.push_back(work[i]);  // its own hex (q / stuck of it are read and written)
+        }, 16);
+        std::vector<std::uint8_t> done(work.size(), 0);
+        std::vector<std::size_t> batch;
+        std::vector<std::uint8_t> rose;
         Index improved = 0;
-        for (Index h : work) {
-            if (q[h] >= below || stuck[h]) continue;  // raised (or tried) by an earlier patch of this pass
-            ++r.patches;
-            const bool rose = optimise(h);
-            if (!rose) stuck[h] = 1;
-            improved += rose;
+        for (;;) {
+            ++stamp;
+            batch.clear();
+            for (std::size_t i = 0; i < work.size(); ++i) {
+                if (done[i]) continue;
+                const std::vector<Index>& hs = patches[i].hexes;
+                bool blocked = false;
+                for (Index h : hs) blocked |= claim[h] == stamp;
+                if (!blocked) {
+                    const Index h = work[i];
+                    if (q[h] >= below || stuck[h]) {  // raised (or tried) by an earlier patch of this pass
+                        done[i] = 1;
+                        continue;
+                    }
+                    batch.push_back(i);
+                    done[i] = 1;
+                }
+                for (Index h : hs) claim[h] = stamp;  // later patches sharing a hex wait for this one
+            }
+            if (batch.empty()) break;
+            rose.assign(batch.size(), 0);
+            parallel_for(batch.size(), opt.threads, [&](std::size_t k) {
+                const std::size_t i = batch[k];
+                patches[i].hexes.pop_back();  // optimise over the patch proper
+                rose[k] = optimise(work[i], patches[i]) ? 1 : 0;
+                patches[i].hexes.push_back(work[i]);
+            }, 1);
+            for (std::size_t k = 0; k < batch.size(); ++k) {
+                ++r.patches;
+                if (!rose[k]) stuck[work[batch[k]]] = 1;
+                improved += rose[k];
+            }
         }
         r.improved += improved;
         ++r.passes;  // hexes that did not rise are stuck now: the next pass's floor and band move up past them
