@@ -51,10 +51,12 @@ struct GeometricFlowReport {
 };
 
 template <class Surface>
-GeometricFlowReport geometric_flow(HexMesh& mesh, const Surface& surface, const GeometricFlowOptions& opt = {}) {
+GeometricFlowReport geometric_flow(HexMesh& mesh, const Surface& surface, const GeometricFlowOptions& opt = {},
+                                   const detail::SmoothTopology* topology = nullptr) {
     GeometricFlowReport r;
     detail::ensure_boundary(mesh);
-    const detail::SmoothTopology t = detail::build_topology(mesh);
+    std::optional<detail::SmoothTopology> own_topology;
+    const detail::SmoothTopology& t = detail::use_topology(mesh, topology, own_topology);
     detail::LocalContext ctx{mesh, t};
     const detail::Deadline deadline = detail::Deadline::in_seconds(opt.max_seconds);
     constexpr bool has_surface = !std::is_same_v<Surface, detail::NoSurface>;

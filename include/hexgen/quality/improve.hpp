@@ -159,11 +159,12 @@ ImproveReport improve_quality(HexMesh& mesh, const Surface& surface, const Impro
         return l;
     };
     std::vector<std::uint8_t> locked = caller_locks();
+    // one topology for all the steps (rebuilt only when the pillowing changes the hexes)
+    detail::SmoothTopology topo = detail::build_topology(mesh);
     {
-        const detail::SmoothTopology t = detail::build_topology(mesh);
         std::vector<double> q;
         detail::all_hex_quality(mesh, q, opt.threads);
-        const auto sharp = detail::sharp_boundary_vertices_on(mesh, t, surface, opt.feature_angle_deg, q, opt.threads);
+        const auto sharp = detail::sharp_boundary_vertices_on(mesh, topo, surface, opt.feature_angle_deg, q, opt.threads);
         for (std::size_t i = 0; i < locked.size(); ++i) locked[i] |= sharp[i];
     }
 
@@ -179,6 +180,8 @@ ImproveReport improve_quality(HexMesh& mesh, const Surface& surface, const Impro
             r.pillow_report = pillow_boundary(mesh, po);
             r.hexes_pillowed = r.pillow_report.hexes_added;
             locked.resize(mesh.points.size(), 0);  // inner copies are free
+            detail::ensure_boundary(mesh);
+            topo = detail::build_topology(mesh);
             r.pillow.ran = true;
             r.pillow.quality = detail::stats_of(mesh, opt.threads);
         } else {
@@ -198,7 +201,7 @@ ImproveReport improve_quality(HexMesh& mesh, const Surface& surface, const Impro
         uo.threads = opt.threads;
         uo.locked = locked;
         uo.max_seconds = left();
-        r.untangle_report = untangle(mesh, surface, uo);
+        r.untangle_report = untangle(mesh, surface, uo, &topo);
         r.untangle.ran = r.untangle_report.inverted_before > 0;
         r.untangle.quality = detail::stats_of(mesh, opt.threads);
         r.untangle.seconds = since(t0);
@@ -215,7 +218,7 @@ ImproveReport improve_quality(HexMesh& mesh, const Surface& surface, const Impro
         fo.threads = opt.threads;
         fo.locked = locked;
         if (opt.max_seconds > 0) fo.max_seconds = std::min(fo.max_seconds > 0 ? fo.max_seconds : left(), 0.25 * left());
-        r.fit_report = fit_boundary_to_surface(mesh, surface, fo);
+        r.fit_report = fit_boundary_to_surface(mesh, surface, fo, &topo);
         r.fit.ran = true;
         r.fit.quality = detail::stats_of(mesh, opt.threads);
         r.fit.seconds = since(t0);
@@ -227,8 +230,7 @@ ImproveReport improve_quality(HexMesh& mesh, const Surface& surface, const Impro
 
     double dev_limit = std::numeric_limits<double>::infinity();
     {
-        const detail::SmoothTopology t = detail::build_topology(mesh);
-        detail::LocalContext ctx{mesh, t};
+        detail::LocalContext ctx{mesh, topo};
         r.deviation_before = detail::max_surface_deviation(ctx, surface, opt.threads);
         if (opt.max_deviation_growth >= 0)
             dev_limit = std::max(r.deviation_before * (1.0 + opt.max_deviation_growth), 1e-9 * mesh.bounding_box().diagonal());
@@ -251,8 +253,8 @@ ImproveReport improve_quality(HexMesh& mesh, const Surface& surface, const Impro
         r.time_budget_hit |= rep.time_budget_hit;
         return rep;
     };
-    auto flow = [&](const GeometricFlowOptions& o) { return geometric_flow(mesh, surface, o); };
-    auto optimize = [&](const OptimizeOptions& o) { return optimize_worst(mesh, surface, o); };
+    auto flow = [&](const GeometricFlowOptions& o) { return geometric_flow(mesh, surface, o, &topo); };
+    auto optimize = [&](const OptimizeOptions& o) { return optimize_worst(mesh, surface, o, &topo); };
 
     // 3. geometric flow (keeps time for the optimisation steps)
     if (opt.run_flow)
@@ -275,7 +277,7 @@ ImproveReport improve_quality(HexMesh& mesh, const Surface& surface, const Impro
     if (opt.run_patch)
         r.patch_report = run_step(r.patch, opt.patch, 0.8, [&](PatchOptimizeOptions o) {
             if (opt.patch_moves_sharp) o.locked = caller_locks();  // only the caller's locks hold (sharp-turn vertices may slide)
-            return optimize_patches(mesh, surface, o);
+            return optimize_patches(mesh, surface, o, &topo);
         });
     else
         r.patch.quality = r.max_min.quality;
@@ -296,17 +298,17 @@ ImproveReport improve_quality(HexMesh& mesh, const Surface& surface, const Impro
         const double c0 = cpu_now();
         // floor: the re-projection may not take a hex below the minimum reached so far (nor below 0.2)
         const double floor = std::max(0.2, r.polish.quality.min);
-        r.off_surface_vertices = reproject_boundary(mesh, surface, opt.threads, locked, floor);
+        r.off_surface_vertices = reproject_boundary(mesh, surface, opt.threads, locked, floor, &topo);
         const QualityStats s = detail::stats_of(mesh, opt.threads);
         if (s.inverted > 0) {
             UntangleOptions uo = opt.untangle;
             uo.threads = opt.threads;
             uo.locked = locked;
             uo.max_seconds = left();
-            r.repair_report = untangle(mesh, surface, uo);
+            r.repair_report = untangle(mesh, surface, uo, &topo);
             r.time_budget_hit |= r.repair_report.time_budget_hit;
             r.final_repair.ran = true;
-            r.off_surface_vertices = reproject_boundary(mesh, surface, opt.threads, locked);
+            r.off_surface_vertices = reproject_boundary(mesh, surface, opt.threads, locked, 0.2, &topo);
         }
         r.final_repair.quality = detail::stats_of(mesh, opt.threads);
         r.final_repair.seconds = since(t0);
@@ -314,8 +316,7 @@ ImproveReport improve_quality(HexMesh& mesh, const Surface& surface, const Impro
     }
     r.after = r.final_repair.quality;
     {
-        const detail::SmoothTopology t = detail::build_topology(mesh);
-        detail::LocalContext ctx{mesh, t};
+        detail::LocalContext ctx{mesh, topo};
         r.deviation_after = detail::max_surface_deviation(ctx, surface, opt.threads);
     }
     r.hexes_untangled = r.untangle_report.hexes_untangled + r.repair_report.hexes_untangled;

@@ -57,10 +57,12 @@ struct OptimizeReport {
 };
 
 template <class Surface>
-OptimizeReport optimize_worst(HexMesh& mesh, const Surface& surface, const OptimizeOptions& opt = {}) {
+OptimizeReport optimize_worst(HexMesh& mesh, const Surface& surface, const OptimizeOptions& opt = {},
+                              const detail::SmoothTopology* topology = nullptr) {
     OptimizeReport r;
     detail::ensure_boundary(mesh);
-    const detail::SmoothTopology t = detail::build_topology(mesh);
+    std::optional<detail::SmoothTopology> own_topology;
+    const detail::SmoothTopology& t = detail::use_topology(mesh, topology, own_topology);
     detail::LocalContext ctx{mesh, t};
     const detail::Deadline deadline = detail::Deadline::in_seconds(opt.max_seconds);
     constexpr bool has_surface = !std::is_same_v<Surface, detail::NoSurface>;

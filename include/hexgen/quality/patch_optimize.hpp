@@ -100,11 +100,13 @@ inline PatchEval eval_patch(const HexMesh& m, const std::vector<Index>& hexes, d
 }  // namespace detail
 
 template <class Surface>
-PatchOptimizeReport optimize_patches(HexMesh& mesh, const Surface& surface, const PatchOptimizeOptions& opt = {}) {
+PatchOptimizeReport optimize_patches(HexMesh& mesh, const Surface& surface, const PatchOptimizeOptions& opt = {},
+                                     const detail::SmoothTopology* topology = nullptr) {
     PatchOptimizeReport r;
     detail::ensure_boundary(mesh);
     if (mesh.hexes.empty()) return r;
-    const detail::SmoothTopology t = detail::build_topology(mesh);
+    std::optional<detail::SmoothTopology> own_topology;
+    const detail::SmoothTopology& t = detail::use_topology(mesh, topology, own_topology);
     detail::LocalContext ctx{mesh, t};
     const detail::Deadline deadline = detail::Deadline::in_seconds(opt.max_seconds);
     constexpr bool has_surface = !std::is_same_v<Surface, detail::NoSurface>;

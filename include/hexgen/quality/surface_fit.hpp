@@ -61,12 +61,14 @@ inline Index count_inverted(const HexMesh& m, std::vector<double>& q, int thread
 }  // namespace detail
 
 template <class Surface>
-SurfaceFitReport fit_boundary_to_surface(HexMesh& mesh, const Surface& surface, const SurfaceFitOptions& opt = {}) {
+SurfaceFitReport fit_boundary_to_surface(HexMesh& mesh, const Surface& surface, const SurfaceFitOptions& opt = {},
+                                         const detail::SmoothTopology* topology = nullptr) {
     const auto t0 = std::chrono::steady_clock::now();
     SurfaceFitReport r;
     detail::ensure_boundary(mesh);
     if (mesh.hexes.empty()) return r;
-    const detail::SmoothTopology t = detail::build_topology(mesh);
+    std::optional<detail::SmoothTopology> own_topology;
+    const detail::SmoothTopology& t = detail::use_topology(mesh, topology, own_topology);
     detail::LocalContext ctx{mesh, t};
     std::vector<double> q;
     r.inverted_before = detail::count_inverted(mesh, q, opt.threads);
@@ -99,7 +101,7 @@ SurfaceFitReport fit_boundary_to_surface(HexMesh& mesh, const Surface& surface, 
         uo.threads = opt.threads;
         uo.locked = opt.locked;
         uo.max_seconds = opt.max_seconds;
-        const UntangleReport ur = untangle(mesh, surface, uo);
+        const UntangleReport ur = untangle(mesh, surface, uo, &t);
         r.time_budget_hit = ur.time_budget_hit;
         inv = detail::count_inverted(mesh, q, opt.threads);
         // hexes inverted now that were valid on entry: put their vertices back (a few rounds)

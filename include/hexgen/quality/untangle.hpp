@@ -63,9 +63,10 @@ inline bool is_off_surface(const LocalContext& ctx, const Surface& s, Index v, d
 /// are still off it.
 template <class Surface>
 Index reproject_boundary(HexMesh& mesh, const Surface& surface, int threads = 0, const std::vector<std::uint8_t>& locked = {},
-                         double floor = 0.2) {
+                         double floor = 0.2, const detail::SmoothTopology* topology = nullptr) {
     detail::ensure_boundary(mesh);
-    const detail::SmoothTopology t = detail::build_topology(mesh);
+    std::optional<detail::SmoothTopology> own_topology;
+    const detail::SmoothTopology& t = detail::use_topology(mesh, topology, own_topology);
     detail::LocalContext ctx{mesh, t};
     std::vector<Index> cand;
     for (Index v = 0; v < mesh.num_points(); ++v)
@@ -101,10 +102,12 @@ Index reproject_boundary(HexMesh& mesh, const Surface& surface, int threads = 0,
 }
 
 template <class Surface>
-UntangleReport untangle(HexMesh& mesh, const Surface& surface, const UntangleOptions& opt = {}) {
+UntangleReport untangle(HexMesh& mesh, const Surface& surface, const UntangleOptions& opt = {},
+                        const detail::SmoothTopology* topology = nullptr) {
     UntangleReport r;
     detail::ensure_boundary(mesh);
-    const detail::SmoothTopology t = detail::build_topology(mesh);
+    std::optional<detail::SmoothTopology> own_topology;
+    const detail::SmoothTopology& t = detail::use_topology(mesh, topology, own_topology);
     detail::LocalContext ctx{mesh, t};
     const detail::Deadline deadline = detail::Deadline::in_seconds(opt.max_seconds);
     std::vector<double> q;

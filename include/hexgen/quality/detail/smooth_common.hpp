@@ -18,6 +18,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <vector>
 
 #include "../../core/error.hpp"
@@ -184,6 +185,16 @@ inline SmoothTopology build_topology(const HexMesh& m) {
         t.num_colors = std::max(t.num_colors, c + 1);
     }
     return t;
+}
+
+/// The topology to use: `given` (built by the caller for this mesh, e.g. improve_quality shares one between its
+/// steps; its sizes are checked against the mesh) or one built into `own`.
+inline const SmoothTopology& use_topology(const HexMesh& m, const SmoothTopology* given, std::optional<SmoothTopology>& own) {
+    if (!given) return own.emplace(build_topology(m));
+    if (given->v2h_offset.size() != m.points.size() + 1 || given->v2h.size() != 8 * m.hexes.size() ||
+        given->v2q.size() != 4 * m.boundary.size() || given->color.size() != m.points.size())
+        throw Error("smoothing: the given topology does not belong to this mesh");
+    return *given;
 }
 
 /// Makes sure mesh.boundary is filled (computes it when empty and the mesh has hexes).
