@@ -80,8 +80,10 @@ GeometricFlowReport geometric_flow(HexMesh& mesh, const Surface& surface, const 
     std::vector<std::uint8_t> ever(mesh.points.size(), 0), refused(mesh.points.size(), 0);
 
     auto move = [&](Index v) -> bool {
+        thread_local detail::VertexStar star;  // the hexes at v, gathered once per visit
+        star.gather(mesh, t, v);
         const Point x = mesh.points[v];
-        const double L = ctx.edge_length(v);
+        const double L = star.edge_length();
         if (!(L > 0)) return false;
         Vec3 d;
         Vec3 n = Vec3::Zero();
@@ -108,8 +110,8 @@ GeometricFlowReport geometric_flow(HexMesh& mesh, const Surface& surface, const 
         } else {
             Point c = Point::Zero();
             double w = 0.0;
-            for (Index k = t.v2h_offset[v]; k < t.v2h_offset[v + 1]; ++k) {
-                const auto P = mesh.corners(t.v2h[k]);
+            for (const detail::VertexStar::Item& it : star.items) {
+                const auto& P = it.P;
                 Point cen = Point::Zero();
                 for (const Point& p : P) cen += p;
                 cen *= 0.125;
@@ -123,9 +125,13 @@ GeometricFlowReport geometric_flow(HexMesh& mesh, const Surface& surface, const 
             d = c / w - x;
         }
         if (d.norm() < opt.min_move * L) return false;
-        const detail::LocalEval before = ctx.eval_plain(v, x);
+        const detail::LocalEval before = star.eval_plain(x);
         const bool check_dev = bnd && opt.max_deviation < std::numeric_limits<double>::infinity();
-        const double dev_limit = check_dev ? std::max(opt.max_deviation, ctx.surface_deviation(surface, v, x)) : 0.0;
+        double dev_limit = -1.0;  // computed when first needed (closest-point queries)
+        auto within_deviation = [&](const Point& y) {
+            if (dev_limit < 0) dev_limit = std::max(opt.max_deviation, ctx.surface_deviation(surface, v, x));
+            return ctx.surface_deviation(surface, v, y) <= dev_limit;
+        };
         double lam = opt.relaxation;
         for (int k = 0; k < 3; ++k, lam *= 0.5) {
             Point y = x + lam * d;
@@ -134,9 +140,9 @@ GeometricFlowReport geometric_flow(HexMesh& mesh, const Surface& surface, const 
                 if ((p - y).norm() > 0.5 * L) continue;
                 y = p;
             }
-            const detail::LocalEval e = ctx.eval_plain(v, y);
+            const detail::LocalEval e = star.eval_plain(y);
             if (e.min >= before.min && e.inverted <= before.inverted && (!opt.require_mean_gain || e.mean >= before.mean) &&
-                (!check_dev || ctx.surface_deviation(surface, v, y) <= dev_limit)) {
+                (!check_dev || within_deviation(y))) {
                 mesh.points[v] = y;
                 return true;
             }

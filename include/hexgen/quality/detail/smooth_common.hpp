@@ -306,6 +306,93 @@ struct LocalOptParams {
                                  ///< soft minimum rises; otherwise scaled Jacobians, accepted when the minimum rises
 };
 
+/// The hexes around one vertex gathered once per visit (their corner points, the vertex's corner in each) and,
+/// per hex, the minimum of the four corner samples that do not involve the vertex: they do not change when it
+/// moves, so evaluating a trial position costs the five samples that do (its corner, its three neighbours,
+/// the centre). eval_plain() and edge_length() give exactly the values of LocalContext's functions of the same
+/// name (same samples, same order of the sums), at about half the cost for repeated trials.
+struct VertexStar {
+    struct Item {
+        std::array<Point, 8> P;
+        int at = 0;                // corner of the vertex in this hex
+        double fixed_min = 1.0;    // minimum of the corner samples not involving it
+    };
+    std::vector<Item> items;
+    Index v = -1;
+
+    static double corner_sample(const std::array<Point, 8>& P, int c) {
+        const auto& n = hex_topology::corner_neighbors[c];
+        const Vec3 a = P[n[0]] - P[c], b = P[n[1]] - P[c], cc = P[n[2]] - P[c];
+        const double la = a.squaredNorm(), lb = b.squaredNorm(), lc = cc.squaredNorm();
+        if (la <= degenerate_length_sq || lb <= degenerate_length_sq || lc <= degenerate_length_sq) return -1.0;
+        return a.dot(b.cross(cc)) / std::sqrt(la * lb * lc);
+    }
+    static double centre_sample(const std::array<Point, 8>& P) {
+        const Vec3 a = (P[1] - P[0]) + (P[2] - P[3]) + (P[5] - P[4]) + (P[6] - P[7]);
+        const Vec3 b = (P[3] - P[0]) + (P[2] - P[1]) + (P[7] - P[4]) + (P[6] - P[5]);
+        const Vec3 c = (P[4] - P[0]) + (P[5] - P[1]) + (P[6] - P[2]) + (P[7] - P[3]);
+        const double la = a.squaredNorm(), lb = b.squaredNorm(), lc = c.squaredNorm();
+        if (la <= degenerate_length_sq || lb <= degenerate_length_sq || lc <= degenerate_length_sq) return -1.0;
+        return a.dot(b.cross(c)) / std::sqrt(la * lb * lc);
+    }
+    static bool near(int at, int c) {
+        if (c == at) return true;
+        for (int e : hex_topology::corner_neighbors[at])
+            if (e == c) return true;
+        return false;
+    }
+
+    void gather(const HexMesh& m, const SmoothTopology& t, Index vertex) {
+        v = vertex;
+        items.resize(static_cast<std::size_t>(t.valence(v)));
+        std::size_t i = 0;
+        for (Index k = t.v2h_offset[v]; k < t.v2h_offset[v + 1]; ++k, ++i) {
+            const Hex& h = m.hexes[t.v2h[k]];
+            Item& it = items[i];
+            for (int c = 0; c < 8; ++c) {
+                it.P[c] = m.points[h[c]];
+                if (h[c] == v) it.at = c;
+            }
+            it.fixed_min = 1.0;
+            for (int c = 0; c < 8; ++c)
+                if (!near(it.at, c)) it.fixed_min = std::min(it.fixed_min, corner_sample(it.P, c));
+        }
+    }
+    /// Mean length of the hex edges at the vertex (as LocalContext::edge_length).
+    double edge_length() const {
+        double sum = 0.0;
+        int cnt = 0;
+        for (const Item& it : items)
+            for (int e : hex_topology::corner_neighbors[it.at]) {
+                sum += (it.P[e] - it.P[it.at]).norm();
+                ++cnt;
+            }
+        return cnt ? sum / cnt : 0.0;
+    }
+    /// Min / mean / inverted count with the vertex at x (as LocalContext::eval_plain).
+    LocalEval eval_plain(const Point& x) {
+        double sum = 0.0, truemin = std::numeric_limits<double>::infinity();
+        int inv = 0;
+        for (Item& it : items) {
+            it.P[it.at] = x;
+            double hq = it.fixed_min;
+            hq = std::min(hq, corner_sample(it.P, it.at));
+            for (int e : hex_topology::corner_neighbors[it.at]) hq = std::min(hq, corner_sample(it.P, e));
+            hq = std::min(hq, centre_sample(it.P));
+            sum += hq;
+            truemin = std::min(truemin, hq);
+            inv += hq <= 0.0;
+        }
+        LocalEval e;
+        if (items.empty()) return e;
+        e.min = truemin;
+        e.soft = truemin;
+        e.mean = sum / static_cast<double>(items.size());
+        e.inverted = inv;
+        return e;
+    }
+};
+
 /// Largest surface_deviation over all boundary vertices (the one-sided Hausdorff estimate of the mesh).
 template <class Surface, class Ctx>
 inline double max_surface_deviation(const Ctx& ctx, const Surface& s, int threads) {
