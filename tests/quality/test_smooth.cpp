@@ -209,3 +209,65 @@ TEST_CASE("improve_quality reports the time budget and progress, and cancels") {
     o.progress.callback = [](void*, std::string_view, double f) { return f < 0.2; };
     CHECK_THROWS_AS(improve_quality(m2, SphereSurface{}, o), Cancelled);
 }
+
+TEST_CASE("the pipeline's smoothing settings (fit, max-min, patches) give bit-identical meshes on 1, 2 and 3 threads") {
+    const TorusSurface torus;
+    const HexMesh base = build_buffer_mesh(torus, 0.1, Point(-1.5, -1.5, -0.5), Point(1.5, 1.5, 0.5), 1);
+    ImproveOptions o;  // as SmoothStage sets them
+    o.fit_to_surface = true;
+    o.flow.iterations = 4;
+    o.optimize.threshold = 0.3;
+    o.optimize.max_passes = 4;
+    o.run_max_min = true;
+    o.run_patch = true;
+    o.patch.max_offset = 0.15;
+    o.patch_moves_sharp = true;
+    o.patch.threshold = 0.9;  // this small mesh ends the max-min sweep above 0.6: give the patches work
+    o.patch.band = 0.2;
+    o.max_seconds = 0;
+    o.fit.max_seconds = 0;
+    std::vector<HexMesh> out;
+    std::vector<ImproveReport> rep;
+    for (int threads : {1, 2, 3}) {
+        HexMesh m = base;
+        o.threads = threads;
+        rep.push_back(improve_quality(m, torus, o));
+        out.push_back(std::move(m));
+    }
+    CHECK(rep[0].patch.ran);
+    CHECK(rep[0].patch_report.patches > 0);
+    CHECK(rep[0].after.inverted == 0);
+    CHECK(rep[0].after.min > rep[0].before.min);
+    for (std::size_t k = 1; k < out.size(); ++k) {
+        CHECK(out[k].points == out[0].points);
+        CHECK(out[k].hexes == out[0].hexes);
+        CHECK(rep[k].after.min == rep[0].after.min);
+        CHECK(rep[k].patch_report.patches == rep[0].patch_report.patches);
+        CHECK(rep[k].patch_report.improved == rep[0].patch_report.improved);
+        CHECK(rep[k].flow_report.moves == rep[0].flow_report.moves);
+    }
+}
+
+TEST_CASE("VertexStar evaluates a vertex exactly as LocalContext does") {
+    HexMesh m = grid_mesh(4, 4, 4, 0.5);
+    std::mt19937 rng(3);
+    std::uniform_real_distribution<double> u(-0.15, 0.15);
+    for (auto& p : m.points) p += Vec3(u(rng), u(rng), u(rng));
+    detail::ensure_boundary(m);
+    const detail::SmoothTopology t = detail::build_topology(m);
+    const detail::LocalContext ctx{m, t};
+    detail::VertexStar star;
+    for (Index v = 0; v < m.num_points(); ++v) {
+        star.gather(m, t, v);
+        CHECK(star.edge_length() == ctx.edge_length(v));
+        for (int trial = 0; trial < 3; ++trial) {
+            const Point y = trial == 0 ? m.points[v] : Point(m.points[v] + Vec3(u(rng), u(rng), u(rng)));
+            const detail::LocalEval a = star.eval_plain(y), b = ctx.eval_plain(v, y), c = ctx.eval(v, y, 40.0);
+            CHECK(a.min == b.min);
+            CHECK(a.mean == b.mean);
+            CHECK(a.inverted == b.inverted);
+            CHECK(a.min == c.min);
+            CHECK(a.mean == c.mean);
+        }
+    }
+}
