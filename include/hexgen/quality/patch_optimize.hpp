@@ -164,8 +164,28 @@ PatchOptimizeReport optimize_patches(HexMesh& mesh, const Surface& surface, cons
         const double hstep = 1e-4 * L;
         double step = opt.initial_step * L;
         std::vector<Vec3> g(n);
+        // per movable corner: the patch hexes containing it (position in p.hexes, ascending) and its corner there
+        std::vector<std::array<double, 9>> samples(p.hexes.size());
+        std::vector<std::pair<std::size_t, int>> incident;
+        std::vector<std::size_t> incident_offset(n + 1, 0);
+        for (std::size_t i = 0; i < n; ++i) {
+            for (std::size_t k = 0; k < p.hexes.size(); ++k) {
+                const Hex& hx = mesh.hexes[p.hexes[k]];
+                for (int c = 0; c < 8; ++c)
+                    if (hx[c] == p.verts[i]) incident.emplace_back(k, c);
+            }
+            incident_offset[i + 1] = incident.size();
+        }
         for (int it = 0; it < opt.steps; ++it) {
-            // forward-difference gradient of the soft minimum, per corner coordinate
+            // forward-difference gradient of the soft minimum, per corner coordinate. The samples of the patch
+            // at x are computed once; a trial move of one corner recomputes only the five samples of each of its
+            // hexes that involve it, and the soft minimum takes all samples in the same order as eval_patch
+            // (so the gradient is bit-identical to evaluating the whole patch).
+            for (std::size_t k = 0; k < p.hexes.size(); ++k) {
+                const auto P = mesh.corners(p.hexes[k]);
+                for (int c = 0; c < 8; ++c) samples[k][c] = detail::VertexStar::corner_sample(P, c);
+                samples[k][8] = detail::VertexStar::centre_sample(P);
+            }
             double gmax = 0.0;
             for (std::size_t i = 0; i < n; ++i) {
                 g[i] = Vec3::Zero();
@@ -174,7 +194,23 @@ PatchOptimizeReport optimize_patches(HexMesh& mesh, const Surface& surface, cons
                 for (int d = 0; d < 3; ++d) {
                     const double keep = pv[d];
                     pv[d] = keep + hstep;
-                    g[i][d] = (detail::eval_patch(mesh, p.hexes, opt.temperature, opt.clip).soft - cur.soft) / hstep;
+                    detail::SoftMin soft{opt.temperature, opt.clip};
+                    std::size_t j = incident_offset[i];
+                    for (std::size_t k = 0; k < p.hexes.size(); ++k) {
+                        if (j < incident_offset[i + 1] && incident[j].first == k) {
+                            const auto P = mesh.corners(p.hexes[k]);
+                            const int at = incident[j].second;
+                            std::array<double, 9> sk = samples[k];
+                            sk[at] = detail::VertexStar::corner_sample(P, at);
+                            for (int e : hex_topology::corner_neighbors[at]) sk[e] = detail::VertexStar::corner_sample(P, e);
+                            sk[8] = detail::VertexStar::centre_sample(P);
+                            for (double x : sk) soft.add(x);
+                            ++j;
+                        } else {
+                            for (double x : samples[k]) soft.add(x);
+                        }
+                    }
+                    g[i][d] = (soft.value() - cur.soft) / hstep;
                     pv[d] = keep;
                 }
                 if (mode[p.verts[i]] == detail::VertexMode::on_surface && !off_surface) g[i] -= g[i].dot(normal[i]) * normal[i];
