@@ -25,6 +25,12 @@ int main(int argc, char** argv) {
             std::printf("| %s | %lld | %lld | %.2f | %lld | %lld | %.3f | %.3f | %s | %.3f |\n", r.scheme.c_str(), (long long)r.vertices,
                         (long long)r.hexes, r.ratio, (long long)r.requested, (long long)r.propagated, r.min_sj, r.mean_sj,
                         r.valid ? "yes" : "NO", r.seconds);
+        std::printf("\nhead-only counts (the paper's way: 3-refinements on the head mesh alone, the 2-refinement's output "
+                    "restricted to the head):\n");
+        std::printf("| scheme | vertices | hexes | ratio | refined propagated | valid |\n|---|---|---|---|---|---|\n");
+        for (const auto& r : res.rows)
+            std::printf("| %s | %lld | %lld | %.2f | %lld | %s |\n", r.scheme.c_str(), (long long)r.head_vertices, (long long)r.head_hexes,
+                        r.head_ratio, (long long)r.head_propagated, r.head_valid ? "yes" : "NO");
         return 0;
     } catch (const std::exception& e) {
         std::fprintf(stderr, "fig6_comparison: %s\n", e.what());

@@ -286,3 +286,32 @@ static_assert(CellPolicy<CubeCell>);
 static_assert(CellPolicy<RhombicCell>);
 static_assert(!CellPolicy<int>);
 static_assert(sizeof(TreeCell) == 16, "16 bytes of state per leaf");
+
+TEST_CASE_TEMPLATE("tree: leaf mesh is the same on any thread count (sharded vertex welding)", P, CubeCell, RhombicCell) {
+    // above the 20,000-leaf threshold of the sharded welding; vertices in first-appearance order either way
+    auto build = [](int threads) {
+        Tree<P> tree(make_policy<P>(box_of(-1, 1), 2), TreeOptions{.max_level = 6, .threads = threads});
+        hexgen_test::SphereField sphere{Point(0.05, -0.1, 0.02), 0.6};
+        tree.refine(hexgen::near_surface(sphere, 5));
+        tree.balance();
+        return tree.leaf_mesh();
+    };
+    const LeafMesh a = build(1), b = build(2), c = build(3);
+    REQUIRE(a.num_leaves() > 20000);
+    for (const LeafMesh* m : {&b, &c}) {
+        CHECK(m->keys == a.keys);
+        CHECK(m->hexes == a.hexes);
+        CHECK(m->parent == a.parent);
+        CHECK(m->level == a.level);
+    }
+    // first appearance: each vertex id is at most one more than the largest id before it
+    Index next = 0;
+    bool ordered = true;
+    for (const Hex& h : a.hexes)
+        for (Index v : h) {
+            ordered = ordered && v <= next;
+            if (v == next) ++next;
+        }
+    CHECK(ordered);
+    CHECK(next == a.num_vertices());
+}

@@ -10,7 +10,15 @@
 //   head hexes = inside leaves + (hexes out - leaves of the tree), likewise for vertices,
 // i.e. the initial head mesh plus everything the scheme added. min / mean scaled Jacobian are of the whole
 // output, before smoothing. Output: one ComparisonRow per scheme.
+// Head-only counts (ComparisonRow::head_*, the paper's way of counting Fig. 6): the 3-refinements run on the
+// head mesh alone (the inside leaves as a conforming hex mesh: propagation stops at the head's surface); the
+// 2-refinement needs the whole box tree, so its output is restricted to the head: the hexes whose centroid
+// lies in an inside leaf of the initial uniform tree (every output hex lies inside one initial leaf: fine
+// leaves inside their ancestor, pillow and template hexes inside their coarse leaf), their vertices, and the
+// propagated splits of initial-inside cells' descendants (splits of cells whose centre is in an inside leaf).
 #pragma once
+#include <algorithm>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -42,6 +50,10 @@ struct ComparisonRow {
     double min_sj = 0, mean_sj = 0;
     bool valid = false;                    ///< validate_mesh(output).ok() and no inverted hex
     double seconds = 0;
+    std::int64_t head_vertices = 0, head_hexes = 0;  ///< head-only counts (see the header comment)
+    double head_ratio = 0;                           ///< head_hexes / initial head hexes
+    std::int64_t head_propagated = 0;                ///< propagation inside the head (head-only run / restriction)
+    bool head_valid = false;                         ///< head-only run valid (3-refinements; the 2-refinement: = valid)
 };
 
 struct ComparisonSetup {
@@ -100,14 +112,120 @@ inline ComparisonSetup refinement_comparison(const SurfaceMesh& surface, double 
         row.seconds = r.report.time_total_s;
         out.rows.push_back(row);
     };
+    // the head mesh alone: inside leaves as a conforming hex mesh (vertices renumbered), and the request in it
+    const double e = cell_edge;
+    const Point o = lm.points.empty() ? Point::Zero() : lm.points[lm.hexes[0][0]];
+    auto cell_of = [&](const Point& p) {
+        GridKey k;
+        for (int a = 0; a < 3; ++a) k[a] = static_cast<std::int64_t>(std::floor((p[a] - o[a]) / e));
+        return k;
+    };
+    std::vector<GridKey> inside_cells;
+    HexMesh head;
+    std::vector<Index> head_request;
+    {
+        std::vector<Index> id(lm.num_vertices(), invalid_index);
+        std::vector<std::uint8_t> req(lm.num_leaves(), 0);
+        std::vector<Index> of_handle(lm.num_leaves(), invalid_index);
+        for (Index c = 0; c < lm.num_leaves(); ++c) of_handle[lm.leaf[c]] = c;
+        for (std::int32_t h : request) req[of_handle[h]] = 1;
+        for (Index c = 0; c < lm.num_leaves(); ++c) {
+            Point ctr = Point::Zero();
+            for (Index v : lm.hexes[c]) ctr += lm.points[v];
+            ctr /= 8.0;
+            if (!index.inside(ctr)) continue;
+            inside_cells.push_back(cell_of(ctr));
+            Hex hx;
+            for (int j = 0; j < 8; ++j) {
+                Index& v = id[lm.hexes[c][j]];
+                if (v == invalid_index) {
+                    v = head.num_points();
+                    head.points.push_back(lm.points[lm.hexes[c][j]]);
+                }
+                hx[j] = v;
+            }
+            if (req[c]) head_request.push_back(head.num_hexes());
+            head.hexes.push_back(hx);
+        }
+    }
+    std::sort(inside_cells.begin(), inside_cells.end());
+    auto in_head = [&](const Point& p) { return std::binary_search(inside_cells.begin(), inside_cells.end(), cell_of(p)); };
+    auto head_only = [&](ComparisonRow& row, const ConformResult& r, bool restrict) {
+        if (restrict) {
+            std::vector<std::uint8_t> used(r.mesh.points.size(), 0);
+            for (Index h = 0; h < r.mesh.num_hexes(); ++h) {
+                Point ctr = Point::Zero();
+                for (Index v : r.mesh.hexes[h]) ctr += r.mesh.points[v];
+                if (!in_head(ctr / 8.0)) continue;
+                ++row.head_hexes;
+                for (Index v : r.mesh.hexes[h]) used[v] = 1;
+            }
+            for (auto u : used) row.head_vertices += u;
+            row.head_valid = row.valid;
+        } else {
+            row.head_hexes = r.report.hexes_out;
+            row.head_vertices = r.report.vertices_out;
+            row.head_propagated = r.report.propagated_splits();
+            ValidateOptions vo;
+            vo.threads = threads;
+            row.head_valid = validate_mesh(r.mesh, vo).ok() && r.report.inverted_hexes == 0;
+        }
+        row.head_ratio = static_cast<double>(row.head_hexes) / static_cast<double>(std::max<std::int64_t>(1, out.initial_hexes));
+    };
     {
         Tree<CubeCell> t = base;
-        add("2-refinement + pillowing (ours)", conform_two_refinement(t, std::span<const std::int32_t>(request), opt));
+        const ConformResult r2 = conform_two_refinement(t, std::span<const std::int32_t>(request), opt);
+        add("2-refinement + pillowing (ours)", r2);
+        head_only(out.rows.back(), r2, true);
+        // propagation inside the head: the split cells of the final tree below the initial level (2) whose
+        // centre lies in the head, less the requested cells themselves
+        const LeafMesh fin = t.leaf_mesh();
+        const int M = fin.max_level;
+        GridKey lo{INT64_MAX, INT64_MAX, INT64_MAX};
+        for (const GridKey& k : fin.keys)
+            for (int d = 0; d < 3; ++d) lo[d] = std::min(lo[d], k[d]);
+        std::vector<std::uint8_t> is_request(lm.num_leaves(), 0);
+        {
+            std::vector<Index> of_handle(lm.num_leaves(), invalid_index);
+            for (Index c = 0; c < lm.num_leaves(); ++c) of_handle[lm.leaf[c]] = c;
+            for (std::int32_t h : request) is_request[of_handle[h]] = 1;
+        }
+        std::vector<GridKey> req_keys;
+        for (Index c = 0; c < lm.num_leaves(); ++c)
+            if (is_request[c]) {
+                Point ctr = Point::Zero();
+                for (Index v : lm.hexes[c]) ctr += lm.points[v];
+                req_keys.push_back(cell_of(ctr / 8.0));
+            }
+        std::sort(req_keys.begin(), req_keys.end());
+        std::vector<std::array<std::int64_t, 4>> split_cells;
+        for (Index c = 0; c < fin.num_leaves(); ++c) {
+            const GridKey& k = fin.keys[fin.hexes[c][0]];
+            for (int l = 2; l < fin.level[c]; ++l) {
+                const std::int64_t h = std::int64_t{1} << (M - l);
+                std::array<std::int64_t, 4> a{0, 0, 0, l};
+                Point ctr;
+                for (int d = 0; d < 3; ++d) {
+                    a[d] = lo[d] + (k[d] - lo[d]) / h * h;
+                    ctr[d] = fin.origin[d] + fin.unit * (static_cast<double>(a[d]) + 0.5 * static_cast<double>(h));
+                }
+                if (!in_head(ctr)) continue;
+                if (l == 2 && std::binary_search(req_keys.begin(), req_keys.end(), cell_of(ctr))) continue;
+                split_cells.push_back(a);
+            }
+        }
+        std::sort(split_cells.begin(), split_cells.end());
+        split_cells.erase(std::unique(split_cells.begin(), split_cells.end()), split_cells.end());
+        out.rows.back().head_propagated = static_cast<std::int64_t>(split_cells.size());
     }
     add("3-refinement", conform_three_refinement(base, std::span<const std::int32_t>(request), opt));
+    head_only(out.rows.back(), three_refinement(head, head_request, opt), false);
     add("3-refinement + pillowing", conform_three_refinement_pillowed(base, std::span<const std::int32_t>(request), opt));
-    if (with_all8_rule)
+    head_only(out.rows.back(), three_refinement_pillowed(head, head_request, opt), false);
+    if (with_all8_rule) {
         add("3-refinement, literal all-8 propagation", conform_three_refinement(base, std::span<const std::int32_t>(request), opt, false));
+        head_only(out.rows.back(), three_refinement(head, head_request, opt, false), false);
+    }
     return out;
 }
 

@@ -83,26 +83,21 @@ constexpr int corner_index(int x, int y, int z) {
 }
 
 /// Hash lookups shared by the analysis, the pairing rule and the pillow: vertex by key, leaf by
-/// (min corner, level), and the key box of the domain.
+/// (min corner, level), and the key box of the domain. Keys are packed into one 64-bit word when the key box
+/// allows it (detail::GridCellMap).
 struct LeafIndex {
-    FlatKeyMap<GridKey> vertex_of_key;
-    FlatKeyMap<CellKey> leaf_of_cell;
     GridKey lo{}, hi{};
     int max_level = 0;
+    GridCellMap<> vertex_of_key;
+    GridCellMap<> leaf_of_cell;
 
     /// Builds both maps; with threads != 1 the vertex map and the cell map are built at the same time.
     explicit LeafIndex(const LeafMesh& lm, int threads = 1)
-        : vertex_of_key(lm.keys.size()), leaf_of_cell(lm.hexes.size()), max_level(lm.max_level) {
+        : lo(key_box(lm, true)), hi(key_box(lm, false)), max_level(lm.max_level),
+          vertex_of_key(lo, hi, lm.keys.size(), false), leaf_of_cell(lo, hi, lm.hexes.size(), true) {
         parallel_for(2, threads, [&](std::size_t task) {
             if (task == 0) {
-                for (Index v = 0; v < lm.num_vertices(); ++v) vertex_of_key.insert(lm.keys[v], v);
-                lo = {INT64_MAX, INT64_MAX, INT64_MAX};
-                hi = {INT64_MIN, INT64_MIN, INT64_MIN};
-                for (const GridKey& k : lm.keys)
-                    for (int a = 0; a < 3; ++a) {
-                        lo[a] = std::min(lo[a], k[a]);
-                        hi[a] = std::max(hi[a], k[a]);
-                    }
+                for (Index v = 0; v < lm.num_vertices(); ++v) vertex_of_key.insert(lm.keys[v], 0, v);
                 return;
             }
             for (Index c = 0; c < lm.num_leaves(); ++c) {
@@ -112,19 +107,26 @@ struct LeafIndex {
                 if (M[0] - m[0] != h || M[1] - m[1] != h || M[2] - m[2] != h)
                     throw Error("conform: leaf is not an axis-aligned cube of its level's size (octree cells expected)",
                                 ErrorLocation{{}, -1, -1, c});
-                leaf_of_cell.insert(CellKey{m[0], m[1], m[2], lm.level[c]}, c);
+                leaf_of_cell.insert(m, lm.level[c], c);
             }
         }, 1);
     }
     std::int64_t cell_size(int level) const { return std::int64_t{1} << (max_level - level); }
-    Index leaf_at(const GridKey& min_corner, int level) const {
-        return leaf_of_cell.find(CellKey{min_corner[0], min_corner[1], min_corner[2], level});
-    }
+    Index leaf_at(const GridKey& min_corner, int level) const { return leaf_of_cell.find(min_corner, level); }
     Index vertex_at(const GridKey& k) const { return vertex_of_key.find(k); }
     bool inside(const GridKey& min_corner, std::int64_t h) const {
         for (int a = 0; a < 3; ++a)
             if (min_corner[a] < lo[a] || min_corner[a] + h > hi[a]) return false;
         return true;
+    }
+
+private:
+    static GridKey key_box(const LeafMesh& lm, bool low) {
+        GridKey b = low ? GridKey{INT64_MAX, INT64_MAX, INT64_MAX} : GridKey{INT64_MIN, INT64_MIN, INT64_MIN};
+        for (const GridKey& k : lm.keys)
+            for (int a = 0; a < 3; ++a) b[a] = low ? std::min(b[a], k[a]) : std::max(b[a], k[a]);
+        if (lm.keys.empty()) b = GridKey{0, 0, 0};
+        return b;
     }
 };
 

@@ -55,22 +55,30 @@ constexpr int axis_perm_sign(int u, int w, int k) { return ((u + 1) % 3 == w && 
 /// Boundary quads of the stage's output: exactly the hex faces lying in a plane of the domain box (the
 /// output fills the box conformingly, and its boundary nodes keep their exact box coordinate), in the order
 /// and orientation compute_boundary gives, found in one pass without hashing.
-inline void box_boundary(HexMesh& mesh, const LeafMesh& lm) {
+inline void box_boundary(HexMesh& mesh, const LeafMesh& lm, int threads = 1) {
     Box domain;
     for (const Point& p : lm.points) domain.extend(p);
     mesh.boundary.clear();
-    for (Index h = 0; h < mesh.num_hexes(); ++h)
-        for (int f = 0; f < 6; ++f) {
-            const Quad q = mesh.face(h, f);
-            bool on = false;
-            for (int a = 0; a < 3 && !on; ++a)
-                for (const double plane : {domain.lo[a], domain.hi[a]}) {
-                    bool all = true;
-                    for (Index v : q) all = all && mesh.points[v][a] == plane;
-                    on = on || all;
-                }
-            if (on) mesh.boundary.push_back({q, h, static_cast<std::int8_t>(f), 0});
+    const std::size_t n = mesh.hexes.size();
+    const int blocks = std::max(1, std::min(resolve_threads(threads), static_cast<int>(n / 4096) + 1));
+    std::vector<std::vector<BoundaryQuad>> part(blocks);
+    parallel_blocks(n, blocks, [&](std::size_t lo, std::size_t hi, int b) {
+        for (std::size_t hh = lo; hh < hi; ++hh) {
+            const Index h = static_cast<Index>(hh);
+            for (int f = 0; f < 6; ++f) {
+                const Quad q = mesh.face(h, f);
+                bool on = false;
+                for (int a = 0; a < 3 && !on; ++a)
+                    for (const double plane : {domain.lo[a], domain.hi[a]}) {
+                        bool all = true;
+                        for (Index v : q) all = all && mesh.points[v][a] == plane;
+                        on = on || all;
+                    }
+                if (on) part[b].push_back({q, h, static_cast<std::int8_t>(f), 0});
+            }
         }
+    }, 4096);
+    for (auto& p : part) mesh.boundary.insert(mesh.boundary.end(), p.begin(), p.end());
 }
 
 /// Local optimisation of the stage's new nodes (template nodes and pillow copies), only around poor hexes:
@@ -270,7 +278,7 @@ inline HexMesh build_two_refinement_mesh(const LeafMesh& lm, const detail::LeafI
     }
     mesh.cell_attributes["level"] = std::move(level);
     mesh.cell_attributes["transition"] = std::move(transition);
-    detail::box_boundary(mesh, lm);
+    detail::box_boundary(mesh, lm, opt.threads);
     rep.time_templates_s += detail::seconds_since(t0);
 
     rep.pillow_nodes = ncopy;

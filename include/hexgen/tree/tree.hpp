@@ -40,6 +40,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "../core/detail/u64_key_map.hpp"
 #include "../core/error.hpp"
 #include "../core/hex_mesh.hpp"
 #include "../core/hex_topology.hpp"
@@ -654,6 +655,9 @@ public:
 
     // ---- output --------------------------------------------------------------------------------------------
     /// The leaves as a non-conforming hex mesh with exact keys at the scale of max_level() (see leaf_mesh.hpp).
+    /// Vertices are numbered in order of first appearance (leaf order, then VTK corner order). With
+    /// TreeOptions::threads > 1 the welding runs on that many threads, each owning the keys of one hash shard;
+    /// the shards' first-appearance lists are merged, so the result is the same on any thread count.
     LeafMesh leaf_mesh() const {
         LeafMesh m;
         const int M = max_level_;
@@ -666,50 +670,132 @@ public:
         m.leaf.resize(n);
         m.parent.resize(n);
         m.root.resize(n);
-        m.keys.reserve(n + n / 4 + 64);
-        detail::KeyIndex index(n + n / 4 + 64);
         const int shift = depth - M;
-        // parent ids: root * 2^(3M-2) + level-marked code of the parent (unique), or dense ids if that overflows
+        auto corner_key = [&](const TreeCell& c, const Local& l) {
+            const Frame& f = frames_[c.root];
+            const Local s{l[0] >> shift, l[1] >> shift, l[2] >> shift};
+            GridKey g;
+            for (int d = 0; d < 3; ++d) g[d] = (f.corner[d] << M) + f.axes[0][d] * s[0] + f.axes[1][d] * s[1] + f.axes[2][d] * s[2];
+            return g;
+        };
+        // welding: shard s owns the keys whose shard hash is s; per shard, keys in first-appearance order and
+        // the position (8 * leaf + corner) of that first appearance
+        const int shards = n < 20000 ? 1 : std::clamp(resolve_threads(options_.threads), 1, 16);
+        auto shard_of = [shards](const GridKey& g) {
+            const std::uint64_t h = static_cast<std::uint64_t>(g[0]) * 0x9e3779b97f4a7c15ULL ^
+                                    static_cast<std::uint64_t>(g[1]) * 0xc2b2ae3d27d4eb4fULL ^
+                                    static_cast<std::uint64_t>(g[2]) * 0x165667b19e3779f9ULL;
+            return static_cast<int>((h >> 40) % static_cast<std::uint64_t>(shards));
+        };
+        std::vector<std::vector<GridKey>> shard_keys(shards);
+        std::vector<std::vector<std::uint64_t>> shard_first(shards);
+        std::vector<std::uint8_t> owner(shards > 1 ? 8 * n : 0);
+        // keys packed into one word (relative to the key box of the roots) when the box allows it
+        GridKey klo{INT64_MAX, INT64_MAX, INT64_MAX}, khi{INT64_MIN, INT64_MIN, INT64_MIN};
+        for (const Frame& f : frames_)
+            for (int q = 0; q < 8; ++q)
+                for (int d = 0; d < 3; ++d) {
+                    const std::int64_t e = std::int64_t{1} << M;
+                    const std::int64_t g = (f.corner[d] << M) + f.axes[0][d] * e * hex_topology::corner_coords[q][0] +
+                                           f.axes[1][d] * e * hex_topology::corner_coords[q][1] +
+                                           f.axes[2][d] * e * hex_topology::corner_coords[q][2];
+                    klo[d] = std::min(klo[d], g);
+                    khi[d] = std::max(khi[d], g);
+                }
+        int kbits = 0;
+        for (int d = 0; d < 3 && !frames_.empty(); ++d)
+            while (kbits < 63 && ((static_cast<std::uint64_t>(khi[d] - klo[d])) >> kbits) != 0) ++kbits;
+        const bool pack = !frames_.empty() && 3 * kbits <= 63;
+        parallel_for(static_cast<std::size_t>(shards), shards, [&](std::size_t s) {
+            const std::size_t expect = (n + n / 2) / static_cast<std::size_t>(shards) + 64;  // vertices <= ~1.4 leaves
+            detail::KeyIndex wide(pack ? 16 : expect);
+            detail::U64KeyMap<-1> narrow(pack ? expect : 16);
+            auto& keys = shard_keys[s];
+            auto& first = shard_first[s];
+            keys.reserve((n + n / 4) / static_cast<std::size_t>(shards) + 64);
+            first.reserve(keys.capacity());
+            for (std::size_t i = 0; i < n; ++i) {
+                const TreeCell& c = cells_[i];
+                // corner q = corner 0 + the root axes times the cell edge (anchors and edges are multiples of 2^shift)
+                const GridKey g0 = corner_key(c, anchor(c));
+                const std::int64_t e = edge(c.level) >> shift;
+                const Frame& f = frames_[c.root];
+                for (int q = 0; q < 8; ++q) {
+                    const auto& cc = hex_topology::corner_coords[q];
+                    GridKey g;
+                    for (int d = 0; d < 3; ++d) g[d] = g0[d] + e * (cc[0] * f.axes[0][d] + cc[1] * f.axes[1][d] + cc[2] * f.axes[2][d]);
+                    if (shards > 1) {
+                        if (shard_of(g) != static_cast<int>(s)) continue;
+                        owner[8 * i + q] = static_cast<std::uint8_t>(s);
+                    }
+                    bool inserted = false;
+                    std::int32_t v;
+                    if (pack) {
+                        const std::uint64_t pk = ((static_cast<std::uint64_t>(g[2] - klo[2]) << kbits | static_cast<std::uint64_t>(g[1] - klo[1])) << kbits) |
+                                                 static_cast<std::uint64_t>(g[0] - klo[0]);
+                        v = narrow.insert(pk, static_cast<std::int32_t>(keys.size()));
+                        inserted = v == static_cast<std::int32_t>(keys.size());
+                    } else {
+                        v = wide.find_or_insert(g, static_cast<std::int32_t>(keys.size()), inserted);
+                    }
+                    if (inserted) {
+                        keys.push_back(g);
+                        first.push_back(8 * i + q);
+                    }
+                    m.hexes[i][q] = v;
+                }
+            }
+        }, 1);
+        // merge the shards by first appearance: global vertex ids
+        std::vector<std::vector<std::int32_t>> global(shards);
+        std::size_t total = 0;
+        for (int s = 0; s < shards; ++s) {
+            global[s].resize(shard_keys[s].size());
+            total += shard_keys[s].size();
+        }
+        m.keys.resize(total);
+        {
+            std::vector<std::size_t> at(shards, 0);
+            for (std::size_t v = 0; v < total; ++v) {
+                int best = -1;
+                for (int s = 0; s < shards; ++s)
+                    if (at[s] < shard_first[s].size() && (best < 0 || shard_first[s][at[s]] < shard_first[best][at[best]])) best = s;
+                m.keys[v] = shard_keys[best][at[best]];
+                global[best][at[best]++] = static_cast<std::int32_t>(v);
+            }
+        }
+        // per-leaf data (parent ids: root * 2^(3M-2) + level-marked code of the parent (unique), or dense ids if
+        // that overflows) and the global corner ids
         int root_bits = 1;
         while ((std::size_t{1} << root_bits) < frames_.size()) ++root_bits;
         const bool packed = (M == 0) || (3 * M - 2 + root_bits <= 62);
-        std::unordered_map<std::int32_t, std::unordered_map<std::uint64_t, std::int64_t>> dense_by_root;
-        std::int64_t next_dense = 0;
-        for (std::size_t i = 0; i < n; ++i) {
+        parallel_for(n, options_.threads, [&](std::size_t i) {
             const TreeCell& c = cells_[i];
-            const auto lk = local_corners(c);
-            for (int q = 0; q < 8; ++q) {
-                const Frame& f = frames_[c.root];
-                Local s{lk[q][0] >> shift, lk[q][1] >> shift, lk[q][2] >> shift};
-                GridKey g;
-                for (int d = 0; d < 3; ++d)
-                    g[d] = (f.corner[d] << M) + f.axes[0][d] * s[0] + f.axes[1][d] * s[1] + f.axes[2][d] * s[2];
-                bool inserted = false;
-                const std::int32_t v = index.find_or_insert(g, static_cast<std::int32_t>(m.keys.size()), inserted);
-                if (inserted) m.keys.push_back(g);
-                m.hexes[i][q] = v;
-            }
+            if (shards > 1)
+                for (int q = 0; q < 8; ++q) m.hexes[i][q] = global[owner[8 * i + q]][m.hexes[i][q]];
             m.level[i] = c.level;
             m.leaf[i] = static_cast<std::int32_t>(i);
             m.root[i] = c.root;
-            if (c.level == 0) {
-                m.parent[i] = -1;
-            } else {
-                const TreeCell p = parent(c);
-                const std::uint64_t code = node_code(p);
-                if (packed) {
-                    m.parent[i] = static_cast<std::int64_t>((static_cast<std::uint64_t>(c.root) << (3 * M - 2)) | code);
-                } else {
-                    auto& mp = dense_by_root[c.root];
-                    auto it = mp.find(code);
-                    if (it == mp.end()) it = mp.emplace(code, next_dense++).first;
-                    m.parent[i] = it->second;
-                }
+            if (c.level == 0) m.parent[i] = -1;
+            else if (packed) m.parent[i] = static_cast<std::int64_t>((static_cast<std::uint64_t>(c.root) << (3 * M - 2)) | node_code(parent(c)));
+        }, 4096);
+        if (!packed) {
+            std::unordered_map<std::int32_t, std::unordered_map<std::uint64_t, std::int64_t>> dense_by_root;
+            std::int64_t next_dense = 0;
+            for (std::size_t i = 0; i < n; ++i) {
+                const TreeCell& c = cells_[i];
+                if (c.level == 0) continue;
+                auto& mp = dense_by_root[c.root];
+                const std::uint64_t code = node_code(parent(c));
+                auto it = mp.find(code);
+                if (it == mp.end()) it = mp.emplace(code, next_dense++).first;
+                m.parent[i] = it->second;
             }
         }
         m.points.resize(m.keys.size());
-        for (std::size_t v = 0; v < m.keys.size(); ++v)
+        parallel_for(m.keys.size(), options_.threads, [&](std::size_t v) {
             m.points[v] = m.origin + m.unit * Point(double(m.keys[v][0]), double(m.keys[v][1]), double(m.keys[v][2]));
+        }, 4096);
         return m;
     }
 

@@ -4,12 +4,15 @@
 // power-of-two capacity, no erase). Inputs: Key with operator== and a hash functor, and the value that marks an
 // empty slot (never stored; default invalid_index); output: find / insert / assign.
 #pragma once
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <cstring>
 #include <vector>
 
 #include "../../core/config.hpp"
+#include "../../core/detail/u64_key_map.hpp"
+#include "../../core/error.hpp"
 #include "../../core/types.hpp"
 
 HEXGEN_NAMESPACE_BEGIN
@@ -117,6 +120,68 @@ private:
     std::vector<Index> vals_;
     std::size_t mask_ = 0;
     std::size_t size_ = 0;
+};
+
+
+/// GridCellMap: exact map from (grid key, level) to a 32-bit value for keys inside a known key box [lo, hi].
+/// When the box and the levels fit in 63 bits (per axis bit_width(hi - lo), 5 bits of level), the key is packed
+/// into one word (U64KeyMap); otherwise the full key is stored (FlatKeyMap). Keys outside the box are never
+/// stored: find() answers Empty for them, insert / assign throw (a caller bug). With with_level = false the
+/// level is ignored (vertex keys).
+template <Index Empty = invalid_index>
+class GridCellMap {
+public:
+    struct WideKey {
+        std::int64_t x = 0, y = 0, z = 0, level = 0;
+        bool operator==(const WideKey& o) const { return x == o.x && y == o.y && z == o.z && level == o.level; }
+    };
+    GridCellMap(const std::array<std::int64_t, 3>& lo, const std::array<std::int64_t, 3>& hi, std::size_t expected,
+                bool with_level = true)
+        : lo_(lo), level_bits_(with_level ? 5 : 0) {
+        std::uint64_t span = 0;
+        for (int a = 0; a < 3; ++a) {
+            hi_[a] = hi[a];
+            span = std::max<std::uint64_t>(span, hi[a] >= lo[a] ? static_cast<std::uint64_t>(hi[a] - lo[a]) : 0);
+        }
+        bits_ = 0;
+        while (bits_ < 63 && (span >> bits_) != 0) ++bits_;
+        packed_ = 3 * bits_ + level_bits_ <= 63;
+        if (packed_) narrow_ = U64KeyMap<Empty>(expected);
+        else wide_ = FlatKeyMap<WideKey, WordHash<WideKey>, Empty>(expected);
+    }
+    Index find(const std::array<std::int64_t, 3>& k, int level = 0) const {
+        for (int a = 0; a < 3; ++a)
+            if (k[a] < lo_[a] || k[a] > hi_[a]) return Empty;
+        return packed_ ? narrow_.find(pack(k, level)) : wide_.find(wide(k, level));
+    }
+    Index insert(const std::array<std::int64_t, 3>& k, int level, Index v) {
+        check(k);
+        return packed_ ? narrow_.insert(pack(k, level), v) : wide_.insert(wide(k, level), v);
+    }
+    Index assign(const std::array<std::int64_t, 3>& k, int level, Index v) {
+        check(k);
+        return packed_ ? narrow_.assign(pack(k, level), v) : wide_.assign(wide(k, level), v);
+    }
+    std::size_t size() const { return packed_ ? narrow_.size() : wide_.size(); }
+    bool packed() const { return packed_; }
+
+private:
+    void check(const std::array<std::int64_t, 3>& k) const {
+        for (int a = 0; a < 3; ++a)
+            if (k[a] < lo_[a] || k[a] > hi_[a]) throw Error("internal: grid key outside the key box of its map");
+    }
+    std::uint64_t pack(const std::array<std::int64_t, 3>& k, int level) const {
+        const std::uint64_t x = static_cast<std::uint64_t>(k[0] - lo_[0]), y = static_cast<std::uint64_t>(k[1] - lo_[1]),
+                            z = static_cast<std::uint64_t>(k[2] - lo_[2]);
+        const std::uint64_t l = level_bits_ ? static_cast<std::uint64_t>(level) & 31u : 0u;
+        return ((((z << bits_) | y) << bits_ | x) << level_bits_) | l;
+    }
+    WideKey wide(const std::array<std::int64_t, 3>& k, int level) const { return {k[0], k[1], k[2], level_bits_ ? level : 0}; }
+    std::array<std::int64_t, 3> lo_{}, hi_{};
+    int bits_ = 0, level_bits_ = 5;
+    bool packed_ = false;
+    U64KeyMap<Empty> narrow_{1};
+    FlatKeyMap<WideKey, WordHash<WideKey>, Empty> wide_{1};
 };
 
 }  // namespace detail

@@ -38,15 +38,15 @@ HEXGEN_NAMESPACE_BEGIN
 namespace detail {
 
 /// Cell states by key: FlatKeyMap with an empty marker outside the states (get / set name the closure's use).
-class CellStateMap : public FlatKeyMap<CellKey, WordHash<CellKey>, INT32_MIN> {
+class CellStateMap : public GridCellMap<INT32_MIN> {
 public:
     static constexpr std::int32_t empty = INT32_MIN;
     static constexpr std::int32_t internal = -1;  ///< the cell is split
     static constexpr std::int32_t new_leaf = -2;  ///< a leaf made by the closure (>= 0: original leaf index)
-    using FlatKeyMap::FlatKeyMap;
-    std::int32_t get(const CellKey& k) const { return find(k); }
-    /// Sets the state of k; returns the previous state (empty if k was absent).
-    std::int32_t set(const CellKey& k, std::int32_t v) { return assign(k, v); }
+    using GridCellMap::GridCellMap;
+    std::int32_t get(const GridKey& m, int L) const { return find(m, L); }
+    /// Sets the state of the level-L cell at m; returns the previous state (empty if it was absent).
+    std::int32_t set(const GridKey& m, int L, std::int32_t v) { return assign(m, L, v); }
 };
 
 /// Block offset of one level: bit a = shift along axis a; -1 = undecided.
@@ -60,14 +60,8 @@ public:
     std::int64_t balance_splits = 0, pairing_splits = 0, non_manifold_splits = 0;
 
     RefinementClosure(const LeafMesh& lm, BlockOffsets& offsets, int threads = 1, bool shifted_blocks = true)
-        : lm_(lm), M_(lm.max_level), cells_(lm.hexes.size() + lm.hexes.size() / 4 + 16), offsets_(offsets), threads_(threads) {
-        lo_ = {INT64_MAX, INT64_MAX, INT64_MAX};
-        hi_ = {INT64_MIN, INT64_MIN, INT64_MIN};
-        for (const GridKey& k : lm.keys)
-            for (int a = 0; a < 3; ++a) {
-                lo_[a] = std::min(lo_[a], k[a]);
-                hi_[a] = std::max(hi_[a], k[a]);
-            }
+        : lm_(lm), M_(lm.max_level), lo_(key_box(lm, true)), hi_(key_box(lm, false)),
+          cells_(lo_, hi_, lm.hexes.size() + lm.hexes.size() / 2 + 16), offsets_(offsets), threads_(threads) {
         if (static_cast<int>(offsets_.size()) < M_ + 1) offsets_.resize(M_ + 1, -1);
         internal_by_level_.resize(M_ + 1);
         const Index nc = lm.num_leaves();
@@ -79,14 +73,14 @@ public:
             if (X[0] - m[0] != h || X[1] - m[1] != h || X[2] - m[2] != h)
                 throw Error("conform: leaf is not an axis-aligned cube of its level's size (octree cells expected)",
                             ErrorLocation{{}, -1, -1, c});
-            cells_.set(key(m, L), static_cast<std::int32_t>(c));
+            cells_.set(m, L, static_cast<std::int32_t>(c));
         }
         // the internal ancestors of the leaves
         for (Index c = 0; c < nc; ++c) {
             GridKey m = lm.keys[lm.hexes[c][0]];
             for (int L = lm.level[c] - 1; L >= 0; --L) {
                 m = align(m, L);
-                if (cells_.set(key(m, L), CellStateMap::internal) != CellStateMap::empty) break;
+                if (cells_.set(m, L, CellStateMap::internal) != CellStateMap::empty) break;
                 internal_by_level_[L].push_back(m);
             }
         }
@@ -108,13 +102,13 @@ public:
             const int L = lm_.level[c];
             if (L >= M_) return;
             const GridKey& m = lm_.keys[lm_.hexes[c][0]];
-            if (cells_.get(key(m, L)) == CellStateMap::internal) return;  // split by the closure: its nodes are queued
+            if (cells_.get(m, L) == CellStateMap::internal) return;  // split by the closure: its nodes are queued
             const std::int64_t h = size(L);
             std::uint8_t bits = 0;
             for (int f = 0; f < 6; ++f) {
                 GridKey n = m;
                 n[face_axis[f]] += face_sign[f] * h;
-                if (inside(n, h) && cells_.get(key(n, L)) == CellStateMap::internal) bits |= static_cast<std::uint8_t>(1u << f);
+                if (inside(n, h) && cells_.get(n, L) == CellStateMap::internal) bits |= static_cast<std::uint8_t>(1u << f);
             }
             mask[c] = bits;
         }, 1024);
@@ -124,9 +118,18 @@ public:
                 if ((mask[c] >> f) & 1)
                     for (int j = 0; j < 4; ++j) nodes_.push_back({lm_.keys[lm_.hexes[c][hex_topology::faces[f][j]]], lm_.level[c]});
         }
+        // batches of changed nodes: the unpillowable ones are found in parallel on the current states (a pure
+        // check), then fixed one by one in key order (each fix re-checks; nodes that a fix changes are queued by
+        // split() for the next batch), so the result does not depend on the thread count
         while (!nodes_.empty()) {
             std::vector<NodeRef> batch;
             batch.swap(nodes_);
+            std::vector<std::uint8_t> bad(batch.size(), 0);
+            parallel_for(batch.size(), threads_, [&](std::size_t i) { bad[i] = unpillowable(batch[i].k, batch[i].level) ? 1 : 0; }, 4096);
+            std::size_t kept = 0;
+            for (std::size_t i = 0; i < batch.size(); ++i)
+                if (bad[i]) batch[kept++] = batch[i];
+            batch.resize(kept);
             std::sort(batch.begin(), batch.end());
             batch.erase(std::unique(batch.begin(), batch.end()), batch.end());
             for (const NodeRef& n : batch) {
@@ -137,12 +140,12 @@ public:
     }
 
     /// True if the level-L cell with min corner m was split (in the input or by the closure).
-    bool is_internal(const GridKey& m, int L) const { return cells_.get(key(m, L)) == CellStateMap::internal; }
+    bool is_internal(const GridKey& m, int L) const { return cells_.get(m, L) == CellStateMap::internal; }
     /// Leaf mesh cells (of the input) that the closure split.
     std::vector<Index> original_splits() const {
         std::vector<Index> out;
         for (Index c = 0; c < lm_.num_leaves(); ++c)
-            if (cells_.get(key(lm_.keys[lm_.hexes[c][0]], lm_.level[c])) == CellStateMap::internal) out.push_back(c);
+            if (cells_.get(lm_.keys[lm_.hexes[c][0]], lm_.level[c]) == CellStateMap::internal) out.push_back(c);
         return out;
     }
     /// True if a cell made by the closure was split again (the caller needs another pass on the tree).
@@ -168,7 +171,13 @@ private:
     };
 
     std::int64_t size(int L) const { return std::int64_t{1} << (M_ - L); }
-    static CellKey key(const GridKey& m, int L) { return CellKey{m[0], m[1], m[2], L}; }
+    static GridKey key_box(const LeafMesh& lm, bool low) {
+        GridKey b = low ? GridKey{INT64_MAX, INT64_MAX, INT64_MAX} : GridKey{INT64_MIN, INT64_MIN, INT64_MIN};
+        for (const GridKey& k : lm.keys)
+            for (int a = 0; a < 3; ++a) b[a] = low ? std::min(b[a], k[a]) : std::max(b[a], k[a]);
+        if (lm.keys.empty()) b = GridKey{0, 0, 0};
+        return b;
+    }
     GridKey align(const GridKey& p, int L) const {
         const std::int64_t h = size(L);
         GridKey m;
@@ -186,12 +195,12 @@ private:
     /// State of the level-L cell at min corner m; for `coarser`, cm / cl receive the covering leaf.
     State state(const GridKey& m, int L, GridKey* cm = nullptr, int* cl = nullptr) const {
         if (!inside(m, size(L))) return State::outside;
-        const std::int32_t s = cells_.get(key(m, L));
+        const std::int32_t s = cells_.get(m, L);
         if (s == CellStateMap::internal) return State::internal;
         if (s != CellStateMap::empty) return State::leaf;
         for (int l = L - 1; l >= 0; --l) {
             const GridKey a = align(m, l);
-            const std::int32_t t = cells_.get(key(a, l));
+            const std::int32_t t = cells_.get(a, l);
             if (t == CellStateMap::empty) continue;
             HEXGEN_ASSERT(t != CellStateMap::internal, "an internal cell has all its children");
             if (cm) *cm = a;
@@ -274,13 +283,13 @@ private:
 
     void split(const GridKey& m, int L, Reason why, std::int32_t old) {
         HEXGEN_ASSERT(L < M_, "the closure never splits a finest cell");
-        cells_.set(key(m, L), CellStateMap::internal);
+        cells_.set(m, L, CellStateMap::internal);
         if (old == CellStateMap::new_leaf) deeper_ = true;
         (why == Reason::balance ? balance_splits : why == Reason::pairing ? pairing_splits : non_manifold_splits) += 1;
         const std::int64_t h = size(L), c = h / 2;
         for (int j = 0; j < 8; ++j) {
             const GridKey q{m[0] + (j & 1) * c, m[1] + ((j >> 1) & 1) * c, m[2] + ((j >> 2) & 1) * c};
-            cells_.set(key(q, L + 1), CellStateMap::new_leaf);
+            cells_.set(q, L + 1, CellStateMap::new_leaf);
         }
         // rule (1): the level-L cells around must exist (children at L+1 see at most level L)
         for (int d = 0; d < 27; ++d) {
@@ -306,7 +315,7 @@ private:
             const Request r = stack_.back();
             stack_.pop_back();
             if (!inside(r.m, size(r.level))) continue;
-            const std::int32_t s = cells_.get(key(r.m, r.level));
+            const std::int32_t s = cells_.get(r.m, r.level);
             if (s == CellStateMap::internal) continue;
             if (s != CellStateMap::empty) {
                 split(r.m, r.level, r.why, s);
@@ -318,6 +327,36 @@ private:
             stack_.push_back(r);
             stack_.push_back({cm, cl, Reason::balance});
         }
+    }
+
+    /// True if the node with key K is a transition node of interface L that is not pillowable (read-only).
+    bool unpillowable(const GridKey& K, int L) const {
+        const std::int64_t h = size(L);
+        std::array<std::int8_t, 8> st{};  // 1 fine, 0 coarse, -1 outside
+        std::array<GridKey, 8> cell{};
+        bool fine = false, coarse = false;
+        for (int o = 0; o < 8; ++o) {
+            GridKey m;
+            for (int a = 0; a < 3; ++a) m[a] = K[a] + (((o >> a) & 1) ? 0 : -h);
+            cell[o] = m;
+            const State s = state(m, L);
+            if (s == State::coarser) return false;
+            st[o] = s == State::outside ? -1 : s == State::internal ? 1 : 0;
+            fine = fine || st[o] == 1;
+            coarse = coarse || st[o] == 0;
+        }
+        if (!fine || !coarse) return false;
+        unsigned p = 0;
+        for (int o = 0; o < 8; ++o) {
+            int src = o;
+            if (st[o] < 0) {
+                for (int a = 0; a < 3; ++a)
+                    if (cell[o][a] < lo_[a] || cell[o][a] + h > hi_[a]) src ^= 1 << a;
+                if (st[src] < 0) return true;  // fix_node reports the error
+            }
+            if (st[src] == 1) p |= 1u << o;
+        }
+        return !node_pattern(static_cast<std::uint8_t>(p)).pillowable;
     }
 
     /// Checks the node with key K on interface L; an unpillowable one requests the fewest coarse octants.
