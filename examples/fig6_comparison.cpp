@@ -26,7 +26,7 @@ int main(int argc, char** argv) {
                         (long long)r.hexes, r.ratio, (long long)r.requested, (long long)r.propagated, r.min_sj, r.mean_sj,
                         r.valid ? "yes" : "NO", r.seconds);
         std::printf("\nhead-only counts (the paper's way: 3-refinements on the head mesh alone, the 2-refinement's output "
-                    "restricted to the head):\n");
+                    "restricted to the head; head mesh boundary a closed manifold: %s):\n", res.head_boundary_manifold ? "yes" : "no");
         std::printf("| scheme | vertices | hexes | ratio | refined propagated | valid |\n|---|---|---|---|---|---|\n");
         for (const auto& r : res.rows)
             std::printf("| %s | %lld | %lld | %.2f | %lld | %s |\n", r.scheme.c_str(), (long long)r.head_vertices, (long long)r.head_hexes,

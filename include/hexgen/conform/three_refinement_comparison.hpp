@@ -53,11 +53,13 @@ struct ComparisonRow {
     std::int64_t head_vertices = 0, head_hexes = 0;  ///< head-only counts (see the header comment)
     double head_ratio = 0;                           ///< head_hexes / initial head hexes
     std::int64_t head_propagated = 0;                ///< propagation inside the head (head-only run / restriction)
-    bool head_valid = false;                         ///< head-only run valid (3-refinements; the 2-refinement: = valid)
+    bool head_valid = false;  ///< head-only run: conforming, no inverted or degenerate hex, boundary a closed
+                              ///< manifold unless the head mesh's own is not (2-refinement: = valid)
 };
 
 struct ComparisonSetup {
     std::int64_t initial_hexes = 0, initial_vertices = 0, tree_leaves = 0;
+    bool head_boundary_manifold = false;  ///< the head mesh (inside leaves) has a closed manifold boundary
     std::vector<ComparisonRow> rows;
 };
 
@@ -149,6 +151,11 @@ inline ComparisonSetup refinement_comparison(const SurfaceMesh& surface, double 
         }
     }
     std::sort(inside_cells.begin(), inside_cells.end());
+    {
+        ValidateOptions vo;
+        vo.threads = threads;
+        out.head_boundary_manifold = validate_mesh(head, vo).boundary_closed_manifold();
+    }
     auto in_head = [&](const Point& p) { return std::binary_search(inside_cells.begin(), inside_cells.end(), cell_of(p)); };
     auto head_only = [&](ComparisonRow& row, const ConformResult& r, bool restrict) {
         if (restrict) {
@@ -168,7 +175,9 @@ inline ComparisonSetup refinement_comparison(const SurfaceMesh& surface, double 
             row.head_propagated = r.report.propagated_splits();
             ValidateOptions vo;
             vo.threads = threads;
-            row.head_valid = validate_mesh(r.mesh, vo).ok() && r.report.inverted_hexes == 0;
+            const MeshValidity v = validate_mesh(r.mesh, vo);
+            row.head_valid = v.num_hexes > 0 && v.conforming() && v.inverted_hexes == 0 && v.degenerate_hexes == 0 &&
+                             r.report.inverted_hexes == 0 && (v.boundary_closed_manifold() || !out.head_boundary_manifold);
         }
         row.head_ratio = static_cast<double>(row.head_hexes) / static_cast<double>(std::max<std::int64_t>(1, out.initial_hexes));
     };
