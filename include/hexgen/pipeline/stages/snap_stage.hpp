@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "../../boundary/boundary_contacts.hpp"
 #include "../../boundary/buffer_layer.hpp"
 #include "../../quality/scaled_jacobian.hpp"
 #include "../../quality/untangle.hpp"
@@ -13,8 +14,14 @@
 HEXGEN_NAMESPACE_BEGIN
 
 /// Moves boundary vertices left off the surface (by the folding guard or the smoothing) onto it where the
-/// hexes allow (boundary/buffer_layer.hpp, snap_to_surface).
+/// hexes allow (boundary/buffer_layer.hpp, snap_to_surface), then separates boundary sheets that touch
+/// (boundary/boundary_contacts.hpp): a snapped vertex goes back where it was, others move into their hexes.
 struct SnapStage {
+    /// Separate touching boundary sheets after the snap (hanging nodes where thin parts or concave creases
+    /// let two sheets project onto one spot; measured: part.off 25, lever.stl 81 hanging nodes with the
+    /// thin-part band, which sent both back to the coarse mesh). Default on.
+    bool separate_contacts = true;
+    SeparateContactsOptions contacts{};  ///< threads are taken from MeshOptions
     /// The snap may take no hex below min(its value before, 0.3): the stage runs after the smoothing and
     /// must not undo it (measured with the old 0.05 floor: bunny 0.157 -> 0.050, spot 0.283 -> 0.057).
     SnapOptions snap = [] {
@@ -68,8 +75,10 @@ struct SnapStage {
     template <class State>
     void run(State& s, StageReport& st) const {
         st.cells = s.mesh.hexes.size();
+        const std::vector<Point> before = s.mesh.points;
         if (s.report.smoothing_ran && s.report.smoothing.off_surface_vertices == 0) {
             st.message = "skipped: the smoothing left every boundary vertex on the surface";
+            separate(s, st, before);
             return;
         }
         const SnapReport r = snap_to_surface(s.mesh, *s.index, snap);
@@ -80,6 +89,19 @@ struct SnapStage {
             const Index left = force_onto_surface(s.mesh, *s.index, s.options.threads);
             st.message += "; forced with untangling: " + std::to_string(left) + " left";
         }
+        separate(s, st, before);
+    }
+    template <class State>
+    void separate(State& s, StageReport& st, const std::vector<Point>& before) const {
+        if (!separate_contacts) return;
+        SeparateContactsOptions co = contacts;
+        co.threads = s.options.threads;
+        const SeparateContactsReport c = separate_boundary_contacts(s.mesh, &before, co);
+        if (c.contacts_before == 0) return;
+        st.message += "; boundary contacts " + std::to_string(c.contacts_before) + ": " + std::to_string(c.reverted) +
+                      " moved back, " + std::to_string(c.pushed) + " moved inward, " + std::to_string(c.contacts_after) + " left";
+        if (c.contacts_after > 0)
+            s.report.warnings.push_back(std::to_string(c.contacts_after) + " boundary vertices still touch another boundary sheet");
     }
 };
 
