@@ -169,3 +169,20 @@ TEST_CASE("thin-part sizing: a slab under three finest cells thick gets a core a
     CHECK(r.report.fidelity.hausdorff_relative < 0.01);  // measured 0.64%
     MESSAGE("slab: " << r.mesh.num_hexes() << " hexes, Hausdorff " << r.report.fidelity.hausdorff_relative);
 }
+
+TEST_CASE("part.off keeps its thin-part mesh: no boundary sheets touch after the snap") {
+    // before the contact separation the thin-part mesh had 25 hanging nodes (two staircase layers of the
+    // core snapped onto one concave crease) and the pipeline fell back to the coarse mesh (Hausdorff 10.6%)
+    const std::string path = std::string(HEXGEN_DATA_DIR) + "/part.off";
+    if (!std::filesystem::exists(path)) return;
+    const SurfaceMesh s = read_surface(path);
+    MeshOptions o;
+    o.threads = 2;
+    const MeshResult r = try_mesh(s, o);
+    INFO(summary_text(r.report));
+    REQUIRE(r.report.ok);
+    CHECK(r.report.thin_extra_levels == 1);  // no fallback
+    CHECK(r.report.valid);
+    CHECK(r.report.quality.below_0 == 0);
+    CHECK(r.report.fidelity.hausdorff_relative < 0.02);  // measured 1.33%
+}

@@ -7,6 +7,7 @@
 
 #include "../../boundary/boundary_contacts.hpp"
 #include "../../boundary/buffer_layer.hpp"
+#include "../../boundary/surface_reach.hpp"
 #include "../../quality/scaled_jacobian.hpp"
 #include "../../quality/untangle.hpp"
 #include "../pipeline_state.hpp"
@@ -22,6 +23,12 @@ struct SnapStage {
     /// thin-part band, which sent both back to the coarse mesh). Default on.
     bool separate_contacts = true;
     SeparateContactsOptions contacts{};  ///< threads are taken from MeshOptions
+    /// After the snap, pull boundary vertices onto input vertices the boundary does not reach (convex
+    /// corners, tips of thin parts; boundary/surface_reach.hpp), keeping every touched hex above
+    /// min(its value, reach.min_scaled_jacobian). Not with sharp features (their vertices are placed by the
+    /// feature stages). Default on.
+    bool reach_corners = true;
+    ReachOptions reach{};  ///< threads are taken from MeshOptions
     /// The snap may take no hex below min(its value before, 0.3): the stage runs after the smoothing and
     /// must not undo it (measured with the old 0.05 floor: bunny 0.157 -> 0.050, spot 0.283 -> 0.057).
     SnapOptions snap = [] {
@@ -78,6 +85,7 @@ struct SnapStage {
         const std::vector<Point> before = s.mesh.points;
         if (s.report.smoothing_ran && s.report.smoothing.off_surface_vertices == 0) {
             st.message = "skipped: the smoothing left every boundary vertex on the surface";
+            pull(s, st);
             separate(s, st, before);
             return;
         }
@@ -89,7 +97,19 @@ struct SnapStage {
             const Index left = force_onto_surface(s.mesh, *s.index, s.options.threads);
             st.message += "; forced with untangling: " + std::to_string(left) + " left";
         }
+        pull(s, st);
         separate(s, st, before);
+    }
+    template <class State>
+    void pull(State& s, StageReport& st) const {
+        if (!reach_corners || s.options.features.mode != MeshOptions::Features::Mode::none) return;
+        ReachOptions ro = reach;
+        ro.threads = s.options.threads;
+        const ReachReport r = reach_surface_points(s.mesh, *s.index, ro);
+        if (r.far_before == 0) return;
+        st.message += "; reach: " + std::to_string(r.far_before) + " input vertices not reached, " + std::to_string(r.moves) +
+                      " moves (" + std::to_string(r.dragged) + " dragged), " + std::to_string(r.far_after) + " left, farthest " +
+                      detail::general_number(r.max_distance_before, 4) + " -> " + detail::general_number(r.max_distance_after, 4);
     }
     template <class State>
     void separate(State& s, StageReport& st, const std::vector<Point>& before) const {

@@ -1,0 +1,217 @@
+// hexgen/boundary/surface_reach.hpp
+// Reach after smoothing: the mesh boundary, projected and smoothed, does not reach the convex corners of
+// the input and the tips of parts thinner than the cells (tetrahedron corners, ear tips): no boundary
+// vertex was ever near them. reach_surface_points pulls boundary vertices onto such input points.
+//
+//   reach_surface_points(mesh, surface, options) -> ReachReport
+//
+// Each round indexes the current boundary quads, measures every input vertex (of a used triangle) against
+// them, and takes the ones farther than max(reach_factor x the mean edge of the nearest quad,
+// min_relative_distance x the input's diagonal), farthest first, at most one per boundary quad (and its
+// neighbours) per round. For such a point s, the corners of its nearest quad are tried, nearest first: the
+// corner moves onto s, or onto the surface at 1/2 or 1/4 of the way, alone or with its interior edge
+// neighbours dragged along by drag_fraction of the move (the buffer hex under it keeps its height); a move
+// is accepted when it brings the corner closer to s and every hex touched keeps a scaled Jacobian above
+// min(its worst before, max(min_scaled_jacobian, the mesh's minimum on entry)) and stays non-degenerate. Moved boundary vertices end on the
+// surface (s, or a closest point). Rounds repeat until nothing moves or `rounds` is reached. The caller
+// should separate boundary contacts afterwards (boundary_contacts.hpp): a pulled vertex may land on
+// another sheet of a thin part.
+#pragma once
+#include <algorithm>
+#include <array>
+#include <cstdint>
+#include <utility>
+#include <vector>
+
+#include "../core/hex_mesh.hpp"
+#include "../geometry/surface_index.hpp"
+#include "../quality/scaled_jacobian.hpp"
+#include "detail/hex_adjacency.hpp"
+
+HEXGEN_NAMESPACE_BEGIN
+
+struct ReachOptions {
+    int rounds = 12;                    ///< rounds of measure-and-move. Default 12; 0: off.
+    /// An input vertex is "not reached" when farther from the boundary than this x the mean edge of its
+    /// nearest boundary quad ... Default 0.5.
+    double reach_factor = 0.5;
+    /// ... and farther than this x the input's bounding-box diagonal. Default 0.004.
+    double min_relative_distance = 0.004;
+    /// Hexes touched by a move keep a scaled Jacobian above min(their worst before, this). Default 0.3.
+    double min_scaled_jacobian = 0.3;
+    /// The floor above is raised to the mesh's minimum scaled Jacobian on entry, so the reach never lowers
+    /// the mesh's minimum (measured with the plain 0.3 floor: tetrahedron min SJ 0.516 -> 0.307 for a
+    /// Hausdorff distance 7.08% -> 6.79% of the diagonal). Default true.
+    bool keep_mesh_minimum = true;
+    /// Interior edge neighbours follow a dragged move by this fraction. Default 0.5; 0: never drag.
+    double drag_fraction = 0.5;
+    int threads = 1;  ///< threads for the index and the closest points. Default 1.
+};
+
+struct ReachReport {
+    Index far_before = 0;  ///< input vertices not reached on entry
+    Index moves = 0;       ///< accepted moves
+    Index dragged = 0;     ///< ... of them with interior neighbours dragged along
+    Index far_after = 0;   ///< input vertices still not reached
+    double max_distance_before = 0;  ///< farthest input vertex from the boundary, on entry (world units)
+    double max_distance_after = 0;   ///< ... on exit
+};
+
+/// Pulls boundary vertices onto the input points they do not reach (see the header comment).
+inline ReachReport reach_surface_points(HexMesh& mesh, const SurfaceIndex& surface, const ReachOptions& opt = {}) {
+    ReachReport r;
+    if (mesh.hexes.empty() || opt.rounds <= 0) return r;
+    if (mesh.boundary.empty()) compute_boundary(mesh);
+    const SurfaceMesh& S = surface.surface();
+    std::vector<Point> samples;
+    {
+        std::vector<std::uint8_t> used(S.points.size(), 0);
+        for (Index t = 0; t < S.num_triangles(); ++t)
+            if (surface.uses_triangle(t))
+                for (Index v : S.triangles[t]) used[v] = 1;
+        for (std::size_t v = 0; v < S.points.size(); ++v)
+            if (used[v]) samples.push_back(S.points[v]);
+    }
+    if (samples.empty()) return r;
+    const double abs_min = opt.min_relative_distance * surface.diagonal();
+    double floor = opt.min_scaled_jacobian;
+    if (opt.keep_mesh_minimum) {
+        double mesh_min = 1;
+        for (Index h = 0; h < mesh.num_hexes(); ++h) {
+            const HexJacobian J = hex_jacobian(mesh.corners(h));
+            mesh_min = std::min(mesh_min, J.degenerate ? -1.0 : J.scaled_jacobian);
+        }
+        floor = std::max(floor, mesh_min);
+    }
+    const std::size_t nq = mesh.boundary.size();
+    const detail::VertexHexes vh = detail::vertex_hexes(mesh);
+    std::vector<std::uint8_t> on_boundary(mesh.points.size(), 0);
+    for (const auto& q : mesh.boundary)
+        for (Index v : q.nodes) on_boundary[v] = 1;
+    // boundary vertex -> boundary quads
+    std::vector<Index> qoff(mesh.points.size() + 1, 0), qadj(4 * nq);
+    for (const auto& q : mesh.boundary)
+        for (Index v : q.nodes) ++qoff[v + 1];
+    for (std::size_t i = 1; i < qoff.size(); ++i) qoff[i] += qoff[i - 1];
+    {
+        std::vector<Index> fill(qoff.begin(), qoff.end() - 1);
+        for (std::size_t qi = 0; qi < nq; ++qi)
+            for (Index v : mesh.boundary[qi].nodes) qadj[fill[v]++] = static_cast<Index>(qi);
+    }
+    static constexpr int hex_edges[12][2] = {{0, 1}, {1, 2}, {2, 3}, {3, 0}, {4, 5}, {5, 6},
+                                             {6, 7}, {7, 4}, {0, 4}, {1, 5}, {2, 6}, {3, 7}};
+    auto worst_around = [&](Index v) {
+        double w = 1;
+        for (Index h : vh.of(v)) {
+            const HexJacobian J = hex_jacobian(mesh.corners(h));
+            w = std::min(w, J.degenerate ? -1.0 : J.scaled_jacobian);
+        }
+        return w;
+    };
+    auto mean_edge = [&](const Quad& q) {
+        double e = 0;
+        for (int j = 0; j < 4; ++j) e += (mesh.points[q[j]] - mesh.points[q[(j + 1) % 4]]).norm();
+        return 0.25 * e;
+    };
+    std::vector<ClosestPoint> cp(samples.size());
+    std::vector<std::uint8_t> quad_done(nq, 0);
+    std::vector<Index> inner;
+    std::vector<Point> saved;
+    auto measure = [&](std::vector<std::pair<double, std::size_t>>& far, double& maxd) {
+        SurfaceMesh bs;
+        bs.points = mesh.points;
+        bs.triangles.reserve(2 * nq);
+        for (const auto& q : mesh.boundary) {
+            bs.triangles.push_back({q.nodes[0], q.nodes[1], q.nodes[2]});
+            bs.triangles.push_back({q.nodes[0], q.nodes[2], q.nodes[3]});
+        }
+        const SurfaceIndex bidx(bs, {.repair_orientation = false, .threads = opt.threads});
+        bidx.closest_points(samples, cp, opt.threads);
+        far.clear();
+        maxd = 0;
+        for (std::size_t k = 0; k < samples.size(); ++k) {
+            if (cp[k].triangle < 0) continue;
+            maxd = std::max(maxd, cp[k].distance);
+            const Quad& q = mesh.boundary[static_cast<std::size_t>(cp[k].triangle) / 2].nodes;
+            if (cp[k].distance > std::max(abs_min, opt.reach_factor * mean_edge(q))) far.emplace_back(cp[k].distance, k);
+        }
+        std::sort(far.begin(), far.end(), [](const auto& a, const auto& b) { return a.first > b.first || (a.first == b.first && a.second < b.second); });
+    };
+    std::vector<std::pair<double, std::size_t>> far;
+    double maxd = 0;
+    for (int round = 0; round < opt.rounds; ++round) {
+        measure(far, maxd);
+        if (round == 0) {
+            r.far_before = static_cast<Index>(far.size());
+            r.max_distance_before = maxd;
+        }
+        if (far.empty()) break;
+        std::fill(quad_done.begin(), quad_done.end(), 0);
+        Index accepted = 0;
+        for (const auto& [dist, k] : far) {
+            const std::size_t qi = static_cast<std::size_t>(cp[k].triangle) / 2;
+            if (quad_done[qi]) continue;
+            quad_done[qi] = 1;
+            const Point& s = samples[k];
+            const Quad& q = mesh.boundary[qi].nodes;
+            std::array<std::pair<double, Index>, 4> cand;
+            for (int j = 0; j < 4; ++j) cand[j] = {(mesh.points[q[j]] - s).norm(), q[j]};
+            std::sort(cand.begin(), cand.end());
+            bool moved = false;
+            for (const auto& [dd, v] : cand) {
+                const Point old = mesh.points[v];
+                const double need = std::min(worst_around(v), floor);
+                // interior edge neighbours (for the dragged move) and the worst hex around them
+                inner.clear();
+                for (Index h : vh.of(v)) {
+                    const Hex& H = mesh.hexes[h];
+                    const int kk = static_cast<int>(std::find(H.begin(), H.end(), v) - H.begin());
+                    for (const auto& e : hex_edges)
+                        for (int s2 = 0; s2 < 2; ++s2)
+                            if (e[s2] == kk && !on_boundary[H[e[1 - s2]]]) inner.push_back(H[e[1 - s2]]);
+                }
+                std::sort(inner.begin(), inner.end());
+                inner.erase(std::unique(inner.begin(), inner.end()), inner.end());
+                double need_all = need;
+                for (Index w : inner) need_all = std::min(need_all, std::min(worst_around(w), floor));
+                saved.clear();
+                for (Index w : inner) saved.push_back(mesh.points[w]);
+                for (double f : {1.0, 0.5, 0.25}) {
+                    const Point x = f == 1.0 ? s : surface.closest_point(Point(old + f * (s - old))).point;
+                    if (!((x - s).norm() < dd)) continue;
+                    mesh.points[v] = x;
+                    if (worst_around(v) > need) {
+                        moved = true;
+                        break;
+                    }
+                    if (opt.drag_fraction > 0 && !inner.empty()) {
+                        const Vec3 dv = x - old;
+                        for (Index w : inner) mesh.points[w] += opt.drag_fraction * dv;
+                        double after = worst_around(v);
+                        for (Index w : inner) after = std::min(after, worst_around(w));
+                        if (after > need_all) {
+                            moved = true;
+                            ++r.dragged;
+                            break;
+                        }
+                        for (std::size_t i = 0; i < inner.size(); ++i) mesh.points[inner[i]] = saved[i];
+                    }
+                    mesh.points[v] = old;
+                }
+                if (moved) {
+                    for (Index j = qoff[v]; j < qoff[v + 1]; ++j) quad_done[qadj[j]] = 1;
+                    break;
+                }
+            }
+            accepted += moved;
+        }
+        r.moves += accepted;
+        if (accepted == 0) break;
+    }
+    measure(far, maxd);
+    r.far_after = static_cast<Index>(far.size());
+    r.max_distance_after = maxd;
+    return r;
+}
+
+HEXGEN_NAMESPACE_END
