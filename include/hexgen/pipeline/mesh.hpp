@@ -12,7 +12,8 @@
 //   buffer   projection onto the surface and buffer layers (boundary/buffer_layer.hpp)
 //   feature-lock  sharp features put on the mesh and locked for the smoothing, when MeshOptions::features
 //   smooth   quality improvement (quality/improve.hpp), when MeshOptions::smoothing
-//   snap     boundary vertices left off the surface are moved onto it where the hexes allow
+//   snap     boundary vertices left off the surface are moved onto it where the hexes allow, input vertices
+//            the boundary does not reach pull a boundary vertex, touching boundary sheets are separated
 //   features sharp-feature chains, remaining moves and the report, when MeshOptions::features
 // MeshOptions::stop_after ends the run after tree, conform, core or final (all stages).
 // Bad input: open, self-intersecting or inconsistently oriented surfaces are meshed where the winding
