@@ -5,7 +5,9 @@
 #include <string>
 #include <vector>
 
+#include "../../boundary/boundary_contacts.hpp"
 #include "../../boundary/buffer_layer.hpp"
+#include "../../boundary/surface_reach.hpp"
 #include "../../quality/scaled_jacobian.hpp"
 #include "../../quality/untangle.hpp"
 #include "../pipeline_state.hpp"
@@ -13,8 +15,20 @@
 HEXGEN_NAMESPACE_BEGIN
 
 /// Moves boundary vertices left off the surface (by the folding guard or the smoothing) onto it where the
-/// hexes allow (boundary/buffer_layer.hpp, snap_to_surface).
+/// hexes allow (boundary/buffer_layer.hpp, snap_to_surface), then separates boundary sheets that touch
+/// (boundary/boundary_contacts.hpp): a snapped vertex goes back where it was, others move into their hexes.
 struct SnapStage {
+    /// Separate touching boundary sheets after the snap (hanging nodes where thin parts or concave creases
+    /// let two sheets project onto one spot; measured: part.off 25, lever.stl 81 hanging nodes with the
+    /// thin-part band, which sent both back to the coarse mesh). Default on.
+    bool separate_contacts = true;
+    SeparateContactsOptions contacts{};  ///< threads are taken from MeshOptions
+    /// After the snap, pull boundary vertices onto input vertices the boundary does not reach (convex
+    /// corners, tips of thin parts; boundary/surface_reach.hpp), keeping every touched hex above
+    /// min(its value, reach.min_scaled_jacobian). Not with sharp features (their vertices are placed by the
+    /// feature stages). Default on.
+    bool reach_corners = true;
+    ReachOptions reach{};  ///< threads are taken from MeshOptions
     /// The snap may take no hex below min(its value before, 0.3): the stage runs after the smoothing and
     /// must not undo it (measured with the old 0.05 floor: bunny 0.157 -> 0.050, spot 0.283 -> 0.057).
     SnapOptions snap = [] {
@@ -68,8 +82,11 @@ struct SnapStage {
     template <class State>
     void run(State& s, StageReport& st) const {
         st.cells = s.mesh.hexes.size();
+        const std::vector<Point> before = s.mesh.points;
         if (s.report.smoothing_ran && s.report.smoothing.off_surface_vertices == 0) {
             st.message = "skipped: the smoothing left every boundary vertex on the surface";
+            pull(s, st);
+            separate(s, st, before);
             return;
         }
         const SnapReport r = snap_to_surface(s.mesh, *s.index, snap);
@@ -80,6 +97,31 @@ struct SnapStage {
             const Index left = force_onto_surface(s.mesh, *s.index, s.options.threads);
             st.message += "; forced with untangling: " + std::to_string(left) + " left";
         }
+        pull(s, st);
+        separate(s, st, before);
+    }
+    template <class State>
+    void pull(State& s, StageReport& st) const {
+        if (!reach_corners || s.options.features.mode != MeshOptions::Features::Mode::none) return;
+        ReachOptions ro = reach;
+        ro.threads = s.options.threads;
+        const ReachReport r = reach_surface_points(s.mesh, *s.index, ro);
+        if (r.far_before == 0) return;
+        st.message += "; reach: " + std::to_string(r.far_before) + " input vertices not reached, " + std::to_string(r.moves) +
+                      " moves (" + std::to_string(r.dragged) + " dragged), " + std::to_string(r.far_after) + " left, farthest " +
+                      detail::general_number(r.max_distance_before, 4) + " -> " + detail::general_number(r.max_distance_after, 4);
+    }
+    template <class State>
+    void separate(State& s, StageReport& st, const std::vector<Point>& before) const {
+        if (!separate_contacts) return;
+        SeparateContactsOptions co = contacts;
+        co.threads = s.options.threads;
+        const SeparateContactsReport c = separate_boundary_contacts(s.mesh, &before, co);
+        if (c.contacts_before == 0) return;
+        st.message += "; boundary contacts " + std::to_string(c.contacts_before) + ": " + std::to_string(c.reverted) +
+                      " moved back, " + std::to_string(c.pushed) + " moved inward, " + std::to_string(c.contacts_after) + " left";
+        if (c.contacts_after > 0)
+            s.report.warnings.push_back(std::to_string(c.contacts_after) + " boundary vertices still touch another boundary sheet");
     }
 };
 
