@@ -16,9 +16,6 @@
 //     transition-template hex with a face on the core boundary is deleted, for at most that many rounds,
 //     so that no 2-refinement template (irregular, poorly shaped) gets projected onto the surface; where the
 //     surface crosses a level change the core boundary then runs along the templates' plain neighbours.
-//  1c. overhangs (clear_overhang_rounds > 0, the surface has closest_point): a kept hex with a boundary face
-//     that has a corner whose closest surface point lies behind the face's plane is deleted, for at most that
-//     many rounds (its buffer hex would fold under closest-point projection).
 //  2. weak attachment: a hex sharing at most one face with other kept hexes is deleted (it is attached to
 //     the rest only by a face, an edge or a vertex; Fig. 7 a, b).
 //  3. non-manifold boundary: for every boundary edge used by more than two boundary quads and every
@@ -77,12 +74,6 @@ struct BufferZoneOptions {
     /// on bunny with a one-level-finer thin part, the stepped core boundary folds more buffer hexes: 364
     /// instead of 102, 182 inverted after smoothing instead of 3).
     int clear_transition_rounds = 0;
-    /// Rounds of rule 1c (overhangs): a kept hex with a core-boundary face that has a corner v whose closest
-    /// surface point lies behind the face (face normal . (closest_point(v) - v) <= 0) is deleted, for at most
-    /// that many rounds: closest-point projection would fold its buffer hex. Needs surface.closest_point.
-    /// Default 0 (off; the axis-aligned octree core has almost no such faces). The pipeline turns it on for
-    /// the RD tree, whose rhombic core faces meet at 60/120 degrees (pipeline/stages/core_stage.hpp).
-    int clear_overhang_rounds = 0;
     /// Rule 5: put back deleted all-inside hexes whose deletion cut a tunnel the input does not have.
     /// Default true.
     bool fill_tunnels = true;
@@ -102,7 +93,6 @@ struct BufferZoneReport {
     Index input_hexes = 0;
     Index removed_near = 0;          ///< rule 1: outside or closer than eps_s
     Index removed_transition = 0;    ///< rule 1b: transition templates on the core boundary
-    Index removed_overhang = 0;      ///< rule 1c: hexes whose boundary face looks away from its projection
     Index removed_weak = 0;          ///< rule 2: attached by <= 1 face
     Index removed_non_manifold = 0;  ///< rule 3
     Index removed_small = 0;         ///< rule 4: tiny or surplus components
@@ -271,9 +261,6 @@ BufferZoneResult clear_buffer_zone(const HexMesh& mesh, const Surface& surface, 
     if (auto it = mesh.cell_attributes.find("transition"); it != mesh.cell_attributes.end() && it->second.size() == static_cast<std::size_t>(nh))
         transition = &it->second;
     int transition_rounds = 0;
-    int overhang_rounds = 0;
-    std::vector<Point> cp(opt.clear_overhang_rounds > 0 ? np : 0);  // rule 1c: closest points, computed once
-    std::vector<std::uint8_t> has_cp(opt.clear_overhang_rounds > 0 ? np : 0, 0);
     bool tunnels_filled = false;
     for (;;) {
         if (++rep.rounds > opt.max_rounds) throw Error("buffer zone: cleanup did not converge");
@@ -321,40 +308,6 @@ BufferZoneResult clear_buffer_zone(const HexMesh& mesh, const Surface& surface, 
             rep.removed_transition += cleared;
             if (cleared) continue;
             transition_rounds = opt.clear_transition_rounds;  // none left on the boundary: done with rule 1b
-        }
-
-        // rule 1c
-        if constexpr (requires { surface.closest_point(Point{}).point; }) {
-            if (overhang_rounds < opt.clear_overhang_rounds) {
-                ++overhang_rounds;
-                const auto of = kept_boundary(mesh, nb, keep);
-                std::vector<Index> need;
-                for (const BoundaryFace& b : of)
-                    for (Index v : mesh.face(b.hex, b.face))
-                        if (!has_cp[v]) has_cp[v] = 1, need.push_back(v);
-                parallel_for(need.size(), opt.threads, [&](std::size_t i) { cp[need[i]] = surface.closest_point(mesh.points[need[i]]).point; }, 256);
-                Index cleared = 0;
-                for (const BoundaryFace& b : of) {
-                    const Quad q = mesh.face(b.hex, b.face);
-                    Vec3 n = (mesh.points[q[2]] - mesh.points[q[0]]).cross(mesh.points[q[3]] - mesh.points[q[1]]);
-                    const Point fc = 0.25 * (mesh.points[q[0]] + mesh.points[q[1]] + mesh.points[q[2]] + mesh.points[q[3]]);
-                    if (n.dot(fc - hex_centroid(mesh, b.hex)) < 0) n = -n;  // outward
-                    for (Index v : q)
-                        if (!(n.dot(cp[v] - mesh.points[v]) > 0)) {
-                            kill[b.hex] = 1;
-                            break;
-                        }
-                }
-                for (Index h = 0; h < nh; ++h)
-                    if (kill[h]) {
-                        keep[h] = 0;
-                        kill[h] = 0;
-                        ++cleared;
-                    }
-                rep.removed_overhang += cleared;
-                if (cleared) continue;
-                overhang_rounds = opt.clear_overhang_rounds;
-            }
         }
 
         // rule 3

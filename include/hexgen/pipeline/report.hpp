@@ -361,7 +361,6 @@ inline std::string to_json(const MeshReport& r) {
         p.integer("input_hexes", z.input_hexes);
         p.integer("removed_near", z.removed_near);
         p.integer("removed_transition", z.removed_transition);
-        p.integer("removed_overhang", z.removed_overhang);
         p.integer("removed_weak", z.removed_weak);
         p.integer("removed_non_manifold", z.removed_non_manifold);
         p.integer("removed_small", z.removed_small);

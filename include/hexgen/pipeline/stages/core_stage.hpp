@@ -2,10 +2,8 @@
 // CoreStage: buffer-zone clearance (boundary/buffer_zone.hpp).
 #pragma once
 #include <string>
-#include <type_traits>
 
 #include "../../boundary/buffer_zone.hpp"
-#include "../../tree/cube_cell.hpp"
 #include "../pipeline_state.hpp"
 
 HEXGEN_NAMESPACE_BEGIN
@@ -13,9 +11,6 @@ HEXGEN_NAMESPACE_BEGIN
 /// Buffer-zone clearance.
 struct CoreStage {
     BufferZoneOptions zone{};  ///< threads and progress are taken from MeshOptions
-    /// Rule 1c rounds (boundary/buffer_zone.hpp, overhang faces deleted) for trees whose cells are not axis
-    /// cubes (the RD tree); the octree keeps zone.clear_overhang_rounds. Default 3.
-    int overhang_rounds_rd = 3;
     static const char* name() { return "core"; }
     static MeshStage completes() { return MeshStage::core; }
     static bool is_prefix() { return false; }
@@ -23,7 +18,6 @@ struct CoreStage {
     void run(State& s, StageReport& st) const {
         BufferZoneOptions zo = zone;
         zo.threads = s.options.threads;
-        if constexpr (!std::is_same_v<typename State::policy_type, CubeCell>) zo.clear_overhang_rounds = overhang_rounds_rd;
         if (zo.keep_components == 0 && s.report.input.num_components > 0) zo.keep_components = s.report.input.num_components;
         zo.progress = s.options.progress;
         // the fills put back hexes judged inside by the signed distance, whose sign is only a guess on an open
