@@ -53,7 +53,6 @@
 #include "../core/parallel.hpp"
 #include "../core/progress.hpp"
 #include "detail/hex_adjacency.hpp"
-#include "detail/visible_direction.hpp"
 #include "../geometry/surface_index.hpp"
 #include "../quality/scaled_jacobian.hpp"
 
@@ -323,29 +322,6 @@ BufferLayerResult add_buffer_layers(const HexMesh& core, const Surface& surface,
         for (std::size_t i = 0; i < e.size(); ++i) nadj[i] = e[i].second;
     }
     const std::vector<Vec3> raw_normal = normal;
-    // blending direction: the raw normal where it is positive against every quad corner at the vertex (always
-    // on an axis-aligned staircase), else the max-min direction over those corner normals (detail/
-    // visible_direction.hpp). Measured on the RD tree's bunny core: the raw normal fails at 2,137 of 5,132
-    // boundary vertices (rhombic faces meet at 60/120 degrees), a positive direction exists at all but 10.
-    std::vector<Vec3> blend_dir = raw_normal;
-    {
-        std::vector<Index> coff(nb + 1, 0);
-        for (const auto& q : C.boundary)
-            for (Index v : q.nodes) ++coff[bid[v] + 1];
-        for (std::size_t i = 1; i <= nb; ++i) coff[i] += coff[i - 1];
-        std::vector<Vec3> cn(coff.back());
-        std::vector<Index> fill(coff.begin(), coff.end() - 1);
-        for (const auto& q : C.boundary)
-            for (int k = 0; k < 4; ++k) {
-                const Point& p = C.points[q.nodes[k]];
-                const Vec3 c = (C.points[q.nodes[(k + 1) % 4]] - p).cross(C.points[q.nodes[(k + 3) % 4]] - p);
-                const double l = c.norm();
-                cn[fill[bid[q.nodes[k]]]++] = l > 0 ? Vec3(c / l) : Vec3::Zero();
-            }
-        parallel_for(nb, opt.threads, [&](std::size_t i) {
-            blend_dir[i] = detail::visible_direction(std::span<const Vec3>(cn.data() + coff[i], coff[i + 1] - coff[i]), raw_normal[i]);
-        }, 256);
-    }
     for (int it = 0; it < 2; ++it) {
         std::vector<Vec3> sm(nb);
         for (std::size_t i = 0; i < nb; ++i) {
@@ -431,7 +407,7 @@ BufferLayerResult add_buffer_layers(const HexMesh& core, const Surface& surface,
                     t1[i] = prev[i];
                     has_t1[i] = 1;
                 }
-                target[i] = p + std::ldexp(1.0, -(L - 1 - S)) * (t1[i] - p).norm() * blend_dir[i];
+                target[i] = p + std::ldexp(1.0, -(L - 1 - S)) * (t1[i] - p).norm() * raw_normal[i];
             }
         }, 64);
     }
