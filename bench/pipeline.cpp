@@ -1,6 +1,7 @@
 // Whole-pipeline benchmark: hexgen::mesh() on bunny.obj and armadillo.obj at sizes giving about 1e5 and
 // 1e6 final hexes, on 2 threads. Counters: final hexes, peak resident memory (VmHWM of /proc/self/status,
-// for the whole process so far), bytes of peak memory per final hex, min / mean scaled Jacobian.
+// for the whole process so far), bytes of peak memory per final hex, min / mean scaled Jacobian, CPU seconds
+// of the whole run (cpu_s, all threads) and per stage (c_<stage>) beside the wall times (t_<stage>).
 // Targets (checked here, not in the tests): 1e5 hexes < 2 s, 1e6 < 20 s, < 1 KB peak memory per hex.
 //   ./bench/bench_pipeline --benchmark_counters_tabular=true
 #include <benchmark/benchmark.h>
@@ -49,7 +50,11 @@ void BM_pipeline(benchmark::State& state, const char* model, double size) {
     state.counters["bytes_per_hex"] = hexes > 0 ? peak_rss_bytes() / hexes : 0;
     state.counters["min_SJ"] = r.report.quality.min;
     state.counters["mean_SJ"] = r.report.quality.mean;
-    for (const auto& s : r.report.stages) state.counters["t_" + s.name] = s.seconds;
+    state.counters["cpu_s"] = r.report.cpu_seconds;  // all threads: the machine is shared, wall time alone misleads
+    for (const auto& s : r.report.stages) {
+        state.counters["t_" + s.name] = s.seconds;
+        state.counters["c_" + s.name] = s.cpu_seconds;
+    }
 }
 
 }  // namespace

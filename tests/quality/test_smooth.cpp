@@ -268,6 +268,11 @@ TEST_CASE("VertexStar evaluates a vertex exactly as LocalContext does") {
             CHECK(a.inverted == b.inverted);
             CHECK(a.min == c.min);
             CHECK(a.mean == c.mean);
+            const detail::LocalEval d = star.eval_soft(y, 40.0, 0.8), e = ctx.eval(v, y, 40.0, 0.8);
+            CHECK(d.min == e.min);
+            CHECK(d.soft == e.soft);
+            CHECK(d.mean == e.mean);
+            CHECK(d.inverted == e.inverted);
         }
     }
 }

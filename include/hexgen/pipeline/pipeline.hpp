@@ -4,6 +4,7 @@
 // topology, validity, fidelity). A stage has name(), completes(), is_prefix() and run(state, stage_report).
 #pragma once
 #include <chrono>
+#include <ctime>
 #include <new>
 #include <string>
 #include <tuple>
@@ -26,6 +27,7 @@ public:
     /// Runs the stages on surface; never throws for a failed stage (report.ok = false, report.message).
     MeshResult run(const SurfaceMesh& surface, const MeshOptions& options) const {
         const auto t0 = std::chrono::steady_clock::now();
+        const std::clock_t c0 = std::clock();
         PipelineState<CellPolicyT> s;
         s.surface = &surface;
         s.options = options;
@@ -35,6 +37,7 @@ public:
         std::apply([&](const auto&... st) { (run_one(st, s, stop), ...); }, stages_);
         finish(s);
         s.report.seconds = detail::pipeline_seconds(t0);
+        s.report.cpu_seconds = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
         return {std::move(s.mesh), std::move(s.report)};
     }
 
@@ -45,6 +48,7 @@ private:
         StageReport st;
         st.name = Stage::name();
         const auto t = std::chrono::steady_clock::now();
+        const std::clock_t c = std::clock();
         try {
             stage.run(s, st);
         } catch (const Error& e) {
@@ -58,6 +62,7 @@ private:
             st.message = std::string("stage ") + Stage::name() + " failed: " + e.what();
         }
         st.seconds = detail::pipeline_seconds(t);
+        st.cpu_seconds = static_cast<double>(std::clock() - c) / CLOCKS_PER_SEC;
         st.hexes = s.mesh.hexes.size();
         s.report.stages.push_back(st);
         if (!st.ok) {
@@ -104,10 +109,12 @@ private:
         }
         if (s.options.fidelity && s.index && s.options.stop_after != MeshStage::tree && s.options.stop_after != MeshStage::conform) {
             const auto t = std::chrono::steady_clock::now();
+            const std::clock_t c = std::clock();
             r.fidelity = measure_fidelity(s.mesh, *s.index, {.threads = s.options.threads});
             StageReport st;
             st.name = "report";
             st.seconds = detail::pipeline_seconds(t);
+            st.cpu_seconds = static_cast<double>(std::clock() - c) / CLOCKS_PER_SEC;
             st.hexes = s.mesh.hexes.size();
             r.stages.push_back(st);
         }

@@ -30,6 +30,7 @@ HEXGEN_NAMESPACE_BEGIN
 struct StageReport {
     std::string name;         ///< "index", "tree", "conform", "core", "buffer", "smooth"
     double seconds = 0.0;     ///< wall time
+    double cpu_seconds = 0.0; ///< CPU time of the process (all threads) during the stage (std::clock)
     std::size_t cells = 0;    ///< tree leaves (tree stage) or hexes in, where meaningful
     std::size_t hexes = 0;    ///< hexes of the mesh after the stage
     bool ok = true;
@@ -85,6 +86,7 @@ struct MeshReport {
     std::string validity_problems;      ///< the nonzero problem counts of validate_mesh, e.g. "inverted_hexes 4"
     std::size_t hexes = 0, points = 0;
     double seconds = 0.0;               ///< total wall time
+    double cpu_seconds = 0.0;           ///< total CPU time of the process (all threads) during the pipeline
     // --- sharp features (pipeline/stages/feature_stage.hpp) ---------------------------------------------
     /// What the feature stage did (MeshOptions::features); distances are relative to the input's diagonal.
     struct Features {
@@ -346,6 +348,7 @@ inline std::string to_json(const MeshReport& r) {
             p.s = "{";
             p.str("name", s.name);
             p.num("seconds", s.seconds);
+            p.num("cpu_seconds", s.cpu_seconds);
             p.integer("cells", static_cast<long long>(s.cells));
             p.integer("hexes", static_cast<long long>(s.hexes));
             p.boolean("ok", s.ok);
@@ -417,6 +420,7 @@ inline std::string to_json(const MeshReport& r) {
     o.integer("hexes", static_cast<long long>(r.hexes));
     o.integer("points", static_cast<long long>(r.points));
     o.num("seconds", r.seconds);
+    o.num("cpu_seconds", r.cpu_seconds);
     {  // sharp features
         JsonOut p;
         p.s = "{";
@@ -480,9 +484,9 @@ inline std::string summary_text(const MeshReport& r) {
     std::string s;
     auto fmt = [](double x, int d = 4) { return detail::general_number(x, d); };
     s += "hexgen: " + r.input_name + ": " + (r.ok ? "ok" : "FAILED: " + r.message) + ", " + std::to_string(r.hexes) +
-         " hexes, " + fmt(r.seconds, 3) + " s\n";
+         " hexes, " + fmt(r.seconds, 3) + " s (" + fmt(r.cpu_seconds, 3) + " CPU-s)\n";
     for (const auto& st : r.stages)
-        s += "  " + st.name + ": " + fmt(st.seconds, 3) + " s, " + std::to_string(st.hexes) + " hexes" +
+        s += "  " + st.name + ": " + fmt(st.seconds, 3) + " s (" + fmt(st.cpu_seconds, 3) + " CPU-s), " + std::to_string(st.hexes) + " hexes" +
              (st.cells ? ", " + std::to_string(st.cells) + " cells" : std::string()) + (st.ok ? "" : " FAILED") + (st.message.empty() ? "" : " (" + st.message + ")") + "\n";
     if (r.quality.count)
         s += "  scaled Jacobian: min " + fmt(r.quality.min) + ", mean " + fmt(r.quality.mean) + ", < 0: " +

@@ -98,8 +98,10 @@ struct SmoothStage {
                      (r.fit_report.reverted ? ", reverted" : "") + ")"
                      ", flow " + detail::general_number(r.flow.seconds, 3) +
                      " s, optimize " + detail::general_number(r.optimize.seconds, 3) + " s, max-min " +
-                     detail::general_number(r.max_min.seconds, 3) + " s, repair " +
-                     detail::general_number(r.final_repair.seconds, 3) + " s; min SJ " +
+                     detail::general_number(r.max_min.seconds, 3) + " s, patch " + detail::general_number(r.patch.seconds, 3) +
+                     " s, polish " + detail::general_number(r.polish.seconds, 3) + " s, repair " +
+                     detail::general_number(r.final_repair.seconds, 3) + " s, " + detail::general_number(r.cpu_seconds, 3) +
+                     " CPU-s in all; min SJ " +
                      detail::general_number(r.before.min, 3) + " -> " + detail::general_number(r.after.min, 3) + "; " +
                      std::to_string(r.hexes_pillowed) + " hexes pillowed, " + std::to_string(r.off_surface_vertices) +
                      " boundary vertices off the surface";

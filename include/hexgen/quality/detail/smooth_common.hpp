@@ -316,6 +316,7 @@ struct VertexStar {
         std::array<Point, 8> P;
         int at = 0;                // corner of the vertex in this hex
         double fixed_min = 1.0;    // minimum of the corner samples not involving it
+        std::array<double, 8> corner{};  // the corner samples not involving it (the others are filled per trial)
     };
     std::vector<Item> items;
     Index v = -1;
@@ -355,7 +356,10 @@ struct VertexStar {
             }
             it.fixed_min = 1.0;
             for (int c = 0; c < 8; ++c)
-                if (!near(it.at, c)) it.fixed_min = std::min(it.fixed_min, corner_sample(it.P, c));
+                if (!near(it.at, c)) {
+                    it.corner[c] = corner_sample(it.P, c);
+                    it.fixed_min = std::min(it.fixed_min, it.corner[c]);
+                }
         }
     }
     /// Mean length of the hex edges at the vertex (as LocalContext::edge_length).
@@ -387,6 +391,37 @@ struct VertexStar {
         if (items.empty()) return e;
         e.min = truemin;
         e.soft = truemin;
+        e.mean = sum / static_cast<double>(items.size());
+        e.inverted = inv;
+        return e;
+    }
+    /// With the soft minimum (as LocalContext::eval with jac_scale 0): the samples enter the soft minimum in the
+    /// same order (hexes in v2h order, corners 0..7, then the centre), so the result is bit-identical.
+    LocalEval eval_soft(const Point& x, double temperature, double clip) {
+        SoftMin soft{temperature, clip};
+        double sum = 0.0, truemin = std::numeric_limits<double>::infinity();
+        int inv = 0;
+        for (Item& it : items) {
+            it.P[it.at] = x;
+            std::array<double, 8> c = it.corner;
+            c[it.at] = corner_sample(it.P, it.at);
+            for (int e : hex_topology::corner_neighbors[it.at]) c[e] = corner_sample(it.P, e);
+            const double centre = centre_sample(it.P);
+            double hq = 1.0;
+            for (double q : c) {
+                soft.add(q);
+                hq = std::min(hq, q);
+            }
+            soft.add(centre);
+            hq = std::min(hq, centre);
+            sum += hq;
+            truemin = std::min(truemin, hq);
+            inv += hq <= 0.0;
+        }
+        LocalEval e;
+        if (soft.empty()) return e;
+        e.min = truemin;
+        e.soft = soft.value();
         e.mean = sum / static_cast<double>(items.size());
         e.inverted = inv;
         return e;
@@ -554,7 +589,14 @@ struct LocalContext {
         if (!(L > 0)) return false;
         Point x = m.points[v];
         const double js = p.untangle ? L * L * L : 0.0;
-        LocalEval cur = eval(v, x, p.temperature, p.clip, js, p.per_hex_scale);
+        // scaled-Jacobian mode: the hexes at v gathered once (neighbours do not move during the visit), the
+        // samples that do not involve v computed once; same values as eval()
+        thread_local VertexStar star;
+        if (!p.untangle) star.gather(m, t, v);
+        auto eval_at = [&](const Point& y) {
+            return p.untangle ? eval(v, y, p.temperature, p.clip, js, p.per_hex_scale) : star.eval_soft(y, p.temperature, p.clip);
+        };
+        LocalEval cur = eval_at(x);
         if (cur.min >= p.clip) return false;
         auto objective = [&](const LocalEval& e) { return e.soft + p.mean_weight * e.mean; };
         const double start_min = cur.min, start_obj = objective(cur);
@@ -577,9 +619,9 @@ struct LocalContext {
                 if (p.untangle) {
                     Point b = x;
                     b[d] -= h;
-                    g[d] = (objective(eval(v, a, p.temperature, p.clip, js, p.per_hex_scale)) - objective(eval(v, b, p.temperature, p.clip, js, p.per_hex_scale))) / (2 * h);
+                    g[d] = (objective(eval_at(a)) - objective(eval_at(b))) / (2 * h);
                 } else {
-                    g[d] = (objective(eval(v, a, p.temperature, p.clip, js, p.per_hex_scale)) - f0) / h;
+                    g[d] = (objective(eval_at(a)) - f0) / h;
                 }
             }
             if (mode == VertexMode::on_surface) g -= g.dot(n) * n;
@@ -591,7 +633,7 @@ struct LocalContext {
             for (int ls = 0; ls < p.line_search; ++ls, a *= 0.5) {
                 Point y;
                 if (!place(s, mode, x + a * dir, L, p, y, v)) continue;
-                const LocalEval e = eval(v, y, p.temperature, p.clip, js, p.per_hex_scale);
+                const LocalEval e = eval_at(y);
                 const bool better = p.untangle ? e.soft > cur.soft + 1e-12
                                                : e.inverted <= cur.inverted &&
                                                      (e.min > cur.min + 1e-12 || (e.min >= cur.min && objective(e) > objective(cur) + 1e-12));
