@@ -192,6 +192,58 @@ TEST_CASE("improve_quality keeps locked vertices and sharp box edges in place") 
     CHECK(r.after.min > 0.8);
 }
 
+TEST_CASE("improve_quality with smooth_moves_sharp: caller's locks hold, sharp box edges may slide, deterministic") {
+    // the grid of the test above: without the option its box-edge vertices are sharp and stay; with it the flow
+    // and optimisation steps may move them (on the box), the caller's lock still holds, nothing inverts
+    const BoxSurface box{1.0};
+    HexMesh m0 = grid_mesh(4, 4, 4, 0.5, Point(-1, -1, -1));
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<double> u(-0.15, 0.15);
+    for (auto& p : m0.points) {
+        int on = 0;
+        for (int k = 0; k < 3; ++k) on += std::abs(std::abs(p[k]) - 1.0) < 1e-9;
+        for (int i = 0; i < 3; ++i)
+            if (std::abs(std::abs(p[i]) - 1.0) > 1e-9) p[i] += (on >= 2 ? 0.3 : 1.0) * u(rng);
+    }
+    ImproveOptions o;
+    o.pillow = PillowMode::never;
+    o.locked.assign(m0.points.size(), 0);
+    o.locked[5] = 1;
+    o.smooth_moves_sharp = true;
+    HexMesh a = m0, b = m0;
+    o.threads = 1;
+    const ImproveReport ra = improve_quality(a, box, o);
+    o.threads = 2;
+    const ImproveReport rb = improve_quality(b, box, o);
+    CHECK(ra.inverted_remaining == 0);
+    CHECK(a.points[5] == m0.points[5]);
+    CHECK(ra.after.min >= ra.before.min);
+    CHECK(ra.locked_vertices > 1);  // sharp-turn vertices are found (they hold for the untangling and the fit)
+    bool same = a.points.size() == b.points.size();
+    for (std::size_t i = 0; same && i < a.points.size(); ++i) same = a.points[i] == b.points[i];
+    CHECK(same);
+    // some box-edge vertex moved (along its edge: it stays on the box)
+    Index moved_edge = 0;
+    for (std::size_t i = 0; i < m0.points.size(); ++i) {
+        int on = 0;
+        for (int k = 0; k < 3; ++k) on += std::abs(std::abs(m0.points[i][k]) - 1.0) < 1e-9;
+        if (on >= 2 && a.points[i] != m0.points[i]) {
+            ++moved_edge;
+            CHECK(std::abs(box.signed_distance(a.points[i])) < 1e-9);
+        }
+    }
+    CHECK(moved_edge > 0);
+    // without the option the same input keeps them
+    HexMesh c = m0;
+    o.smooth_moves_sharp = false;
+    improve_quality(c, box, o);
+    for (std::size_t i = 0; i < m0.points.size(); ++i) {
+        int on = 0;
+        for (int k = 0; k < 3; ++k) on += std::abs(std::abs(m0.points[i][k]) - 1.0) < 1e-9;
+        if (on >= 2) CHECK(c.points[i] == m0.points[i]);
+    }
+}
+
 TEST_CASE("improve_quality reports the time budget and progress, and cancels") {
     HexMesh m = sphere_mesh(0.2);
     ImproveOptions o;

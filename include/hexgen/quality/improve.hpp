@@ -21,7 +21,8 @@
 // max-min sweep 80%, so a slow flow on a big mesh cannot starve the steps that raise the minimum.
 // Sharp features: boundary vertices where the surface turns by more than feature_angle_deg (surface normals at
 // the vertex and its boundary quads' centres when the projector has triangle_normal(), else the boundary quads'
-// own normals) and the caller's `locked` vertices never move.
+// own normals) and the caller's `locked` vertices never move (with smooth_moves_sharp, the sharp-turn ones are
+// held only by the untangling, the surface fit and the re-projection; the caller's always).
 #pragma once
 #include <chrono>
 #include <limits>
@@ -68,6 +69,10 @@ struct ImproveOptions {
                                                    ///< hexes' corners (patch_optimize.hpp); the pipeline turns it on
     PatchOptimizeOptions patch{};                  ///< its budgets
     bool patch_moves_sharp = false;                ///< the patch step may move sharp-turn vertices (caller's locks hold)
+    bool smooth_moves_sharp = false;               ///< the flow and optimisation steps (flow, optimize, max-min, patch,
+                                                   ///< polish) may move sharp-turn vertices too; the untangling, the
+                                                   ///< surface fit and the final re-projection still hold them, and
+                                                   ///< the caller's locks always hold. Default off, the pipeline turns it on
     bool run_flow = true;                          ///< run the geometric flow
     bool run_optimize = true;                      ///< run the optimisation of the worst hexes
     double quality_target = 0.5;                   ///< status is target_not_reached when min SJ ends below it
@@ -228,7 +233,7 @@ ImproveReport improve_quality(HexMesh& mesh, const Surface& surface, const Impro
     auto run_step = [&](ImproveStep& step, auto o, double share, auto&& call) {
         const auto t0 = clock::now();
         o.threads = opt.threads;
-        o.locked = locked;
+        o.locked = opt.smooth_moves_sharp ? caller_locks() : locked;
         o.max_seconds = opt.max_seconds > 0 ? share * left() : 0.0;
         o.max_deviation = dev_limit;
         auto rep = call(o);

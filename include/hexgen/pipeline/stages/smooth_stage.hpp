@@ -21,6 +21,12 @@ struct SmoothStage {
     /// 0.136 -> 0.155, where the one-vertex optimiser had stopped). No wall-clock budget: the
     /// iteration budgets bound the work, and a time limit would make the mesh depend on the machine's load
     /// (measured: validity of ~80k-hex meshes changed with the load under the old 30 s limit).
+    /// Sharp-turn vertices (the 60 degree test of improve_quality, on the projected boundary) are held by the
+    /// untangling and the surface fit only; the flow and the optimisation steps move them (smooth_moves_sharp;
+    /// the worst hexes sit at such vertices, often spurious: a coarse quad around a thin tip or over a bend turns
+    /// as much as a crease). Measured at default options: see the README sweep (fandisk 0.036 -> 0.112,
+    /// decimated-max 0.197 -> 0.300; unlocking them for the untangling and the fit as well made bunny 0.297 ->
+    /// 0.065 and pinion 0.118 -> 0.001: the fit then fails and is reverted).
     ImproveOptions improve = [] {
         ImproveOptions o;
         o.fit_to_surface = true;
@@ -31,6 +37,7 @@ struct SmoothStage {
         o.run_patch = true;
         o.patch.max_offset = 0.15;
         o.patch_moves_sharp = true;
+        o.smooth_moves_sharp = true;
         o.max_seconds = 0;
         o.fit.max_seconds = 0;
         return o;
