@@ -3,6 +3,7 @@
 #pragma once
 #include <string>
 
+#include "../../conform/validate.hpp"
 #include "../../quality/improve.hpp"
 #include "../pipeline_state.hpp"
 
@@ -78,6 +79,10 @@ struct SmoothStage {
         out.deviation_after = r.deviation_after;
         out.time_budget_hit = r.time_budget_hit;
     }
+    /// With smooth_moves_sharp: when the smoothed boundary touches itself (validate_mesh: hanging nodes or
+    /// coincident vertices), smooth again from the input with the sharp-turn vertices held and keep the result
+    /// with fewer contacts. Default on.
+    bool retry_on_contact = true;
     static const char* name() { return "smooth"; }
     static MeshStage completes() { return MeshStage::final; }
     static bool is_prefix() { return false; }
@@ -95,7 +100,32 @@ struct SmoothStage {
             io.locked = s.locked;
             io.feature_angle_deg = 180.0;
         }
-        const ImproveReport r = improve_quality(s.mesh, *s.index, io);
+        // smooth_moves_sharp guard: sharp-turn vertices that slide may bring two sheets of the boundary into
+        // contact (a boundary vertex on another boundary quad: measured on part.off at a concave crease); then
+        // the smoothing is redone with them held, and the result with fewer such contacts is kept
+        HexMesh input_copy;
+        if (io.smooth_moves_sharp && retry_on_contact) input_copy = s.mesh;
+        ImproveReport r = improve_quality(s.mesh, *s.index, io);
+        if (io.smooth_moves_sharp && retry_on_contact) {
+            auto contacts = [&](const HexMesh& m) {
+                ValidateOptions vo;
+                vo.threads = s.options.threads;
+                const MeshValidity v = validate_mesh(m, vo);
+                return v.hanging_nodes + v.coincident_vertices;
+            };
+            const std::size_t c1 = contacts(s.mesh);
+            if (c1 > 0) {
+                ImproveOptions io2 = io;
+                io2.smooth_moves_sharp = false;
+                ImproveReport r2 = improve_quality(input_copy, *s.index, io2);
+                if (contacts(input_copy) < c1) {
+                    s.mesh = std::move(input_copy);
+                    r = std::move(r2);
+                    s.report.warnings.push_back("smoothing redone with the sharp-turn vertices held (" + std::to_string(c1) +
+                                                " boundary contacts when they moved)");
+                }
+            }
+        }
         s.report.smoothing_ran = true;
         s.report.smoothing_status = to_string(r.status);
         fill_report(r, s.report.smoothing);
