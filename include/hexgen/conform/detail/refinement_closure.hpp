@@ -118,23 +118,32 @@ public:
                 if ((mask[c] >> f) & 1)
                     for (int j = 0; j < 4; ++j) nodes_.push_back({lm_.keys[lm_.hexes[c][hex_topology::faces[f][j]]], lm_.level[c]});
         }
-        // batches of changed nodes: the unpillowable ones are found in parallel on the current states (a pure
-        // check), then fixed one by one in key order (each fix re-checks; nodes that a fix changes are queued by
-        // split() for the next batch), so the result does not depend on the thread count
+        // batches of changed nodes, each checked in key order (as one serial pass would): the nodes that are
+        // unpillowable at the start of the batch are found in parallel (a pure check); a node is checked again
+        // in the pass only if it is one of those or a fix earlier in the pass changed its octants (split()
+        // queues every node it changes: those are looked up in the sorted batch), so the result is that of
+        // checking every node in order, on any thread count
         while (!nodes_.empty()) {
             std::vector<NodeRef> batch;
             batch.swap(nodes_);
-            std::vector<std::uint8_t> bad(batch.size(), 0);
-            parallel_for(batch.size(), threads_, [&](std::size_t i) { bad[i] = unpillowable(batch[i].k, batch[i].level) ? 1 : 0; }, 4096);
-            std::size_t kept = 0;
-            for (std::size_t i = 0; i < batch.size(); ++i)
-                if (bad[i]) batch[kept++] = batch[i];
-            batch.resize(kept);
-            std::sort(batch.begin(), batch.end());
+            const std::size_t half = batch.size() / 2;
+            parallel_for(2, batch.size() > 65536 ? threads_ : 1, [&](std::size_t part) {
+                if (part == 0) std::sort(batch.begin(), batch.begin() + static_cast<std::ptrdiff_t>(half));
+                else std::sort(batch.begin() + static_cast<std::ptrdiff_t>(half), batch.end());
+            }, 1);
+            std::inplace_merge(batch.begin(), batch.begin() + static_cast<std::ptrdiff_t>(half), batch.end());
             batch.erase(std::unique(batch.begin(), batch.end()), batch.end());
-            for (const NodeRef& n : batch) {
-                fix_node(n.k, n.level);
+            std::vector<std::uint8_t> check(batch.size(), 0);
+            parallel_for(batch.size(), threads_, [&](std::size_t i) { check[i] = unpillowable(batch[i].k, batch[i].level) ? 1 : 0; }, 4096);
+            for (std::size_t i = 0; i < batch.size(); ++i) {
+                if (!check[i]) continue;
+                const std::size_t queued = nodes_.size();
+                fix_node(batch[i].k, batch[i].level);
                 drain();
+                for (std::size_t q = queued; q < nodes_.size(); ++q) {
+                    const auto it = std::lower_bound(batch.begin() + static_cast<std::ptrdiff_t>(i) + 1, batch.end(), nodes_[q]);
+                    if (it != batch.end() && *it == nodes_[q]) check[static_cast<std::size_t>(it - batch.begin())] = 1;
+                }
             }
         }
     }
