@@ -290,9 +290,9 @@ static_assert(sizeof(TreeCell) == 16, "16 bytes of state per leaf");
 TEST_CASE_TEMPLATE("tree: leaf mesh is the same on any thread count (sharded vertex welding)", P, CubeCell, RhombicCell) {
     // above the 20,000-leaf threshold of the sharded welding; vertices in first-appearance order either way
     auto build = [](int threads) {
-        Tree<P> tree(make_policy<P>(box_of(-1, 1), 2), TreeOptions{.max_level = 6, .threads = threads});
+        Tree<P> tree(make_policy<P>(box_of(-1, 1), 2), TreeOptions{.max_level = 8, .threads = threads});
         hexgen_test::SphereField sphere{Point(0.05, -0.1, 0.02), 0.6};
-        tree.refine(hexgen::near_surface(sphere, 5));
+        for (int level = 5; level <= 8 && tree.num_leaves() < 25000; ++level) tree.refine(hexgen::near_surface(sphere, level));
         tree.balance();
         return tree.leaf_mesh();
     };
