@@ -55,6 +55,8 @@ const char* const usage_text =
     "  --report FILE.json     write the JSON report\n"
     "  --picture FILE.svg     write a cross-section coloured by scaled Jacobian, with the histogram\n"
     "  --plane x|y|z[=VALUE]  section plane of --picture (default z through the middle)\n"
+    "  --allow-invalid        write the final mesh even when it fails validation (inverted hexes, hanging\n"
+    "                         nodes, non-manifold boundary); default: refuse it (exit 1, no output written)\n"
     "  --quiet                no progress and no summary on stderr\n"
     "  --help, --version\n"
     "exit codes: 0 success, 1 bad input or failed meshing (no output written), 2 usage error\n";
@@ -143,6 +145,7 @@ int main(int argc, char** argv) {
     std::optional<std::filesystem::path> input, output, report_path, picture_path;
     PictureOptions pic;
     bool quiet = false;
+    bool allow_invalid = false;
     try {
         for (int i = 1; i < argc; ++i) {
             const std::string_view a = argv[i];
@@ -241,6 +244,8 @@ int main(int argc, char** argv) {
                 pic.axis = v[0] - 'x';
                 if (v.size() > 2) pic.value = parse_number<double>("--plane", v.substr(2));
                 else if (v.size() == 2) throw UsageError{"--plane: missing value after '='"};
+            } else if (a == "--allow-invalid") {
+                allow_invalid = true;
             } else if (a == "--quiet" || a == "-q") {
                 quiet = true;
             } else if (!a.empty() && a[0] == '-') {
@@ -283,6 +288,25 @@ int main(int argc, char** argv) {
         if (!r.report.ok) {
             std::fprintf(stderr, "hexgen-mesh: error: %s\n", r.report.message.c_str());
             return 1;
+        }
+        // never a silently wrong mesh: a final mesh that fails validation is refused unless asked for,
+        // and then written with a warning that --quiet does not hide
+        const bool invalid = opt.stop_after == MeshStage::final &&
+                             (r.report.quality.below_0 > 0 || (r.report.validated && !r.report.valid));
+        if (invalid) {
+            const std::string what = r.report.validity_problems.empty()
+                                         ? std::to_string(r.report.quality.below_0) + " inverted hexes"
+                                         : r.report.validity_problems;
+            if (!allow_invalid) {
+                if (!quiet) std::fputs(summary_text(r.report).c_str(), stderr);
+                std::fprintf(stderr,
+                             "hexgen-mesh: error: the final mesh is invalid (%s); nothing written. Try --buffer-layers 2, "
+                             "a finer --size, or --allow-invalid to write it anyway\n",
+                             what.c_str());
+                return 1;
+            }
+            std::fprintf(stderr, "hexgen-mesh: WARNING: the final mesh is INVALID (%s); written because of --allow-invalid\n",
+                         what.c_str());
         }
         WriteOptions wo;
         wo.threads = opt.threads;

@@ -38,4 +38,5 @@ foreach(area core io quality geometry tree conform boundary pipeline features)
   hexgen_add_test_suite(${area})
 endforeach()
 
+add_subdirectory(cli)
 add_subdirectory(package)

@@ -25,7 +25,7 @@ for m in closed + dirty:
         os.remove(rep)
     t = time.time()
     try:
-        p = subprocess.run([exe, os.path.join(data, m), "-o", os.path.join(out, m + ".vtu"), "--report", rep, "--quiet"] + extra,
+        p = subprocess.run([exe, os.path.join(data, m), "-o", os.path.join(out, m + ".vtu"), "--report", rep, "--quiet", "--allow-invalid"] + extra,
                            capture_output=True, text=True, timeout=300)
         rc, err = p.returncode, p.stderr.strip().splitlines()
     except subprocess.TimeoutExpired:
