@@ -13,7 +13,8 @@
 //   edge weight = length x (1 + penalty x distance to the curve / mean edge), searched first inside a corridor of
 //   1, 2, 4 mean boundary edges around the curve so that the path cannot short-cut it; no path there: the curve is
 //   not preserved), nodes used by a previous curve or
-//   by a corner are not reused (except the path's own ends); closed curves without corners get three anchors;
+//   by a corner are not reused (except the path's own ends); closed curves without corners get three or more anchors,
+//   and every curve waypoints about waypoint_spacing mean edges apart (paths join nearby curve points only);
 //   (3) targets: corners at the corner, chain nodes of open curves at increasing arc length along the curve
 //   (their projections, kept in order and apart), of closed curves at their projection; (4) guarded moves: each
 //   feature node goes to its target, its free neighbours following (interior fully, boundary by half and back
@@ -56,10 +57,15 @@ enum class VertexConstraint : std::uint8_t {
 
 struct PreserveOptions {
     double distance_penalty = 4.0;  ///< Dijkstra edge weight = length x (1 + this x distance-to-curve / mean edge). Default 4.
+    double waypoint_spacing = 4.0;  ///< paths go through waypoints on the curve about this x mean boundary edge apart
+                                    ///< (<= 0: only the ends; closed curves 3 anchors). Default 4.
     double corner_window = 0.5;     ///< corner candidates: within this x mean boundary edge of the nearest node. Default 0.5.
     double quality_floor = 0.05;    ///< a move may lower a hex's scaled Jacobian down to max(this, the mesh minimum on
                                     ///< entry), never below (nor below the hex's own entry value if that is lower).
                                     ///< So the mesh minimum never drops. Default 0.05.
+    double quality_cap = 0.3;       ///< ... where the mesh minimum on entry counts at most as this: a mesh better than
+                                    ///< this everywhere may go down to it (measured on joint, min 0.425 on entry: with
+                                    ///< the entry minimum as the bound most chain nodes stayed short). Default 0.3.
     bool floor_everywhere = false;  ///< every hex a move touches must end at >= quality_floor, also one that was below
                                     ///< it (or inverted) on entry: for a mesh that is smoothed afterwards with the
                                     ///< feature vertices locked, which could not repair such a hex. Default off.
@@ -76,7 +82,8 @@ struct PreserveOptions {
     int drag_rings = 1;             ///< 1: the free neighbours of a moved feature node follow it (interior fully,
                                     ///< boundary by half, back onto the surface); 0: none. Default 1.
     int quality_rings = 3;          ///< the quality stage moves only vertices within this many rings of a feature
-                                    ///< node (<= 0: all). Default 3.
+                                    ///< node that moved in that round or is still short of its target (<= 0: all;
+                                    ///< no quality pass when every node was already at its target). Default 3.
 };
 
 /// One preserved curve.
@@ -84,6 +91,9 @@ struct CurveChain {
     std::vector<Index> nodes;     ///< mesh vertices in curve order (closed curves: first not repeated)
     bool preserved = false;       ///< a chain joins the curve's joint points
     double hausdorff = 0.0;       ///< two-sided Hausdorff distance curve <-> chain (world units; inf if not preserved)
+    double target_hausdorff = 0.0;  ///< the same for the chain with every node at its target (what the path alone
+                                    ///< allows: hausdorff > target_hausdorff means moves were refused)
+    Index nodes_short = 0;        ///< chain nodes left short of their target (moves refused by the quality guard)
 };
 
 struct FeatureReport {
@@ -131,6 +141,43 @@ inline double polyline_hausdorff(std::span<const Point> a, std::span<const Point
     return std::max(one(a, b), one(b, a));
 }
 }  // namespace detail
+
+/// Measures again, after the mesh points changed (e.g. moves undone): per-chain Hausdorff distances, nodes short
+/// of their curve, corners matched, inverted hexes and the minimum scaled Jacobian. Chains and constraints stay.
+inline void update_feature_report(FeatureReport& r, const HexMesh& mesh, const SurfaceIndex& surface, const FeatureSet& fs,
+                                  const PreserveOptions& opt = {}) {
+    const double diag = surface.diagonal() > 0 ? surface.diagonal() : 1.0;
+    const double eps = 1e-12 * diag;
+    r.max_hausdorff = 0;
+    for (std::size_t ci = 0; ci < fs.curves.size() && ci < r.chains.size(); ++ci) {
+        CurveChain& ch = r.chains[ci];
+        if (!ch.preserved) continue;
+        std::vector<Point> cp;
+        ch.nodes_short = 0;
+        for (const Index v : ch.nodes) {
+            cp.push_back(mesh.points[v]);
+            if (r.constraint[v] == VertexConstraint::curve)
+                ch.nodes_short += closest_point_on_polyline(mesh.points[v], fs.curves[ci].points).distance > 1e3 * eps ? 1 : 0;
+        }
+        if (fs.curves[ci].closed && !cp.empty()) cp.push_back(cp.front());
+        ch.hausdorff = detail::polyline_hausdorff(cp, fs.curves[ci].points, std::max(1, opt.hausdorff_samples));
+        r.max_hausdorff = std::max(r.max_hausdorff, ch.hausdorff);
+    }
+    r.max_hausdorff_relative = r.max_hausdorff / diag;
+    r.corners_matched = 0;
+    const SurfaceMesh& sm = surface.surface();
+    for (std::size_t i = 0; i < fs.corners.size() && i < r.corner_nodes.size(); ++i) {
+        const Index v = r.corner_nodes[i];
+        if (v != invalid_index && (mesh.points[v] - sm.points[fs.corners[i]]).norm() <= 1e-9 * diag) ++r.corners_matched;
+    }
+    r.min_scaled_jacobian = mesh.hexes.empty() ? 0.0 : 1.0;
+    r.inverted_after = 0;
+    for (Index hI = 0; hI < mesh.num_hexes(); ++hI) {
+        const double q = scaled_jacobian(mesh.corners(hI));
+        r.min_scaled_jacobian = std::min(r.min_scaled_jacobian, q);
+        r.inverted_after += q <= 0 ? 1 : 0;
+    }
+}
 
 inline FeatureReport preserve_features(HexMesh& mesh, const SurfaceIndex& surface, const FeatureSet& fs,
                                        const PreserveOptions& opt = {}) {
@@ -253,27 +300,44 @@ inline FeatureReport preserve_features(HexMesh& mesh, const SurfaceIndex& surfac
                 }
             return bv;
         };
-        // joint points
-        std::vector<Index> joints;
+        // joint points: the curve's ends (corners) or, for a closed curve, anchors; between them waypoints, the
+        // nearest free boundary nodes of curve points every waypoint_spacing mean edges of arc length, so that
+        // each shortest path joins two nearby points of the curve (measured on anchor_dense: a curve whose two
+        // ends are 0.5% of the diagonal apart took the short way, 7.6%; a curve from a corner back to the same
+        // corner had no path at all)
+        std::vector<double> cum(c.points.size(), 0.0);
+        for (std::size_t k = 1; k < c.points.size(); ++k) cum[k] = cum[k - 1] + (c.points[k] - c.points[k - 1]).norm();
+        auto at_arc = [&](double sa) {
+            const std::size_t k = static_cast<std::size_t>(std::clamp<std::ptrdiff_t>(
+                std::upper_bound(cum.begin(), cum.end(), sa) - cum.begin() - 1, 0, static_cast<std::ptrdiff_t>(cum.size()) - 2));
+            const double seg = cum[k + 1] - cum[k];
+            const double t = seg > 0 ? std::clamp((sa - cum[k]) / seg, 0.0, 1.0) : 0.0;
+            return Point(c.points[k] + t * (c.points[k + 1] - c.points[k]));
+        };
+        std::vector<Index> joints, waypoints;
+        auto add_waypoint = [&](double sa) {
+            const Point p = at_arc(sa);
+            const Index v = nearest_free(p);
+            if (v == invalid_index || (mesh.points[v] - p).norm() > 2 * h) return;
+            if (!joints.empty() && joints.back() == v) return;
+            joints.push_back(v);
+            used[v] = 1;  // keeps waypoints apart, and paths off the later ones
+            waypoints.push_back(v);
+        };
+        const int nseg = opt.waypoint_spacing > 0
+                             ? std::max(1, static_cast<int>(std::lround(len[ci] / (opt.waypoint_spacing * h))))
+                             : 1;
         if (!c.closed) {
             const Index a = corner_slot[c.vertices.front()], b = corner_slot[c.vertices.back()];
-            joints.push_back(a != invalid_index ? r.corner_nodes[a] : nearest_free(c.points.front()));
-            joints.push_back(b != invalid_index ? r.corner_nodes[b] : nearest_free(c.points.back()));
+            const Index ja = a != invalid_index ? r.corner_nodes[a] : nearest_free(c.points.front());
+            const Index jb = b != invalid_index ? r.corner_nodes[b] : nearest_free(c.points.back());
+            joints.push_back(ja);
+            for (int k = 1; k < nseg; ++k) add_waypoint(len[ci] * k / nseg);
+            if (joints.size() > 1 && joints.back() == jb) joints.pop_back();
+            joints.push_back(jb);
         } else {
-            double acc = 0;
-            std::size_t next = 0;
-            for (std::size_t i = 0; i + 1 < c.points.size() && next < 3; ++i) {
-                while (next < 3 && acc >= len[ci] * next / 3.0) {
-                    const Index v = nearest_free(c.points[i]);
-                    if (v != invalid_index) {
-                        if (std::find(joints.begin(), joints.end(), v) == joints.end()) joints.push_back(v);
-                        used[v] = 1;  // keep anchors apart
-                    }
-                    ++next;
-                }
-                acc += (c.points[i + 1] - c.points[i]).norm();
-            }
-            for (const Index v : joints) used[v] = 0;
+            const int n = std::max(3, nseg);
+            for (int k = 0; k < n; ++k) add_waypoint(len[ci] * k / n);
             if (joints.size() >= 2) joints.push_back(joints.front());
         }
         bool ok = joints.size() >= 2;
@@ -333,6 +397,7 @@ inline FeatureReport preserve_features(HexMesh& mesh, const SurfaceIndex& surfac
         }
         for (const Index v : touched) dcache[v] = -1.0;
         touched.clear();
+        for (const Index v : waypoints) used[v] = 0;  // chain nodes are marked again below
         if (!ok) continue;
         if (c.closed && nodes.size() > 1 && nodes.back() == nodes.front()) nodes.pop_back();
         chain.nodes = nodes;
@@ -426,7 +491,7 @@ inline FeatureReport preserve_features(HexMesh& mesh, const SurfaceIndex& surfac
     std::vector<double> entry_sj(mesh.hexes.size());
     double min_on_entry = std::numeric_limits<double>::infinity();
     for (Index hI = 0; hI < mesh.num_hexes(); ++hI) entry_sj[hI] = sj(hI), min_on_entry = std::min(min_on_entry, entry_sj[hI]);
-    const double floor_bound = std::max(opt.quality_floor, min_on_entry);
+    const double floor_bound = std::max(opt.quality_floor, std::min(min_on_entry, opt.quality_cap));
     auto bound_of = [&](Index hI) {
         return (opt.floor_everywhere ? opt.quality_floor : std::min(entry_sj[hI], floor_bound)) - 1e-12;
     };
@@ -442,6 +507,8 @@ inline FeatureReport preserve_features(HexMesh& mesh, const SurfaceIndex& surfac
     std::vector<Point> saved;
     std::vector<Index> hstamp(mesh.hexes.size(), 0);
     Index hstamp_id = 0;
+    std::vector<std::uint8_t> moved_now(np, 0);  // feature nodes moved in this round
+    bool any_moved = false;
     auto try_move = [&](Index v) -> bool {
         const Vec3 full = target[v] - mesh.points[v];
         if (full.norm() <= eps) return true;
@@ -476,7 +543,11 @@ inline FeatureReport preserve_features(HexMesh& mesh, const SurfaceIndex& surfac
                     const double q = sj(hI);
                     if (!(q > 0) || q < bound_of(hI)) { ok = false; break; }
                 }
-                if (ok) return f == 1.0;
+                if (ok) {
+                    moved_now[v] = 1;
+                    any_moved = true;
+                    return f == 1.0;
+                }
             }
         for (std::size_t k = 0; k < moved.size(); ++k) mesh.points[moved[k]] = saved[k];
         return false;
@@ -489,7 +560,7 @@ inline FeatureReport preserve_features(HexMesh& mesh, const SurfaceIndex& surfac
             std::vector<int> depth(np, -1);
             std::vector<Index> front;
             for (Index v = 0; v < np; ++v)
-                if (has_target[v]) depth[v] = 0, front.push_back(v);
+                if (moved_now[v] || (has_target[v] && (mesh.points[v] - target[v]).norm() > eps)) depth[v] = 0, front.push_back(v);
             for (int k = 1; k <= opt.quality_rings && !front.empty(); ++k) {
                 std::vector<Index> next;
                 for (const Index u : front)
@@ -511,12 +582,15 @@ inline FeatureReport preserve_features(HexMesh& mesh, const SurfaceIndex& surfac
     double t_improve = 0;
     for (int round = 0; round < std::max(1, opt.move_rounds); ++round) {
         Index left = 0;
+        std::fill(moved_now.begin(), moved_now.end(), 0);
+        any_moved = false;
         for (int pass = 0; pass < std::max(1, opt.move_passes); ++pass) {
             left = 0;
             for (const Index v : order_nodes) left += try_move(v) ? 0 : 1;
             if (left == 0) break;
         }
-        if (opt.improve) {
+        if (opt.improve && (any_moved || left > 0)) {  // the quality pass works around the nodes that moved in this
+                                                      // round or are still short of their target
             const auto ti = std::chrono::steady_clock::now();
             improve_locked();
             t_improve += std::chrono::duration<double>(std::chrono::steady_clock::now() - ti).count();
@@ -551,6 +625,13 @@ inline FeatureReport preserve_features(HexMesh& mesh, const SurfaceIndex& surfac
         for (const Index v : ch.nodes) cp.push_back(mesh.points[v]);
         if (fs.curves[ci].closed && !cp.empty()) cp.push_back(cp.front());
         ch.hausdorff = detail::polyline_hausdorff(cp, fs.curves[ci].points, std::max(1, opt.hausdorff_samples));
+        cp.clear();
+        for (const Index v : ch.nodes) {
+            cp.push_back(has_target[v] ? target[v] : mesh.points[v]);
+            ch.nodes_short += (mesh.points[v] - cp.back()).norm() > eps ? 1 : 0;
+        }
+        if (fs.curves[ci].closed && !cp.empty()) cp.push_back(cp.front());
+        ch.target_hausdorff = detail::polyline_hausdorff(cp, fs.curves[ci].points, std::max(1, opt.hausdorff_samples));
         r.max_hausdorff = std::max(r.max_hausdorff, ch.hausdorff);
     }
     r.max_hausdorff_relative = r.max_hausdorff / diag;

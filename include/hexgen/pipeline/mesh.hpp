@@ -64,27 +64,51 @@ MeshResult run_with_conform(const SurfaceMesh& surface, const MeshOptions& optio
 /// Runs the default pipeline; a meshing failure is reported in result.report (ok = false, message), not thrown.
 /// When the thin-part sizing refined the band (report.thin_extra_levels > 0) and the result has inverted hexes
 /// or failed, the surface is meshed again without it and the better result is returned (with a warning).
+/// With features locked for the smoothing (MeshOptions::features.lock) and an invalid result, each of those
+/// runs is repeated with the lock off first (the better result is kept, with a warning).
 inline MeshResult try_mesh(const SurfaceMesh& surface, const MeshOptions& options = {}) {
     if (options.buffer_layers != 1 && options.buffer_layers != 2) throw Error("mesh: buffer_layers must be 1 or 2");
     if (options.min_level < 0) throw Error("mesh: min_level must be >= 0");
     if (options.max_level > 20) throw Error("mesh: max_level must be <= 20");
-    auto run = [&](const MeshOptions& o) {
+    auto run_once = [&](const MeshOptions& o) {
         if (o.tree == TreeKind::octree) return detail::run_with_conform<CubeCell>(surface, o);
         return detail::run_with_conform<RhombicCell>(surface, o);
+    };
+    auto is_bad = [&](const MeshResult& m) {
+        return !m.report.ok || (options.stop_after == MeshStage::final &&
+                                (m.report.quality.below_0 > 0 || (m.report.validated && !m.report.valid)));
+    };
+    auto is_better = [](const MeshResult& a, const MeshResult& b) {  // a better than b
+        return a.report.ok && (!b.report.ok || a.report.quality.below_0 < b.report.quality.below_0 ||
+                               (a.report.valid && !b.report.valid));
+    };
+    // features fallback: when the features locked for the smoothing (FeatureLockStage) end in an invalid mesh
+    // (measured on part: locked chains where the mesh cannot follow the curve fold the boundary onto itself in
+    // the smoothing), mesh again with only the final feature stage, whose moves are guarded, and keep the better
+    auto run = [&](const MeshOptions& o) {
+        MeshResult m = run_once(o);
+        if (o.features.mode == MeshOptions::Features::Mode::none || !o.features.lock || !o.smoothing || !is_bad(m)) return m;
+        MeshOptions o2 = o;
+        o2.features.lock = false;
+        MeshResult m2 = run_once(o2);
+        if (!is_better(m2, m)) return m;
+        m2.report.warnings.push_back(std::string("features locked for the smoothing gave ") +
+                                     (!m.report.ok ? "a failure (" + m.report.message + ")"
+                                      : m.report.quality.below_0 > 0 ? std::to_string(m.report.quality.below_0) + " inverted hexes"
+                                                                     : "an invalid mesh (" + m.report.validity_problems + ")") +
+                                     ": meshed again with the features placed after the smoothing only");
+        m2.report.seconds += m.report.seconds;
+        return m2;
     };
     MeshResult r = run(options);
     // thin-part fallback: when the finer band the thin parts asked for ends with inverted hexes (or fails),
     // mesh again without it and keep that result if it is better (valid / fewer inverted hexes)
     const bool thin_used = r.report.finest_level > 0 && r.report.thin_extra_levels > 0;
-    const bool bad = !r.report.ok || (options.stop_after == MeshStage::final && (r.report.quality.below_0 > 0 ||
-                                                                                 (r.report.validated && !r.report.valid)));
-    if (thin_used && bad) {
+    if (thin_used && is_bad(r)) {
         MeshOptions o2 = options;
         o2.thin_parts = false;
         MeshResult r2 = run(o2);
-        const bool better = r2.report.ok && (!r.report.ok || r2.report.quality.below_0 < r.report.quality.below_0 ||
-                                             (r2.report.valid && !r.report.valid));
-        if (better) {
+        if (is_better(r2, r)) {
             r2.report.warnings.push_back("thin-part sizing (" + std::to_string(r.report.thin_extra_levels) +
                                          " extra level(s)) gave " +
                                          (!r.report.ok ? "a failure (" + r.report.message + ")"

@@ -80,6 +80,9 @@ struct MeshOptions {
                                     ///< 1 of its 4 corners; cube and sphere unchanged).
         std::string file;           ///< feature file (features/feature_file.hpp) when mode == file
         double angle_degrees = 30;  ///< detection: an edge is sharp when its faces' normals differ by more. Default 30.
+        bool lock = true;           ///< place the features before the smoothing and lock them for it (FeatureLockStage);
+                                    ///< off: only the final feature stage places them. try_mesh meshes again with it
+                                    ///< off when the locked result is invalid. Default on.
     };
     Features features{};      ///< sharp features. Default none.
     // ---------------------------------------------------------------------------------------------------

@@ -95,6 +95,9 @@ struct MeshReport {
         std::size_t corners_found = 0;        ///< feature corners of the input
         std::size_t corners_matched = 0;      ///< corners that are mesh vertices at the corner's position
         std::vector<double> curve_distance;   ///< per curve, two-sided Hausdorff curve <-> chain / diagonal (-1: no chain)
+        std::vector<double> curve_target_distance;  ///< per curve, the same with every chain node at its target
+                                              ///< (the path's own distance; -1: no chain)
+        std::vector<std::size_t> curve_nodes_short;  ///< per curve, chain nodes the quality guard left short
         double max_distance = 0.0;            ///< max of curve_distance over preserved curves
         std::size_t curves_within_tolerance = 0;  ///< preserved curves with distance <= tolerance
         double tolerance = 0.0;               ///< the stage's distance target (relative)
@@ -430,6 +433,12 @@ inline std::string to_json(const MeshReport& r) {
         std::string d = "[";
         for (std::size_t i = 0; i < f.curve_distance.size(); ++i) d += (i ? "," : "") + detail::json_number(f.curve_distance[i]);
         p.raw("curve_distance_relative", d + "]");
+        d = "[";
+        for (std::size_t i = 0; i < f.curve_target_distance.size(); ++i) d += (i ? "," : "") + detail::json_number(f.curve_target_distance[i]);
+        p.raw("curve_target_distance_relative", d + "]");
+        d = "[";
+        for (std::size_t i = 0; i < f.curve_nodes_short.size(); ++i) d += (i ? "," : "") + std::to_string(f.curve_nodes_short[i]);
+        p.raw("curve_nodes_short", d + "]");
         p.num("max_distance_relative", f.max_distance);
         p.integer("curves_within_tolerance", static_cast<long long>(f.curves_within_tolerance));
         p.num("tolerance_relative", f.tolerance);

@@ -1,15 +1,16 @@
 // hexgen/pipeline/stages/feature_lock_stage.hpp
 // FeatureLockStage: sharp features put on the mesh before the smoothing, and held there by it.
 //
-// Runs between the buffer stage and the smoothing when MeshOptions::features.mode is not none and
-// MeshOptions::smoothing is on (otherwise it does nothing). Same method as FeatureStage (boundary pillow layer
+// Runs between the buffer stage and the smoothing when MeshOptions::features.mode is not none,
+// MeshOptions::features.lock and MeshOptions::smoothing are on (otherwise it does nothing). Same method as FeatureStage (boundary pillow layer
 // first when a hex has two or more boundary faces, then preserve_features: corners -> mesh vertices, curves ->
 // Dijkstra chains projected onto the curve with guarded moves), on the projected mesh, whose hexes still have
 // room to move. The feature vertices that reached their curve or corner go into PipelineState::locked, which
 // the smoothing stage (smooth_stage.hpp) and so its untangling, fit, flow and optimisation never move: the
 // whole smoothing then works around the features instead of the final FeatureStage fighting the smoothed mesh
 // (measured on the six CAD models, see the README). Guard: when the preservation leaves more inverted hexes
-// than the mesh had, the mesh is put back and nothing is locked. The final FeatureStage still runs (chains,
+// than the mesh had, the mesh is put back and nothing is locked; moves (fit or features) that make the boundary
+// touch itself (new hanging nodes / coincident vertices, features/boundary_contacts.hpp) are undone first. The final FeatureStage still runs (chains,
 // remaining moves, report).
 #pragma once
 #include <algorithm>
@@ -18,6 +19,7 @@
 
 #include "../../quality/surface_fit.hpp"
 #include "../../quality/untangle.hpp"
+#include "../../features/boundary_contacts.hpp"
 #include "feature_stage.hpp"
 
 HEXGEN_NAMESPACE_BEGIN
@@ -48,7 +50,7 @@ struct FeatureLockStage {
     void run(State& s, StageReport& st) const {
         st.cells = s.mesh.hexes.size();
         s.locked.clear();
-        if (s.options.features.mode == MeshOptions::Features::Mode::none || !s.options.smoothing) {
+        if (s.options.features.mode == MeshOptions::Features::Mode::none || !s.options.smoothing || !s.options.features.lock) {
             st.message = "off";
             return;
         }
@@ -58,6 +60,8 @@ struct FeatureLockStage {
             return;
         }
         const auto [before, inverted_before] = FeatureStage::start(s.mesh, pillow, s.options.threads);
+        const std::vector<Point> reference = s.mesh.points;  // after the pillow layer: the ids the moves use
+        const std::vector<BoundaryContact> contacts_before = boundary_contacts(s.mesh);
         if (fit_first) {
             // the smoothing's first two steps, so that the features are put on the mesh it will smooth: a
             // vertex that the fit later puts on a crease next to locked chain nodes flattens its hex for good
@@ -74,9 +78,11 @@ struct FeatureLockStage {
         PreserveOptions po = preserve;
         po.threads = s.options.threads;
         const FeatureReport r = preserve_features(s.mesh, *s.index, fs, po);
-        if (r.inverted_after > inverted_before) {
+        // moves that pulled the boundary onto itself (measured on part: 1 -> 5 hanging nodes) are undone
+        const std::size_t undone = undo_new_contacts(s.mesh, reference, contacts_before);
+        if (FeatureStage::count_inverted(s.mesh) > inverted_before) {
             s.mesh = before;
-            st.message = "reverted (" + std::to_string(r.inverted_after) + " inverted hexes); nothing locked";
+            st.message = "reverted (" + std::to_string(FeatureStage::count_inverted(s.mesh)) + " inverted hexes); nothing locked";
             return;
         }
         // lock the feature vertices that are on their curve / at their corner
@@ -130,7 +136,7 @@ struct FeatureLockStage {
                 if (s.locked[v]) s.locked[v] = 0, ++n_freed, --n_locked;
         }
         if (s.mesh.boundary.empty()) compute_boundary(s.mesh);
-        st.message = std::to_string(n_freed) + " freed near poor hexes, " + std::to_string(n_locked) + " of " + std::to_string(n_feature) + " feature vertices locked, " +
+        st.message = std::to_string(undone) + " vertices put back (boundary contacts), " + std::to_string(n_freed) + " freed near poor hexes, " + std::to_string(n_locked) + " of " + std::to_string(n_feature) + " feature vertices locked, " +
                      std::to_string(r.curves_preserved) + " of " + std::to_string(r.curves_found) + " curves";
     }
 };

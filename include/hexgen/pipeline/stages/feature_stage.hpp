@@ -9,7 +9,8 @@
 // Method: boundary pillowing first when a hex still has two or more boundary faces (such a hex cannot follow a
 // sharp edge), then preserve_features (features/preserve_features.hpp): corners -> mesh vertices, curves ->
 // Dijkstra chains of boundary edges projected onto the curve, untangling and quality improvement with the
-// feature vertices locked. Guard: when the preservation leaves inverted hexes that the mesh did not have
+// feature vertices locked. Moves that make the boundary touch itself (new hanging nodes or coincident
+// vertices, features/boundary_contacts.hpp) are undone and the distances measured again. Guard: when the preservation leaves inverted hexes that the mesh did not have
 // before, the stage keeps the mesh as it was (report.features.reverted) - features never cost validity.
 // Output: s.mesh (points moved; topology changed only by the pillow layer), report.features filled.
 #pragma once
@@ -17,6 +18,7 @@
 #include <limits>
 #include <string>
 
+#include "../../features/boundary_contacts.hpp"
 #include "../../features/detect_features.hpp"
 #include "../../features/feature_file.hpp"
 #include "../../features/preserve_features.hpp"
@@ -53,10 +55,14 @@ struct FeatureStage {
         HexMesh before;
         Index inverted_before = 0;
     };
+    static Index count_inverted(const HexMesh& mesh) {
+        Index n = 0;
+        for (Index h = 0; h < mesh.num_hexes(); ++h) n += scaled_jacobian(mesh.corners(h)) <= 0 ? 1 : 0;
+        return n;
+    }
     static Start start(HexMesh& mesh, bool pillow_first, int threads) {
         if (mesh.boundary.empty()) compute_boundary(mesh);
-        Start out{mesh, 0};
-        for (Index h = 0; h < mesh.num_hexes(); ++h) out.inverted_before += scaled_jacobian(mesh.corners(h)) <= 0 ? 1 : 0;
+        Start out{mesh, count_inverted(mesh)};
         if (pillow_first && count_multi_boundary_hexes(mesh) > 0) {
             PillowOptions po;
             po.threads = threads;
@@ -88,25 +94,33 @@ struct FeatureStage {
             return;
         }
         const auto [before, inverted_before] = start(s.mesh, pillow, s.options.threads);
+        const std::vector<Point> reference = s.mesh.points;
+        const std::vector<BoundaryContact> contacts_before = boundary_contacts(s.mesh);
         PreserveOptions po = preserve;
         po.threads = s.options.threads;
-        const FeatureReport r = preserve_features(s.mesh, *s.index, fs, po);
-        if (r.inverted_after > inverted_before) {
+        FeatureReport r = preserve_features(s.mesh, *s.index, fs, po);
+        // moves that made the boundary touch itself are undone (the mesh stays conforming), distances again
+        if (undo_new_contacts(s.mesh, reference, contacts_before) > 0) update_feature_report(r, s.mesh, *s.index, fs, po);
+        if (count_inverted(s.mesh) > inverted_before) {
             s.mesh = before;
             fr.reverted = true;
-            s.report.warnings.push_back("feature preservation left " + std::to_string(r.inverted_after) +
+            s.report.warnings.push_back("feature preservation left " + std::to_string(count_inverted(s.mesh)) +
                                         " inverted hexes; the mesh without features was kept");
         }
         fr.curves_preserved = fr.reverted ? 0 : static_cast<std::size_t>(r.curves_preserved);
         fr.corners_matched = fr.reverted ? 0 : static_cast<std::size_t>(r.corners_matched);
         const double diag = s.index->diagonal() > 0 ? s.index->diagonal() : 1.0;
         fr.curve_distance.assign(fs.curves.size(), -1.0);
+        fr.curve_target_distance.assign(fs.curves.size(), -1.0);
+        fr.curve_nodes_short.assign(fs.curves.size(), 0);
         fr.max_distance = 0;
         fr.curves_within_tolerance = 0;
         if (!fr.reverted) {
             for (std::size_t i = 0; i < r.chains.size(); ++i) {
                 if (!r.chains[i].preserved) continue;
                 fr.curve_distance[i] = r.chains[i].hausdorff / diag;
+                fr.curve_target_distance[i] = r.chains[i].target_hausdorff / diag;
+                fr.curve_nodes_short[i] = static_cast<std::size_t>(r.chains[i].nodes_short);
                 fr.max_distance = std::max(fr.max_distance, fr.curve_distance[i]);
                 fr.curves_within_tolerance += fr.curve_distance[i] <= tolerance ? 1 : 0;
             }
