@@ -327,3 +327,52 @@ TEST_CASE("feature-lock stage does nothing with features off or smoothing off") 
     for (const auto& st : n.report.stages)
         if (st.name == std::string("feature-lock")) CHECK(st.message == "off");
 }
+
+TEST_CASE("preserve_features: a U-shaped curve whose ends are close is followed, not short-cut") {
+    // hex grid [0,12]x[0,12]x[0,1], unit cells; the U lies on the top face: legs x = 4 and x = 6 from y = 2 to
+    // y = 8, a half circle of radius 1 around (5, 8) on top; its ends (4,2) and (6,2) are two cells apart
+    HexMesh m;
+    const int n = 12;
+    auto pid = [&](int i, int j, int k) { return static_cast<Index>((k * (n + 1) + j) * (n + 1) + i); };
+    for (int k = 0; k <= 1; ++k)
+        for (int j = 0; j <= n; ++j)
+            for (int i = 0; i <= n; ++i) m.points.push_back(Point(i, j, k));
+    for (int j = 0; j < n; ++j)
+        for (int i = 0; i < n; ++i)
+            m.hexes.push_back({pid(i, j, 0), pid(i + 1, j, 0), pid(i + 1, j + 1, 0), pid(i, j + 1, 0), pid(i, j, 1),
+                               pid(i + 1, j, 1), pid(i + 1, j + 1, 1), pid(i, j + 1, 1)});
+    SurfaceMesh s = box_surface(n, n, 1);
+    FeatureSet fs;
+    FeatureCurve c;
+    std::vector<Point> u;
+    for (int j = 2; j <= 8; ++j) u.push_back(Point(4, j, 1));
+    for (int a = 1; a < 6; ++a) u.push_back(Point(5 - std::cos(a * M_PI / 6), 8 + std::sin(a * M_PI / 6), 1));
+    for (int j = 8; j >= 2; --j) u.push_back(Point(6, j, 1));
+    for (const Point& p : u) {
+        c.vertices.push_back(static_cast<Index>(s.points.size()));
+        s.points.push_back(p);  // unreferenced surface points: the curve's vertex ids
+    }
+    c.points = u;
+    fs.curves.push_back(c);
+    fs.corners = {c.vertices.front(), c.vertices.back()};
+    fs.triangle_patch.assign(s.triangles.size(), 0);
+    const SurfaceIndex index(s);
+    auto run = [&](double spacing) {
+        HexMesh mm = m;
+        PreserveOptions po;
+        po.improve = false;
+        po.waypoint_spacing = spacing;
+        po.threads = 1;
+        return preserve_features(mm, index, fs, po);
+    };
+    const FeatureReport with = run(4.0), without = run(0.0);
+    REQUIRE(with.chains.size() == 1);
+    CHECK(with.chains[0].preserved);
+    CHECK(with.corners_matched == 2);
+    MESSAGE("U curve: path distance " << with.chains[0].target_hausdorff << " with waypoints, "
+                                      << without.chains[0].target_hausdorff << " without");
+    CHECK(with.chains[0].target_hausdorff < 0.3);    // the chain follows the U (cells are 1 wide)
+    CHECK(with.chains[0].nodes.size() >= 14);
+    CHECK(without.chains[0].target_hausdorff > 1.0);  // the ends alone take the short way across
+    CHECK(with.inverted_after == 0);
+}

@@ -63,9 +63,6 @@ struct PreserveOptions {
     double quality_floor = 0.05;    ///< a move may lower a hex's scaled Jacobian down to max(this, the mesh minimum on
                                     ///< entry), never below (nor below the hex's own entry value if that is lower).
                                     ///< So the mesh minimum never drops. Default 0.05.
-    double quality_cap = 0.3;       ///< ... where the mesh minimum on entry counts at most as this: a mesh better than
-                                    ///< this everywhere may go down to it (measured on joint, min 0.425 on entry: with
-                                    ///< the entry minimum as the bound most chain nodes stayed short). Default 0.3.
     bool floor_everywhere = false;  ///< every hex a move touches must end at >= quality_floor, also one that was below
                                     ///< it (or inverted) on entry: for a mesh that is smoothed afterwards with the
                                     ///< feature vertices locked, which could not repair such a hex. Default off.
@@ -82,8 +79,7 @@ struct PreserveOptions {
     int drag_rings = 1;             ///< 1: the free neighbours of a moved feature node follow it (interior fully,
                                     ///< boundary by half, back onto the surface); 0: none. Default 1.
     int quality_rings = 3;          ///< the quality stage moves only vertices within this many rings of a feature
-                                    ///< node that moved in that round or is still short of its target (<= 0: all;
-                                    ///< no quality pass when every node was already at its target). Default 3.
+                                    ///< node (<= 0: all). Default 3.
 };
 
 /// One preserved curve.
@@ -491,7 +487,7 @@ inline FeatureReport preserve_features(HexMesh& mesh, const SurfaceIndex& surfac
     std::vector<double> entry_sj(mesh.hexes.size());
     double min_on_entry = std::numeric_limits<double>::infinity();
     for (Index hI = 0; hI < mesh.num_hexes(); ++hI) entry_sj[hI] = sj(hI), min_on_entry = std::min(min_on_entry, entry_sj[hI]);
-    const double floor_bound = std::max(opt.quality_floor, std::min(min_on_entry, opt.quality_cap));
+    const double floor_bound = std::max(opt.quality_floor, min_on_entry);
     auto bound_of = [&](Index hI) {
         return (opt.floor_everywhere ? opt.quality_floor : std::min(entry_sj[hI], floor_bound)) - 1e-12;
     };
@@ -507,8 +503,6 @@ inline FeatureReport preserve_features(HexMesh& mesh, const SurfaceIndex& surfac
     std::vector<Point> saved;
     std::vector<Index> hstamp(mesh.hexes.size(), 0);
     Index hstamp_id = 0;
-    std::vector<std::uint8_t> moved_now(np, 0);  // feature nodes moved in this round
-    bool any_moved = false;
     auto try_move = [&](Index v) -> bool {
         const Vec3 full = target[v] - mesh.points[v];
         if (full.norm() <= eps) return true;
@@ -543,11 +537,7 @@ inline FeatureReport preserve_features(HexMesh& mesh, const SurfaceIndex& surfac
                     const double q = sj(hI);
                     if (!(q > 0) || q < bound_of(hI)) { ok = false; break; }
                 }
-                if (ok) {
-                    moved_now[v] = 1;
-                    any_moved = true;
-                    return f == 1.0;
-                }
+                if (ok) return f == 1.0;
             }
         for (std::size_t k = 0; k < moved.size(); ++k) mesh.points[moved[k]] = saved[k];
         return false;
@@ -560,7 +550,7 @@ inline FeatureReport preserve_features(HexMesh& mesh, const SurfaceIndex& surfac
             std::vector<int> depth(np, -1);
             std::vector<Index> front;
             for (Index v = 0; v < np; ++v)
-                if (moved_now[v] || (has_target[v] && (mesh.points[v] - target[v]).norm() > eps)) depth[v] = 0, front.push_back(v);
+                if (has_target[v]) depth[v] = 0, front.push_back(v);
             for (int k = 1; k <= opt.quality_rings && !front.empty(); ++k) {
                 std::vector<Index> next;
                 for (const Index u : front)
@@ -582,15 +572,12 @@ inline FeatureReport preserve_features(HexMesh& mesh, const SurfaceIndex& surfac
     double t_improve = 0;
     for (int round = 0; round < std::max(1, opt.move_rounds); ++round) {
         Index left = 0;
-        std::fill(moved_now.begin(), moved_now.end(), 0);
-        any_moved = false;
         for (int pass = 0; pass < std::max(1, opt.move_passes); ++pass) {
             left = 0;
             for (const Index v : order_nodes) left += try_move(v) ? 0 : 1;
             if (left == 0) break;
         }
-        if (opt.improve && (any_moved || left > 0)) {  // the quality pass works around the nodes that moved in this
-                                                      // round or are still short of their target
+        if (opt.improve) {
             const auto ti = std::chrono::steady_clock::now();
             improve_locked();
             t_improve += std::chrono::duration<double>(std::chrono::steady_clock::now() - ti).count();
