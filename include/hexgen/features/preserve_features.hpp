@@ -14,7 +14,8 @@
 //   1, 2, 4 mean boundary edges around the curve so that the path cannot short-cut it; no path there: the curve is
 //   not preserved), nodes used by a previous curve or
 //   by a corner are not reused (except the path's own ends); closed curves without corners get three or more anchors,
-//   and every curve waypoints about waypoint_spacing mean edges apart (paths join nearby curve points only);
+//   and a curve whose chain leaves part of it uncovered (or has none) is joined again through waypoints about
+//   waypoint_spacing mean edges apart (paths join nearby curve points only);
 //   (3) targets: corners at the corner, chain nodes of open curves at increasing arc length along the curve
 //   (their projections, kept in order and apart), of closed curves at their projection; (4) guarded moves: each
 //   feature node goes to its target, its free neighbours following (interior fully, boundary by half and back
@@ -57,8 +58,10 @@ enum class VertexConstraint : std::uint8_t {
 
 struct PreserveOptions {
     double distance_penalty = 4.0;  ///< Dijkstra edge weight = length x (1 + this x distance-to-curve / mean edge). Default 4.
-    double waypoint_spacing = 4.0;  ///< paths go through waypoints on the curve about this x mean boundary edge apart
-                                    ///< (<= 0: only the ends; closed curves 3 anchors). Default 4.
+    double waypoint_spacing = 4.0;  ///< when the chain between the ends leaves a curve point farther than
+                                    ///< waypoint_coverage mean edges from it, or none is found, the path goes through
+                                    ///< waypoints on the curve about this x mean boundary edge apart (<= 0: never). Default 4.
+    double waypoint_coverage = 2.0; ///< see waypoint_spacing. Default 2.
     double corner_window = 0.5;     ///< corner candidates: within this x mean boundary edge of the nearest node. Default 0.5.
     double quality_floor = 0.05;    ///< a move may lower a hex's scaled Jacobian down to max(this, the mesh minimum on
                                     ///< entry), never below (nor below the hex's own entry value if that is lower).
@@ -320,80 +323,103 @@ inline FeatureReport preserve_features(HexMesh& mesh, const SurfaceIndex& surfac
             used[v] = 1;  // keeps waypoints apart, and paths off the later ones
             waypoints.push_back(v);
         };
-        const int nseg = opt.waypoint_spacing > 0
-                             ? std::max(1, static_cast<int>(std::lround(len[ci] / (opt.waypoint_spacing * h))))
-                             : 1;
-        if (!c.closed) {
-            const Index a = corner_slot[c.vertices.front()], b = corner_slot[c.vertices.back()];
-            const Index ja = a != invalid_index ? r.corner_nodes[a] : nearest_free(c.points.front());
-            const Index jb = b != invalid_index ? r.corner_nodes[b] : nearest_free(c.points.back());
-            joints.push_back(ja);
-            for (int k = 1; k < nseg; ++k) add_waypoint(len[ci] * k / nseg);
-            if (joints.size() > 1 && joints.back() == jb) joints.pop_back();
-            joints.push_back(jb);
-        } else {
-            const int n = std::max(3, nseg);
-            for (int k = 0; k < n; ++k) add_waypoint(len[ci] * k / n);
-            if (joints.size() >= 2) joints.push_back(joints.front());
-        }
-        bool ok = joints.size() >= 2;
-        for (const Index v : joints) ok = ok && v != invalid_index;
-        std::vector<Index> nodes;
-        for (std::size_t s = 0; ok && s + 1 < joints.size(); ++s) {
-            const Index src = joints[s], dst = joints[s + 1];
-            if (src == dst) { ok = false; break; }
-            // Dijkstra inside a corridor around the curve (1, 2, 4 mean edges; no chain beyond: a path farther
-            // away would not represent the curve)
-            bool reached = false;
-            for (const double rf : {1.0, 2.0, 4.0}) {
-                const double radius = rf * h;
-                // Dijkstra (stamp marks the nodes seen in this search)
-                ++stamp_id;
-                using QE = std::pair<double, Index>;
-                std::priority_queue<QE, std::vector<QE>, std::greater<QE>> pq;
-                auto visit = [&](Index v) {
-                    if (stamp[v] != stamp_id) { stamp[v] = stamp_id; done[v] = 0; dist[v] = std::numeric_limits<double>::infinity(); }
-                };
-                visit(src);
-                dist[src] = 0;
-                prev[src] = invalid_index;
-                pq.push({0, src});
-                while (!pq.empty()) {
-                    const auto [d, u] = pq.top();
-                    pq.pop();
-                    if (done[u] || d > dist[u]) continue;
-                    done[u] = 1;
-                    if (u == dst) { reached = true; break; }
-                    for (Index j = first[u]; j < first[u + 1]; ++j) {
-                        const Index w = adj[j];
-                        if (w != dst && (used[w] || inchain[w] == ci + 1 || dcurve(w) > radius)) continue;
-                        visit(w);
-                        if (done[w]) continue;
-                        const Point mid = 0.5 * (mesh.points[u] + mesh.points[w]);
-                        const double dm = closest_point_on_polyline(mid, c.points).distance;
-                        const double wgt = (mesh.points[u] - mesh.points[w]).norm() *
-                                           (1 + opt.distance_penalty * (dcurve(u) + dcurve(w) + 2 * dm) / (4 * h));
-                        if (d + wgt < dist[w]) {
-                            dist[w] = d + wgt;
-                            prev[w] = u;
-                            pq.push({dist[w], w});
+        // first the ends (closed: 3 anchors) alone; when that chain leaves part of the curve uncovered (a U-shaped
+        // curve whose ends are close takes the short way) or no chain is found, again through waypoints
+        std::vector<Index> nodes, plain;
+        bool ok = false;
+        for (int attempt = 0; attempt < 2 && !ok; ++attempt) {
+            const bool use_waypoints = attempt == 1;
+            if (use_waypoints && !(opt.waypoint_spacing > 0)) break;
+            joints.clear();
+            waypoints.clear();
+            const int nseg = use_waypoints ? std::max(1, static_cast<int>(std::lround(len[ci] / (opt.waypoint_spacing * h)))) : 1;
+            if (!c.closed) {
+                const Index a = corner_slot[c.vertices.front()], b = corner_slot[c.vertices.back()];
+                const Index ja = a != invalid_index ? r.corner_nodes[a] : nearest_free(c.points.front());
+                const Index jb = b != invalid_index ? r.corner_nodes[b] : nearest_free(c.points.back());
+                joints.push_back(ja);
+                for (int k = 1; k < nseg; ++k) add_waypoint(len[ci] * k / nseg);
+                if (joints.size() > 1 && joints.back() == jb) joints.pop_back();
+                joints.push_back(jb);
+            } else {
+                const int n = std::max(3, nseg);
+                for (int k = 0; k < n; ++k) add_waypoint(len[ci] * k / n);
+                if (joints.size() >= 2) joints.push_back(joints.front());
+            }
+            ok = joints.size() >= 2;
+            for (const Index v : joints) ok = ok && v != invalid_index;
+            nodes.clear();
+            for (std::size_t s = 0; ok && s + 1 < joints.size(); ++s) {
+                const Index src = joints[s], dst = joints[s + 1];
+                if (src == dst) { ok = false; break; }
+                // Dijkstra inside a corridor around the curve (1, 2, 4 mean edges; no chain beyond: a path farther
+                // away would not represent the curve)
+                bool reached = false;
+                for (const double rf : {1.0, 2.0, 4.0}) {
+                    const double radius = rf * h;
+                    // Dijkstra (stamp marks the nodes seen in this search)
+                    ++stamp_id;
+                    using QE = std::pair<double, Index>;
+                    std::priority_queue<QE, std::vector<QE>, std::greater<QE>> pq;
+                    auto visit = [&](Index v) {
+                        if (stamp[v] != stamp_id) { stamp[v] = stamp_id; done[v] = 0; dist[v] = std::numeric_limits<double>::infinity(); }
+                    };
+                    visit(src);
+                    dist[src] = 0;
+                    prev[src] = invalid_index;
+                    pq.push({0, src});
+                    while (!pq.empty()) {
+                        const auto [d, u] = pq.top();
+                        pq.pop();
+                        if (done[u] || d > dist[u]) continue;
+                        done[u] = 1;
+                        if (u == dst) { reached = true; break; }
+                        for (Index j = first[u]; j < first[u + 1]; ++j) {
+                            const Index w = adj[j];
+                            if (w != dst && (used[w] || inchain[w] == ci + 1 || dcurve(w) > radius)) continue;
+                            visit(w);
+                            if (done[w]) continue;
+                            const Point mid = 0.5 * (mesh.points[u] + mesh.points[w]);
+                            const double dm = closest_point_on_polyline(mid, c.points).distance;
+                            const double wgt = (mesh.points[u] - mesh.points[w]).norm() *
+                                               (1 + opt.distance_penalty * (dcurve(u) + dcurve(w) + 2 * dm) / (4 * h));
+                            if (d + wgt < dist[w]) {
+                                dist[w] = d + wgt;
+                                prev[w] = u;
+                                pq.push({dist[w], w});
+                            }
                         }
                     }
+                    if (reached) break;
                 }
-                if (reached) break;
+                if (!reached) { ok = false; break; }
+                std::vector<Index> path;
+                for (Index v = dst; v != invalid_index; v = prev[v]) path.push_back(v);
+                std::reverse(path.begin(), path.end());
+                if (!nodes.empty()) path.erase(path.begin());
+                for (const Index v : path) inchain[v] = ci + 1;
+                inchain[joints.front()] = 0;  // a closed chain returns to its first anchor
+                nodes.insert(nodes.end(), path.begin(), path.end());
             }
-            if (!reached) { ok = false; break; }
-            std::vector<Index> path;
-            for (Index v = dst; v != invalid_index; v = prev[v]) path.push_back(v);
-            std::reverse(path.begin(), path.end());
-            if (!nodes.empty()) path.erase(path.begin());
-            for (const Index v : path) inchain[v] = ci + 1;
-            inchain[joints.front()] = 0;  // a closed chain returns to its first anchor
-            nodes.insert(nodes.end(), path.begin(), path.end());
+            for (const Index v : waypoints) used[v] = 0;  // chain nodes are marked again below
+            for (const Index v : nodes) inchain[v] = 0;   // a second attempt starts clean
+            if (ok && !use_waypoints && opt.waypoint_spacing > 0) {
+                // coverage: every curve point (vertices and midpoints) within waypoint_coverage mean edges of the chain
+                std::vector<Point> cp;
+                for (const Index v : nodes) cp.push_back(mesh.points[v]);
+                if (c.closed && !cp.empty()) cp.push_back(cp.front());
+                double worst = 0;
+                for (std::size_t k = 0; k < c.points.size(); ++k) {
+                    worst = std::max(worst, closest_point_on_polyline(c.points[k], cp).distance);
+                    if (k + 1 < c.points.size())
+                        worst = std::max(worst, closest_point_on_polyline(Point(0.5 * (c.points[k] + c.points[k + 1])), cp).distance);
+                }
+                if (worst > opt.waypoint_coverage * h) plain = nodes, ok = false;
+            }
         }
+        if (!ok && !plain.empty()) nodes = plain, ok = true;  // the waypoints found no chain: the plain one
         for (const Index v : touched) dcache[v] = -1.0;
         touched.clear();
-        for (const Index v : waypoints) used[v] = 0;  // chain nodes are marked again below
         if (!ok) continue;
         if (c.closed && nodes.size() > 1 && nodes.back() == nodes.front()) nodes.pop_back();
         chain.nodes = nodes;
