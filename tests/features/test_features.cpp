@@ -316,7 +316,7 @@ TEST_CASE("feature-lock stage: features placed before the smoothing stay where t
     CHECK(d.mesh.points == r.mesh.points);
 }
 
-TEST_CASE("feature-lock stage does nothing with features off or smoothing off") {
+TEST_CASE("feature-lock stage does nothing with features off, smoothing off or features.lock off") {
     MeshOptions o = box_options();
     const MeshResult r = mesh(turned_box(), o);
     for (const auto& st : r.report.stages)
@@ -326,6 +326,19 @@ TEST_CASE("feature-lock stage does nothing with features off or smoothing off") 
     const MeshResult n = mesh(turned_box(), o);
     for (const auto& st : n.report.stages)
         if (st.name == std::string("feature-lock")) CHECK(st.message == "off");
+    // lock off: only the final stage places the features, still a valid mesh with every curve chained
+    o.smoothing = true;
+    o.features.lock = false;
+    const MeshResult u = mesh(turned_box(), o);
+    bool seen = false;
+    for (const auto& st : u.report.stages)
+        if (st.name == std::string("feature-lock")) {
+            CHECK(st.message == "off");
+            seen = true;
+        }
+    CHECK(seen);
+    CHECK(u.report.valid);
+    CHECK(u.report.features.curves_preserved == 12);
 }
 
 TEST_CASE("preserve_features: a U-shaped curve whose ends are close is followed, not short-cut") {
