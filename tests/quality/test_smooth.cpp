@@ -192,6 +192,66 @@ TEST_CASE("improve_quality keeps locked vertices and sharp box edges in place") 
     CHECK(r.after.min > 0.8);
 }
 
+TEST_CASE("improve_quality with smooth_moves_sharp: caller's locks hold, nothing inverts, deterministic") {
+    // the grid of the test above: without the option its box-edge vertices are sharp and stay; with it the flow
+    // and optimisation steps may move them (on the box), the caller's lock still holds, nothing inverts
+    const BoxSurface box{1.0};
+    HexMesh m0 = grid_mesh(4, 4, 4, 0.5, Point(-1, -1, -1));
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<double> u(-0.15, 0.15);
+    for (auto& p : m0.points) {
+        int on = 0;
+        for (int k = 0; k < 3; ++k) on += std::abs(std::abs(p[k]) - 1.0) < 1e-9;
+        for (int i = 0; i < 3; ++i)
+            if (std::abs(std::abs(p[i]) - 1.0) > 1e-9) p[i] += (on >= 2 ? 0.3 : 1.0) * u(rng);
+    }
+    ImproveOptions o;
+    o.pillow = PillowMode::never;
+    o.locked.assign(m0.points.size(), 0);
+    o.locked[5] = 1;
+    o.smooth_moves_sharp = true;
+    HexMesh a = m0, b = m0;
+    o.threads = 1;
+    const ImproveReport ra = improve_quality(a, box, o);
+    o.threads = 2;
+    const ImproveReport rb = improve_quality(b, box, o);
+    CHECK(ra.inverted_remaining == 0);
+    CHECK(a.points[5] == m0.points[5]);
+    CHECK(ra.after.min >= ra.before.min);
+    CHECK(ra.locked_vertices > 1);  // sharp-turn vertices are found (they hold for the untangling and the fit)
+    bool same = a.points.size() == b.points.size();
+    for (std::size_t i = 0; same && i < a.points.size(); ++i) same = a.points[i] == b.points[i];
+    CHECK(same);
+    // every boundary vertex that moved is still on the box
+    for (std::size_t i = 0; i < m0.points.size(); ++i)
+        if (a.points[i] != m0.points[i]) {
+            int on = 0;
+            for (int k = 0; k < 3; ++k) on += std::abs(std::abs(m0.points[i][k]) - 1.0) < 1e-9;
+            if (on >= 1) CHECK(std::abs(box.signed_distance(a.points[i])) < 1e-9);
+        }
+    // with no sharp-turn locks (feature angle 180) the option changes nothing: only the caller's locks are left
+    {
+        ImproveOptions p = o;
+        p.feature_angle_deg = 180.0;
+        HexMesh d = m0, e = m0;
+        p.smooth_moves_sharp = true;
+        improve_quality(d, box, p);
+        p.smooth_moves_sharp = false;
+        improve_quality(e, box, p);
+        CHECK(d.points == e.points);
+        CHECK(d.points[5] == m0.points[5]);
+    }
+    // without the option the same input keeps them
+    HexMesh c = m0;
+    o.smooth_moves_sharp = false;
+    improve_quality(c, box, o);
+    for (std::size_t i = 0; i < m0.points.size(); ++i) {
+        int on = 0;
+        for (int k = 0; k < 3; ++k) on += std::abs(std::abs(m0.points[i][k]) - 1.0) < 1e-9;
+        if (on >= 2) CHECK(c.points[i] == m0.points[i]);
+    }
+}
+
 TEST_CASE("improve_quality reports the time budget and progress, and cancels") {
     HexMesh m = sphere_mesh(0.2);
     ImproveOptions o;
@@ -208,4 +268,71 @@ TEST_CASE("improve_quality reports the time budget and progress, and cancels") {
     HexMesh m2 = sphere_mesh(0.2);
     o.progress.callback = [](void*, std::string_view, double f) { return f < 0.2; };
     CHECK_THROWS_AS(improve_quality(m2, SphereSurface{}, o), Cancelled);
+}
+
+TEST_CASE("the pipeline's smoothing settings (fit, max-min, patches) give bit-identical meshes on 1, 2 and 3 threads") {
+    const TorusSurface torus;
+    const HexMesh base = build_buffer_mesh(torus, 0.1, Point(-1.5, -1.5, -0.5), Point(1.5, 1.5, 0.5), 1);
+    ImproveOptions o;  // as SmoothStage sets them
+    o.fit_to_surface = true;
+    o.flow.iterations = 4;
+    o.optimize.threshold = 0.3;
+    o.optimize.max_passes = 4;
+    o.run_max_min = true;
+    o.run_patch = true;
+    o.patch.max_offset = 0.15;
+    o.patch_moves_sharp = true;
+    o.patch.threshold = 0.9;  // this small mesh ends the max-min sweep above 0.6: give the patches work
+    o.patch.band = 0.2;
+    o.max_seconds = 0;
+    o.fit.max_seconds = 0;
+    std::vector<HexMesh> out;
+    std::vector<ImproveReport> rep;
+    for (int threads : {1, 2, 3}) {
+        HexMesh m = base;
+        o.threads = threads;
+        rep.push_back(improve_quality(m, torus, o));
+        out.push_back(std::move(m));
+    }
+    CHECK(rep[0].patch.ran);
+    CHECK(rep[0].patch_report.patches > 0);
+    CHECK(rep[0].after.inverted == 0);
+    CHECK(rep[0].after.min > rep[0].before.min);
+    for (std::size_t k = 1; k < out.size(); ++k) {
+        CHECK(out[k].points == out[0].points);
+        CHECK(out[k].hexes == out[0].hexes);
+        CHECK(rep[k].after.min == rep[0].after.min);
+        CHECK(rep[k].patch_report.patches == rep[0].patch_report.patches);
+        CHECK(rep[k].patch_report.improved == rep[0].patch_report.improved);
+        CHECK(rep[k].flow_report.moves == rep[0].flow_report.moves);
+    }
+}
+
+TEST_CASE("VertexStar evaluates a vertex exactly as LocalContext does") {
+    HexMesh m = grid_mesh(4, 4, 4, 0.5);
+    std::mt19937 rng(3);
+    std::uniform_real_distribution<double> u(-0.15, 0.15);
+    for (auto& p : m.points) p += Vec3(u(rng), u(rng), u(rng));
+    detail::ensure_boundary(m);
+    const detail::SmoothTopology t = detail::build_topology(m);
+    const detail::LocalContext ctx{m, t};
+    detail::VertexStar star;
+    for (Index v = 0; v < m.num_points(); ++v) {
+        star.gather(m, t, v);
+        CHECK(star.edge_length() == ctx.edge_length(v));
+        for (int trial = 0; trial < 3; ++trial) {
+            const Point y = trial == 0 ? m.points[v] : Point(m.points[v] + Vec3(u(rng), u(rng), u(rng)));
+            const detail::LocalEval a = star.eval_plain(y), b = ctx.eval_plain(v, y), c = ctx.eval(v, y, 40.0);
+            CHECK(a.min == b.min);
+            CHECK(a.mean == b.mean);
+            CHECK(a.inverted == b.inverted);
+            CHECK(a.min == c.min);
+            CHECK(a.mean == c.mean);
+            const detail::LocalEval d = star.eval_soft(y, 40.0, 0.8), e = ctx.eval(v, y, 40.0, 0.8);
+            CHECK(d.min == e.min);
+            CHECK(d.soft == e.soft);
+            CHECK(d.mean == e.mean);
+            CHECK(d.inverted == e.inverted);
+        }
+    }
 }

@@ -21,9 +21,11 @@
 // max-min sweep 80%, so a slow flow on a big mesh cannot starve the steps that raise the minimum.
 // Sharp features: boundary vertices where the surface turns by more than feature_angle_deg (surface normals at
 // the vertex and its boundary quads' centres when the projector has triangle_normal(), else the boundary quads'
-// own normals) and the caller's `locked` vertices never move.
+// own normals) and the caller's `locked` vertices never move (with smooth_moves_sharp, the sharp-turn ones are
+// held only by the untangling, the surface fit and the re-projection; the caller's always).
 #pragma once
 #include <chrono>
+#include <ctime>
 #include <limits>
 #include <string_view>
 #include <vector>
@@ -68,6 +70,10 @@ struct ImproveOptions {
                                                    ///< hexes' corners (patch_optimize.hpp); the pipeline turns it on
     PatchOptimizeOptions patch{};                  ///< its budgets
     bool patch_moves_sharp = false;                ///< the patch step may move sharp-turn vertices (caller's locks hold)
+    bool smooth_moves_sharp = false;               ///< the flow and optimisation steps (flow, optimize, max-min, patch,
+                                                   ///< polish) may move sharp-turn vertices too; the untangling, the
+                                                   ///< surface fit and the final re-projection still hold them, and
+                                                   ///< the caller's locks always hold. Default off, the pipeline turns it on
     bool run_flow = true;                          ///< run the geometric flow
     bool run_optimize = true;                      ///< run the optimisation of the worst hexes
     double quality_target = 0.5;                   ///< status is target_not_reached when min SJ ends below it
@@ -102,6 +108,7 @@ inline const char* to_string(ImproveStatus s) {
 struct ImproveStep {
     QualityStats quality{};  ///< after the step
     double seconds = 0.0;    ///< wall time of the step
+    double cpu_seconds = 0.0;  ///< CPU time of the step, all threads of the process (std::clock)
     bool ran = false;        ///< false when the step was skipped
 };
 
@@ -129,6 +136,7 @@ struct ImproveReport {
     Index inverted_remaining = 0;    ///< inverted or degenerate hexes at the end: > 0 means FAILURE
     bool time_budget_hit = false;    ///< a step stopped on the time safety net
     double seconds = 0.0;            ///< total wall time
+    double cpu_seconds = 0.0;        ///< total CPU time, all threads of the process (std::clock)
 };
 
 template <class Surface>
@@ -136,6 +144,8 @@ ImproveReport improve_quality(HexMesh& mesh, const Surface& surface, const Impro
     using clock = std::chrono::steady_clock;
     const auto t_start = clock::now();
     auto since = [](clock::time_point a) { return std::chrono::duration<double>(clock::now() - a).count(); };
+    auto cpu_now = [] { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC; };
+    const double cpu_start = cpu_now();
     auto left = [&]() {
         if (opt.max_seconds <= 0) return 0.0;
         return std::max(1e-3, opt.max_seconds - since(t_start));
@@ -154,17 +164,19 @@ ImproveReport improve_quality(HexMesh& mesh, const Surface& surface, const Impro
         return l;
     };
     std::vector<std::uint8_t> locked = caller_locks();
+    // one topology for all the steps (rebuilt only when the pillowing changes the hexes)
+    detail::SmoothTopology topo = detail::build_topology(mesh);
     {
-        const detail::SmoothTopology t = detail::build_topology(mesh);
         std::vector<double> q;
         detail::all_hex_quality(mesh, q, opt.threads);
-        const auto sharp = detail::sharp_boundary_vertices_on(mesh, t, surface, opt.feature_angle_deg, q, opt.threads);
+        const auto sharp = detail::sharp_boundary_vertices_on(mesh, topo, surface, opt.feature_angle_deg, q, opt.threads);
         for (std::size_t i = 0; i < locked.size(); ++i) locked[i] |= sharp[i];
     }
 
     // 1. pillow
     {
         const auto t0 = clock::now();
+        const double c0 = cpu_now();
         const bool need = opt.pillow == PillowMode::always ||
                           (opt.pillow == PillowMode::when_needed && count_multi_boundary_hexes(mesh) > 0);
         if (need) {
@@ -173,12 +185,15 @@ ImproveReport improve_quality(HexMesh& mesh, const Surface& surface, const Impro
             r.pillow_report = pillow_boundary(mesh, po);
             r.hexes_pillowed = r.pillow_report.hexes_added;
             locked.resize(mesh.points.size(), 0);  // inner copies are free
+            detail::ensure_boundary(mesh);
+            topo = detail::build_topology(mesh);
             r.pillow.ran = true;
             r.pillow.quality = detail::stats_of(mesh, opt.threads);
         } else {
             r.pillow.quality = r.before;
         }
         r.pillow.seconds = since(t0);
+        r.pillow.cpu_seconds = cpu_now() - c0;
     }
     for (std::uint8_t b : locked) r.locked_vertices += b;
     opt.progress.report("improve", 0.1);
@@ -186,14 +201,16 @@ ImproveReport improve_quality(HexMesh& mesh, const Surface& surface, const Impro
     // 2. untangle
     {
         const auto t0 = clock::now();
+        const double c0 = cpu_now();
         UntangleOptions uo = opt.untangle;
         uo.threads = opt.threads;
         uo.locked = locked;
         uo.max_seconds = left();
-        r.untangle_report = untangle(mesh, surface, uo);
+        r.untangle_report = untangle(mesh, surface, uo, &topo);
         r.untangle.ran = r.untangle_report.inverted_before > 0;
         r.untangle.quality = detail::stats_of(mesh, opt.threads);
         r.untangle.seconds = since(t0);
+        r.untangle.cpu_seconds = cpu_now() - c0;
         r.time_budget_hit |= r.untangle_report.time_budget_hit;
     }
     opt.progress.report("improve", 0.3);
@@ -201,14 +218,16 @@ ImproveReport improve_quality(HexMesh& mesh, const Surface& surface, const Impro
     // 2b. surface fit: boundary vertices onto the surface (then untangled on it; undone where that fails)
     if (opt.fit_to_surface) {
         const auto t0 = clock::now();
+        const double c0 = cpu_now();
         SurfaceFitOptions fo = opt.fit;
         fo.threads = opt.threads;
         fo.locked = locked;
         if (opt.max_seconds > 0) fo.max_seconds = std::min(fo.max_seconds > 0 ? fo.max_seconds : left(), 0.25 * left());
-        r.fit_report = fit_boundary_to_surface(mesh, surface, fo);
+        r.fit_report = fit_boundary_to_surface(mesh, surface, fo, &topo);
         r.fit.ran = true;
         r.fit.quality = detail::stats_of(mesh, opt.threads);
         r.fit.seconds = since(t0);
+        r.fit.cpu_seconds = cpu_now() - c0;
         r.time_budget_hit |= r.fit_report.time_budget_hit;
     } else {
         r.fit.quality = r.untangle.quality;
@@ -216,8 +235,7 @@ ImproveReport improve_quality(HexMesh& mesh, const Surface& surface, const Impro
 
     double dev_limit = std::numeric_limits<double>::infinity();
     {
-        const detail::SmoothTopology t = detail::build_topology(mesh);
-        detail::LocalContext ctx{mesh, t};
+        detail::LocalContext ctx{mesh, topo};
         r.deviation_before = detail::max_surface_deviation(ctx, surface, opt.threads);
         if (opt.max_deviation_growth >= 0)
             dev_limit = std::max(r.deviation_before * (1.0 + opt.max_deviation_growth), 1e-9 * mesh.bounding_box().diagonal());
@@ -227,19 +245,21 @@ ImproveReport improve_quality(HexMesh& mesh, const Surface& surface, const Impro
     // time left when a budget is set); records the step's quality, time and budget flag.
     auto run_step = [&](ImproveStep& step, auto o, double share, auto&& call) {
         const auto t0 = clock::now();
+        const double c0 = cpu_now();
         o.threads = opt.threads;
-        o.locked = locked;
+        o.locked = opt.smooth_moves_sharp ? caller_locks() : locked;
         o.max_seconds = opt.max_seconds > 0 ? share * left() : 0.0;
         o.max_deviation = dev_limit;
         auto rep = call(o);
         step.ran = true;
         step.quality = detail::stats_of(mesh, opt.threads);
         step.seconds = since(t0);
+        step.cpu_seconds = cpu_now() - c0;
         r.time_budget_hit |= rep.time_budget_hit;
         return rep;
     };
-    auto flow = [&](const GeometricFlowOptions& o) { return geometric_flow(mesh, surface, o); };
-    auto optimize = [&](const OptimizeOptions& o) { return optimize_worst(mesh, surface, o); };
+    auto flow = [&](const GeometricFlowOptions& o) { return geometric_flow(mesh, surface, o, &topo); };
+    auto optimize = [&](const OptimizeOptions& o) { return optimize_worst(mesh, surface, o, &topo); };
 
     // 3. geometric flow (keeps time for the optimisation steps)
     if (opt.run_flow)
@@ -262,7 +282,7 @@ ImproveReport improve_quality(HexMesh& mesh, const Surface& surface, const Impro
     if (opt.run_patch)
         r.patch_report = run_step(r.patch, opt.patch, 0.8, [&](PatchOptimizeOptions o) {
             if (opt.patch_moves_sharp) o.locked = caller_locks();  // only the caller's locks hold (sharp-turn vertices may slide)
-            return optimize_patches(mesh, surface, o);
+            return optimize_patches(mesh, surface, o, &topo);
         });
     else
         r.patch.quality = r.max_min.quality;
@@ -280,27 +300,28 @@ ImproveReport improve_quality(HexMesh& mesh, const Surface& surface, const Impro
     // 5. repair: vertices left off the surface go back where possible, then untangle what is still inverted
     {
         const auto t0 = clock::now();
+        const double c0 = cpu_now();
         // floor: the re-projection may not take a hex below the minimum reached so far (nor below 0.2)
         const double floor = std::max(0.2, r.polish.quality.min);
-        r.off_surface_vertices = reproject_boundary(mesh, surface, opt.threads, locked, floor);
+        r.off_surface_vertices = reproject_boundary(mesh, surface, opt.threads, locked, floor, &topo);
         const QualityStats s = detail::stats_of(mesh, opt.threads);
         if (s.inverted > 0) {
             UntangleOptions uo = opt.untangle;
             uo.threads = opt.threads;
             uo.locked = locked;
             uo.max_seconds = left();
-            r.repair_report = untangle(mesh, surface, uo);
+            r.repair_report = untangle(mesh, surface, uo, &topo);
             r.time_budget_hit |= r.repair_report.time_budget_hit;
             r.final_repair.ran = true;
-            r.off_surface_vertices = reproject_boundary(mesh, surface, opt.threads, locked);
+            r.off_surface_vertices = reproject_boundary(mesh, surface, opt.threads, locked, 0.2, &topo);
         }
         r.final_repair.quality = detail::stats_of(mesh, opt.threads);
         r.final_repair.seconds = since(t0);
+        r.final_repair.cpu_seconds = cpu_now() - c0;
     }
     r.after = r.final_repair.quality;
     {
-        const detail::SmoothTopology t = detail::build_topology(mesh);
-        detail::LocalContext ctx{mesh, t};
+        detail::LocalContext ctx{mesh, topo};
         r.deviation_after = detail::max_surface_deviation(ctx, surface, opt.threads);
     }
     r.hexes_untangled = r.untangle_report.hexes_untangled + r.repair_report.hexes_untangled;
@@ -311,6 +332,7 @@ ImproveReport improve_quality(HexMesh& mesh, const Surface& surface, const Impro
                : r.after.min < opt.quality_target    ? ImproveStatus::target_not_reached
                                                      : ImproveStatus::ok;
     r.seconds = since(t_start);
+    r.cpu_seconds = cpu_now() - cpu_start;
     opt.progress.report("improve", 1.0);
     return r;
 }

@@ -14,8 +14,8 @@
 // the patch rises and no patch hex inverts (so the mesh minimum never falls) and the boundary stays within
 // max_deviation of the surface.
 // Worklist: each pass takes the hexes below min(threshold, floor + band), worst first (ties by index), at
-// most max_hexes_per_pass of them, and optimises each one's patch in turn (serial: deterministic and
-// independent of the thread count). A hex whose patch minimum did not rise by min_gain is "stuck" and left
+// most max_hexes_per_pass of them, and optimises each one's patch in turn (in rounds of patches that share
+// no hex, run in parallel: the same result as the serial loop, on any thread count). A hex whose patch minimum did not rise by min_gain is "stuck" and left
 // out (of the worklist and of the floor, the minimum over the hexes not stuck) until one of its corners moves
 // in another patch, so the passes work up the quality band past hexes that cannot improve. Stops when no
 // hex is left below the band, or after max_passes.
@@ -100,11 +100,13 @@ inline PatchEval eval_patch(const HexMesh& m, const std::vector<Index>& hexes, d
 }  // namespace detail
 
 template <class Surface>
-PatchOptimizeReport optimize_patches(HexMesh& mesh, const Surface& surface, const PatchOptimizeOptions& opt = {}) {
+PatchOptimizeReport optimize_patches(HexMesh& mesh, const Surface& surface, const PatchOptimizeOptions& opt = {},
+                                     const detail::SmoothTopology* topology = nullptr) {
     PatchOptimizeReport r;
     detail::ensure_boundary(mesh);
     if (mesh.hexes.empty()) return r;
-    const detail::SmoothTopology t = detail::build_topology(mesh);
+    std::optional<detail::SmoothTopology> own_topology;
+    const detail::SmoothTopology& t = detail::use_topology(mesh, topology, own_topology);
     detail::LocalContext ctx{mesh, t};
     const detail::Deadline deadline = detail::Deadline::in_seconds(opt.max_seconds);
     constexpr bool has_surface = !std::is_same_v<Surface, detail::NoSurface>;
@@ -114,25 +116,27 @@ PatchOptimizeReport optimize_patches(HexMesh& mesh, const Surface& surface, cons
 
     std::vector<double> q;
     detail::all_hex_quality(mesh, q, opt.threads);
-    std::vector<std::uint8_t> ever(mesh.points.size(), 0), hmark(mesh.hexes.size(), 0);
+    std::vector<std::uint8_t> ever(mesh.points.size(), 0);
     // stuck: a patch that did not rise; skipped until a vertex of the hex moves (in another patch)
     std::vector<std::uint8_t> stuck(mesh.hexes.size(), 0);
 
-    // one patch: returns true when its minimum rose
-    auto optimise = [&](Index h0) {
+    // the patch of a hex (depends on the topology and the vertex modes only)
+    auto patch_of = [&](Index h0) {
         detail::HexPatch p;
         for (Index v : mesh.hexes[h0])
             if (mode[v] != detail::VertexMode::fixed && std::find(p.verts.begin(), p.verts.end(), v) == p.verts.end())
                 p.verts.push_back(v);
-        if (p.verts.empty()) return false;
         for (Index v : p.verts)
-            for (Index k = t.v2h_offset[v]; k < t.v2h_offset[v + 1]; ++k)
-                if (!hmark[t.v2h[k]]) {
-                    hmark[t.v2h[k]] = 1;
-                    p.hexes.push_back(t.v2h[k]);
-                }
-        for (Index h : p.hexes) hmark[h] = 0;
+            for (Index k = t.v2h_offset[v]; k < t.v2h_offset[v + 1]; ++k) p.hexes.push_back(t.v2h[k]);
         std::sort(p.hexes.begin(), p.hexes.end());
+        p.hexes.erase(std::unique(p.hexes.begin(), p.hexes.end()), p.hexes.end());
+        return p;
+    };
+
+    // one patch: returns true when its minimum rose. Reads the points of p.hexes only, writes the points of
+    // p.verts and q / stuck of p.hexes only (so patches with disjoint hex sets may run at the same time).
+    auto optimise = [&](Index h0, const detail::HexPatch& p) {
+        if (p.verts.empty()) return false;
         const std::size_t n = p.verts.size();
         double L = 0.0;
         for (const auto& e : hex_topology::edges) L += (mesh.points[mesh.hexes[h0][e[0]]] - mesh.points[mesh.hexes[h0][e[1]]]).norm();
@@ -160,8 +164,28 @@ PatchOptimizeReport optimize_patches(HexMesh& mesh, const Surface& surface, cons
         const double hstep = 1e-4 * L;
         double step = opt.initial_step * L;
         std::vector<Vec3> g(n);
+        // per movable corner: the patch hexes containing it (position in p.hexes, ascending) and its corner there
+        std::vector<std::array<double, 9>> samples(p.hexes.size());
+        std::vector<std::pair<std::size_t, int>> incident;
+        std::vector<std::size_t> incident_offset(n + 1, 0);
+        for (std::size_t i = 0; i < n; ++i) {
+            for (std::size_t k = 0; k < p.hexes.size(); ++k) {
+                const Hex& hx = mesh.hexes[p.hexes[k]];
+                for (int c = 0; c < 8; ++c)
+                    if (hx[c] == p.verts[i]) incident.emplace_back(k, c);
+            }
+            incident_offset[i + 1] = incident.size();
+        }
         for (int it = 0; it < opt.steps; ++it) {
-            // forward-difference gradient of the soft minimum, per corner coordinate
+            // forward-difference gradient of the soft minimum, per corner coordinate. The samples of the patch
+            // at x are computed once; a trial move of one corner recomputes only the five samples of each of its
+            // hexes that involve it, and the soft minimum takes all samples in the same order as eval_patch
+            // (so the gradient is bit-identical to evaluating the whole patch).
+            for (std::size_t k = 0; k < p.hexes.size(); ++k) {
+                const auto P = mesh.corners(p.hexes[k]);
+                for (int c = 0; c < 8; ++c) samples[k][c] = detail::VertexStar::corner_sample(P, c);
+                samples[k][8] = detail::VertexStar::centre_sample(P);
+            }
             double gmax = 0.0;
             for (std::size_t i = 0; i < n; ++i) {
                 g[i] = Vec3::Zero();
@@ -170,7 +194,23 @@ PatchOptimizeReport optimize_patches(HexMesh& mesh, const Surface& surface, cons
                 for (int d = 0; d < 3; ++d) {
                     const double keep = pv[d];
                     pv[d] = keep + hstep;
-                    g[i][d] = (detail::eval_patch(mesh, p.hexes, opt.temperature, opt.clip).soft - cur.soft) / hstep;
+                    detail::SoftMin soft{opt.temperature, opt.clip};
+                    std::size_t j = incident_offset[i];
+                    for (std::size_t k = 0; k < p.hexes.size(); ++k) {
+                        if (j < incident_offset[i + 1] && incident[j].first == k) {
+                            const auto P = mesh.corners(p.hexes[k]);
+                            const int at = incident[j].second;
+                            std::array<double, 9> sk = samples[k];
+                            sk[at] = detail::VertexStar::corner_sample(P, at);
+                            for (int e : hex_topology::corner_neighbors[at]) sk[e] = detail::VertexStar::corner_sample(P, e);
+                            sk[8] = detail::VertexStar::centre_sample(P);
+                            for (double x : sk) soft.add(x);
+                            ++j;
+                        } else {
+                            for (double x : samples[k]) soft.add(x);
+                        }
+                    }
+                    g[i][d] = (soft.value() - cur.soft) / hstep;
                     pv[d] = keep;
                 }
                 if (mode[p.verts[i]] == detail::VertexMode::on_surface && !off_surface) g[i] -= g[i].dot(normal[i]) * normal[i];
@@ -239,6 +279,8 @@ PatchOptimizeReport optimize_patches(HexMesh& mesh, const Surface& surface, cons
         return cur.min > start_min + opt.min_gain;
     };
 
+    std::vector<std::uint32_t> claim(mesh.hexes.size(), 0);  // round stamp of the last claim of a hex
+    std::uint32_t stamp = 0;
     for (int pass = 0; pass < opt.max_passes; ++pass) {
         if (deadline.passed()) {
             r.time_budget_hit = true;
@@ -254,13 +296,51 @@ PatchOptimizeReport optimize_patches(HexMesh& mesh, const Surface& surface, cons
         if (work.empty()) break;
         std::sort(work.begin(), work.end(), [&](Index a, Index b) { return q[a] < q[b] || (q[a] == q[b] && a < b); });
         if (static_cast<int>(work.size()) > opt.max_hexes_per_pass) work.resize(static_cast<std::size_t>(std::max(0, opt.max_hexes_per_pass)));
+        // The worklist is processed in rounds: a round takes, in worklist order, every patch whose hexes
+        // (and its own hex) meet no hex of a patch taken or passed over earlier in the round, and runs them in
+        // parallel. Patches that share no hex do not see each other's moves, and two patches that share one run
+        // in worklist order, so the result is that of the serial worst-first loop, on any thread count.
+        std::vector<detail::HexPatch> patches(work.size());
+        parallel_for(work.size(), opt.threads, [&](std::size_t i) {
+            patches[i] = patch_of(work[i]);
+            patches[i].hexes.push_back(work[i]);  // its own hex (q / stuck of it are read and written)
+        }, 16);
+        std::vector<std::uint8_t> done(work.size(), 0);
+        std::vector<std::size_t> batch;
+        std::vector<std::uint8_t> rose;
         Index improved = 0;
-        for (Index h : work) {
-            if (q[h] >= below || stuck[h]) continue;  // raised (or tried) by an earlier patch of this pass
-            ++r.patches;
-            const bool rose = optimise(h);
-            if (!rose) stuck[h] = 1;
-            improved += rose;
+        for (;;) {
+            ++stamp;
+            batch.clear();
+            for (std::size_t i = 0; i < work.size(); ++i) {
+                if (done[i]) continue;
+                const std::vector<Index>& hs = patches[i].hexes;
+                bool blocked = false;
+                for (Index h : hs) blocked |= claim[h] == stamp;
+                if (!blocked) {
+                    const Index h = work[i];
+                    if (q[h] >= below || stuck[h]) {  // raised (or tried) by an earlier patch of this pass
+                        done[i] = 1;
+                        continue;
+                    }
+                    batch.push_back(i);
+                    done[i] = 1;
+                }
+                for (Index h : hs) claim[h] = stamp;  // later patches sharing a hex wait for this one
+            }
+            if (batch.empty()) break;
+            rose.assign(batch.size(), 0);
+            parallel_for(batch.size(), opt.threads, [&](std::size_t k) {
+                const std::size_t i = batch[k];
+                patches[i].hexes.pop_back();  // optimise over the patch proper
+                rose[k] = optimise(work[i], patches[i]) ? 1 : 0;
+                patches[i].hexes.push_back(work[i]);
+            }, 1);
+            for (std::size_t k = 0; k < batch.size(); ++k) {
+                ++r.patches;
+                if (!rose[k]) stuck[work[batch[k]]] = 1;
+                improved += rose[k];
+            }
         }
         r.improved += improved;
         ++r.passes;  // hexes that did not rise are stuck now: the next pass's floor and band move up past them

@@ -3,6 +3,7 @@
 #pragma once
 #include <string>
 
+#include "../../conform/validate.hpp"
 #include "../../quality/improve.hpp"
 #include "../pipeline_state.hpp"
 
@@ -21,6 +22,12 @@ struct SmoothStage {
     /// 0.136 -> 0.155, where the one-vertex optimiser had stopped). No wall-clock budget: the
     /// iteration budgets bound the work, and a time limit would make the mesh depend on the machine's load
     /// (measured: validity of ~80k-hex meshes changed with the load under the old 30 s limit).
+    /// Sharp-turn vertices (the 60 degree test of improve_quality, on the projected boundary) are held by the
+    /// untangling and the surface fit only; the flow and the optimisation steps move them (smooth_moves_sharp;
+    /// the worst hexes sit at such vertices, often spurious: a coarse quad around a thin tip or over a bend turns
+    /// as much as a crease). Measured at default options: see the README sweep (fandisk 0.036 -> 0.112,
+    /// decimated-max 0.197 -> 0.300; unlocking them for the untangling and the fit as well made bunny 0.297 ->
+    /// 0.065 and pinion 0.118 -> 0.001: the fit then fails and is reverted).
     ImproveOptions improve = [] {
         ImproveOptions o;
         o.fit_to_surface = true;
@@ -31,6 +38,7 @@ struct SmoothStage {
         o.run_patch = true;
         o.patch.max_offset = 0.15;
         o.patch_moves_sharp = true;
+        o.smooth_moves_sharp = true;
         o.max_seconds = 0;
         o.fit.max_seconds = 0;
         return o;
@@ -71,6 +79,10 @@ struct SmoothStage {
         out.deviation_after = r.deviation_after;
         out.time_budget_hit = r.time_budget_hit;
     }
+    /// With smooth_moves_sharp: when the smoothed boundary touches itself (validate_mesh: hanging nodes or
+    /// coincident vertices), smooth again from the input with the sharp-turn vertices held and keep the result
+    /// with fewer contacts. Default on.
+    bool retry_on_contact = true;
     static const char* name() { return "smooth"; }
     static MeshStage completes() { return MeshStage::final; }
     static bool is_prefix() { return false; }
@@ -88,7 +100,32 @@ struct SmoothStage {
             io.locked = s.locked;
             io.feature_angle_deg = 180.0;
         }
-        const ImproveReport r = improve_quality(s.mesh, *s.index, io);
+        // smooth_moves_sharp guard: sharp-turn vertices that slide may bring two sheets of the boundary into
+        // contact (a boundary vertex on another boundary quad: measured on part.off at a concave crease); then
+        // the smoothing is redone with them held, and the result with fewer such contacts is kept
+        HexMesh input_copy;
+        if (io.smooth_moves_sharp && retry_on_contact) input_copy = s.mesh;
+        ImproveReport r = improve_quality(s.mesh, *s.index, io);
+        if (io.smooth_moves_sharp && retry_on_contact) {
+            auto contacts = [&](const HexMesh& m) {
+                ValidateOptions vo;
+                vo.threads = s.options.threads;
+                const MeshValidity v = validate_mesh(m, vo);
+                return v.hanging_nodes + v.coincident_vertices;
+            };
+            const std::size_t c1 = contacts(s.mesh);
+            if (c1 > 0) {
+                ImproveOptions io2 = io;
+                io2.smooth_moves_sharp = false;
+                ImproveReport r2 = improve_quality(input_copy, *s.index, io2);
+                if (contacts(input_copy) < c1) {
+                    s.mesh = std::move(input_copy);
+                    r = std::move(r2);
+                    s.report.warnings.push_back("smoothing redone with the sharp-turn vertices held (" + std::to_string(c1) +
+                                                " boundary contacts when they moved)");
+                }
+            }
+        }
         s.report.smoothing_ran = true;
         s.report.smoothing_status = to_string(r.status);
         fill_report(r, s.report.smoothing);
@@ -98,8 +135,10 @@ struct SmoothStage {
                      (r.fit_report.reverted ? ", reverted" : "") + ")"
                      ", flow " + detail::general_number(r.flow.seconds, 3) +
                      " s, optimize " + detail::general_number(r.optimize.seconds, 3) + " s, max-min " +
-                     detail::general_number(r.max_min.seconds, 3) + " s, repair " +
-                     detail::general_number(r.final_repair.seconds, 3) + " s; min SJ " +
+                     detail::general_number(r.max_min.seconds, 3) + " s, patch " + detail::general_number(r.patch.seconds, 3) +
+                     " s, polish " + detail::general_number(r.polish.seconds, 3) + " s, repair " +
+                     detail::general_number(r.final_repair.seconds, 3) + " s, " + detail::general_number(r.cpu_seconds, 3) +
+                     " CPU-s in all; min SJ " +
                      detail::general_number(r.before.min, 3) + " -> " + detail::general_number(r.after.min, 3) + "; " +
                      std::to_string(r.hexes_pillowed) + " hexes pillowed, " + std::to_string(r.off_surface_vertices) +
                      " boundary vertices off the surface";

@@ -18,6 +18,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <vector>
 
 #include "../../core/error.hpp"
@@ -186,6 +187,16 @@ inline SmoothTopology build_topology(const HexMesh& m) {
     return t;
 }
 
+/// The topology to use: `given` (built by the caller for this mesh, e.g. improve_quality shares one between its
+/// steps; its sizes are checked against the mesh) or one built into `own`.
+inline const SmoothTopology& use_topology(const HexMesh& m, const SmoothTopology* given, std::optional<SmoothTopology>& own) {
+    if (!given) return own.emplace(build_topology(m));
+    if (given->v2h_offset.size() != m.points.size() + 1 || given->v2h.size() != 8 * m.hexes.size() ||
+        given->v2q.size() != 4 * m.boundary.size() || given->color.size() != m.points.size())
+        throw Error("smoothing: the given topology does not belong to this mesh");
+    return *given;
+}
+
 /// Makes sure mesh.boundary is filled (computes it when empty and the mesh has hexes).
 inline void ensure_boundary(HexMesh& m) {
     if (m.boundary.empty() && !m.hexes.empty()) compute_boundary(m);
@@ -295,6 +306,128 @@ struct LocalOptParams {
                                  ///< soft minimum rises; otherwise scaled Jacobians, accepted when the minimum rises
 };
 
+/// The hexes around one vertex gathered once per visit (their corner points, the vertex's corner in each) and,
+/// per hex, the minimum of the four corner samples that do not involve the vertex: they do not change when it
+/// moves, so evaluating a trial position costs the five samples that do (its corner, its three neighbours,
+/// the centre). eval_plain() and edge_length() give exactly the values of LocalContext's functions of the same
+/// name (same samples, same order of the sums), at about half the cost for repeated trials.
+struct VertexStar {
+    struct Item {
+        std::array<Point, 8> P;
+        int at = 0;                // corner of the vertex in this hex
+        double fixed_min = 1.0;    // minimum of the corner samples not involving it
+        std::array<double, 8> corner{};  // the corner samples not involving it (the others are filled per trial)
+    };
+    std::vector<Item> items;
+    Index v = -1;
+
+    static double corner_sample(const std::array<Point, 8>& P, int c) {
+        const auto& n = hex_topology::corner_neighbors[c];
+        const Vec3 a = P[n[0]] - P[c], b = P[n[1]] - P[c], cc = P[n[2]] - P[c];
+        const double la = a.squaredNorm(), lb = b.squaredNorm(), lc = cc.squaredNorm();
+        if (la <= degenerate_length_sq || lb <= degenerate_length_sq || lc <= degenerate_length_sq) return -1.0;
+        return a.dot(b.cross(cc)) / std::sqrt(la * lb * lc);
+    }
+    static double centre_sample(const std::array<Point, 8>& P) {
+        const Vec3 a = (P[1] - P[0]) + (P[2] - P[3]) + (P[5] - P[4]) + (P[6] - P[7]);
+        const Vec3 b = (P[3] - P[0]) + (P[2] - P[1]) + (P[7] - P[4]) + (P[6] - P[5]);
+        const Vec3 c = (P[4] - P[0]) + (P[5] - P[1]) + (P[6] - P[2]) + (P[7] - P[3]);
+        const double la = a.squaredNorm(), lb = b.squaredNorm(), lc = c.squaredNorm();
+        if (la <= degenerate_length_sq || lb <= degenerate_length_sq || lc <= degenerate_length_sq) return -1.0;
+        return a.dot(b.cross(c)) / std::sqrt(la * lb * lc);
+    }
+    static bool near(int at, int c) {
+        if (c == at) return true;
+        for (int e : hex_topology::corner_neighbors[at])
+            if (e == c) return true;
+        return false;
+    }
+
+    void gather(const HexMesh& m, const SmoothTopology& t, Index vertex) {
+        v = vertex;
+        items.resize(static_cast<std::size_t>(t.valence(v)));
+        std::size_t i = 0;
+        for (Index k = t.v2h_offset[v]; k < t.v2h_offset[v + 1]; ++k, ++i) {
+            const Hex& h = m.hexes[t.v2h[k]];
+            Item& it = items[i];
+            for (int c = 0; c < 8; ++c) {
+                it.P[c] = m.points[h[c]];
+                if (h[c] == v) it.at = c;
+            }
+            it.fixed_min = 1.0;
+            for (int c = 0; c < 8; ++c)
+                if (!near(it.at, c)) {
+                    it.corner[c] = corner_sample(it.P, c);
+                    it.fixed_min = std::min(it.fixed_min, it.corner[c]);
+                }
+        }
+    }
+    /// Mean length of the hex edges at the vertex (as LocalContext::edge_length).
+    double edge_length() const {
+        double sum = 0.0;
+        int cnt = 0;
+        for (const Item& it : items)
+            for (int e : hex_topology::corner_neighbors[it.at]) {
+                sum += (it.P[e] - it.P[it.at]).norm();
+                ++cnt;
+            }
+        return cnt ? sum / cnt : 0.0;
+    }
+    /// Min / mean / inverted count with the vertex at x (as LocalContext::eval_plain).
+    LocalEval eval_plain(const Point& x) {
+        double sum = 0.0, truemin = std::numeric_limits<double>::infinity();
+        int inv = 0;
+        for (Item& it : items) {
+            it.P[it.at] = x;
+            double hq = it.fixed_min;
+            hq = std::min(hq, corner_sample(it.P, it.at));
+            for (int e : hex_topology::corner_neighbors[it.at]) hq = std::min(hq, corner_sample(it.P, e));
+            hq = std::min(hq, centre_sample(it.P));
+            sum += hq;
+            truemin = std::min(truemin, hq);
+            inv += hq <= 0.0;
+        }
+        LocalEval e;
+        if (items.empty()) return e;
+        e.min = truemin;
+        e.soft = truemin;
+        e.mean = sum / static_cast<double>(items.size());
+        e.inverted = inv;
+        return e;
+    }
+    /// With the soft minimum (as LocalContext::eval with jac_scale 0): the samples enter the soft minimum in the
+    /// same order (hexes in v2h order, corners 0..7, then the centre), so the result is bit-identical.
+    LocalEval eval_soft(const Point& x, double temperature, double clip) {
+        SoftMin soft{temperature, clip};
+        double sum = 0.0, truemin = std::numeric_limits<double>::infinity();
+        int inv = 0;
+        for (Item& it : items) {
+            it.P[it.at] = x;
+            std::array<double, 8> c = it.corner;
+            c[it.at] = corner_sample(it.P, it.at);
+            for (int e : hex_topology::corner_neighbors[it.at]) c[e] = corner_sample(it.P, e);
+            const double centre = centre_sample(it.P);
+            double hq = 1.0;
+            for (double q : c) {
+                soft.add(q);
+                hq = std::min(hq, q);
+            }
+            soft.add(centre);
+            hq = std::min(hq, centre);
+            sum += hq;
+            truemin = std::min(truemin, hq);
+            inv += hq <= 0.0;
+        }
+        LocalEval e;
+        if (soft.empty()) return e;
+        e.min = truemin;
+        e.soft = soft.value();
+        e.mean = sum / static_cast<double>(items.size());
+        e.inverted = inv;
+        return e;
+    }
+};
+
 /// Largest surface_deviation over all boundary vertices (the one-sided Hausdorff estimate of the mesh).
 template <class Surface, class Ctx>
 inline double max_surface_deviation(const Ctx& ctx, const Surface& s, int threads) {
@@ -353,6 +486,29 @@ struct LocalContext {
         return e;
     }
 
+    /// Like eval(), without the soft minimum (no exponentials): min, mean and inverted count of the scaled
+    /// Jacobians of the hexes at v with v placed at x (soft is set to min). Same min/mean/inverted as eval().
+    LocalEval eval_plain(Index v, const Point& x) const {
+        double sum = 0.0, truemin = std::numeric_limits<double>::infinity();
+        int inv = 0;
+        for (Index k = t.v2h_offset[v]; k < t.v2h_offset[v + 1]; ++k) {
+            const Hex& h = m.hexes[t.v2h[k]];
+            std::array<Point, 8> P;
+            for (int i = 0; i < 8; ++i) P[i] = h[i] == v ? x : m.points[h[i]];
+            const double hq = hex_min_quality(P);
+            sum += hq;
+            truemin = std::min(truemin, hq);
+            inv += hq <= 0.0;
+        }
+        LocalEval e;
+        if (t.valence(v) == 0) return e;
+        e.min = truemin;
+        e.soft = truemin;
+        e.mean = sum / static_cast<double>(t.valence(v));
+        e.inverted = inv;
+        return e;
+    }
+
     /// Largest distance to the surface of the boundary quads at v (with v placed at x), sampled at the quad
     /// centres and at the midpoint of the edge leaving v (each edge at v is the leaving edge of one quad):
     /// a local one-sided Hausdorff estimate (the vertices themselves lie on the surface).
@@ -373,7 +529,7 @@ struct LocalContext {
         }
         return d;
     }
-    double local_min(Index v) const { return eval(v, m.points[v], 40.0).min; }
+    double local_min(Index v) const { return eval_plain(v, m.points[v]).min; }
 
     /// Mean length of the hex edges at v.
     double edge_length(Index v) const {
@@ -433,7 +589,14 @@ struct LocalContext {
         if (!(L > 0)) return false;
         Point x = m.points[v];
         const double js = p.untangle ? L * L * L : 0.0;
-        LocalEval cur = eval(v, x, p.temperature, p.clip, js, p.per_hex_scale);
+        // scaled-Jacobian mode: the hexes at v gathered once (neighbours do not move during the visit), the
+        // samples that do not involve v computed once; same values as eval()
+        thread_local VertexStar star;
+        if (!p.untangle) star.gather(m, t, v);
+        auto eval_at = [&](const Point& y) {
+            return p.untangle ? eval(v, y, p.temperature, p.clip, js, p.per_hex_scale) : star.eval_soft(y, p.temperature, p.clip);
+        };
+        LocalEval cur = eval_at(x);
         if (cur.min >= p.clip) return false;
         auto objective = [&](const LocalEval& e) { return e.soft + p.mean_weight * e.mean; };
         const double start_min = cur.min, start_obj = objective(cur);
@@ -456,9 +619,9 @@ struct LocalContext {
                 if (p.untangle) {
                     Point b = x;
                     b[d] -= h;
-                    g[d] = (objective(eval(v, a, p.temperature, p.clip, js, p.per_hex_scale)) - objective(eval(v, b, p.temperature, p.clip, js, p.per_hex_scale))) / (2 * h);
+                    g[d] = (objective(eval_at(a)) - objective(eval_at(b))) / (2 * h);
                 } else {
-                    g[d] = (objective(eval(v, a, p.temperature, p.clip, js, p.per_hex_scale)) - f0) / h;
+                    g[d] = (objective(eval_at(a)) - f0) / h;
                 }
             }
             if (mode == VertexMode::on_surface) g -= g.dot(n) * n;
@@ -470,7 +633,7 @@ struct LocalContext {
             for (int ls = 0; ls < p.line_search; ++ls, a *= 0.5) {
                 Point y;
                 if (!place(s, mode, x + a * dir, L, p, y, v)) continue;
-                const LocalEval e = eval(v, y, p.temperature, p.clip, js, p.per_hex_scale);
+                const LocalEval e = eval_at(y);
                 const bool better = p.untangle ? e.soft > cur.soft + 1e-12
                                                : e.inverted <= cur.inverted &&
                                                      (e.min > cur.min + 1e-12 || (e.min >= cur.min && objective(e) > objective(cur) + 1e-12));
