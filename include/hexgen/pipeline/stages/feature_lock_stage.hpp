@@ -10,7 +10,7 @@
 // whole smoothing then works around the features instead of the final FeatureStage fighting the smoothed mesh
 // (measured on the six CAD models, see the README). Guard: when the preservation leaves more inverted hexes
 // than the mesh had, the mesh is put back and nothing is locked; moves (fit or features) that make the boundary
-// touch itself (new hanging nodes / coincident vertices, features/boundary_contacts.hpp) are undone first. The final FeatureStage still runs (chains,
+// touch itself (new hanging nodes / coincident vertices, boundary/boundary_contacts.hpp) are undone first. The final FeatureStage still runs (chains,
 // remaining moves, report).
 #pragma once
 #include <algorithm>
@@ -19,7 +19,7 @@
 
 #include "../../quality/surface_fit.hpp"
 #include "../../quality/untangle.hpp"
-#include "../../features/boundary_contacts.hpp"
+#include "../../features/undo_contacts.hpp"
 #include "feature_stage.hpp"
 
 HEXGEN_NAMESPACE_BEGIN
@@ -61,7 +61,7 @@ struct FeatureLockStage {
         }
         const auto [before, inverted_before] = FeatureStage::start(s.mesh, pillow, s.options.threads);
         const std::vector<Point> reference = s.mesh.points;  // after the pillow layer: the ids the moves use
-        const std::vector<BoundaryContact> contacts_before = boundary_contacts(s.mesh);
+        const std::vector<BoundaryContact> contacts_before = boundary_contacts(s.mesh, contact_tolerance);
         if (fit_first) {
             // the smoothing's first two steps, so that the features are put on the mesh it will smooth: a
             // vertex that the fit later puts on a crease next to locked chain nodes flattens its hex for good

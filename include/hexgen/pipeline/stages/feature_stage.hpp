@@ -10,7 +10,7 @@
 // sharp edge), then preserve_features (features/preserve_features.hpp): corners -> mesh vertices, curves ->
 // Dijkstra chains of boundary edges projected onto the curve, untangling and quality improvement with the
 // feature vertices locked. Moves that make the boundary touch itself (new hanging nodes or coincident
-// vertices, features/boundary_contacts.hpp) are undone and the distances measured again. Guard: when the preservation leaves inverted hexes that the mesh did not have
+// vertices, boundary/boundary_contacts.hpp) are undone and the distances measured again. Guard: when the preservation leaves inverted hexes that the mesh did not have
 // before, the stage keeps the mesh as it was (report.features.reverted) - features never cost validity.
 // Output: s.mesh (points moved; topology changed only by the pillow layer), report.features filled.
 #pragma once
@@ -18,7 +18,7 @@
 #include <limits>
 #include <string>
 
-#include "../../features/boundary_contacts.hpp"
+#include "../../features/undo_contacts.hpp"
 #include "../../features/detect_features.hpp"
 #include "../../features/feature_file.hpp"
 #include "../../features/preserve_features.hpp"
@@ -95,7 +95,7 @@ struct FeatureStage {
         }
         const auto [before, inverted_before] = start(s.mesh, pillow, s.options.threads);
         const std::vector<Point> reference = s.mesh.points;
-        const std::vector<BoundaryContact> contacts_before = boundary_contacts(s.mesh);
+        const std::vector<BoundaryContact> contacts_before = boundary_contacts(s.mesh, contact_tolerance);
         PreserveOptions po = preserve;
         po.threads = s.options.threads;
         FeatureReport r = preserve_features(s.mesh, *s.index, fs, po);
