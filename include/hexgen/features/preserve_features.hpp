@@ -13,7 +13,9 @@
 //   edge weight = length x (1 + penalty x distance to the curve / mean edge), searched first inside a corridor of
 //   1, 2, 4 mean boundary edges around the curve so that the path cannot short-cut it; no path there: the curve is
 //   not preserved), nodes used by a previous curve or
-//   by a corner are not reused (except the path's own ends); closed curves without corners get three anchors;
+//   by a corner are not reused (except the path's own ends); closed curves without corners get three or more anchors,
+//   and a curve whose chain leaves part of it uncovered (or has none) is joined again through waypoints about
+//   waypoint_spacing mean edges apart (paths join nearby curve points only);
 //   (3) targets: corners at the corner, chain nodes of open curves at increasing arc length along the curve
 //   (their projections, kept in order and apart), of closed curves at their projection; (4) guarded moves: each
 //   feature node goes to its target, its free neighbours following (interior fully, boundary by half and back
@@ -56,6 +58,10 @@ enum class VertexConstraint : std::uint8_t {
 
 struct PreserveOptions {
     double distance_penalty = 4.0;  ///< Dijkstra edge weight = length x (1 + this x distance-to-curve / mean edge). Default 4.
+    double waypoint_spacing = 4.0;  ///< when the chain between the ends leaves a curve point farther than
+                                    ///< waypoint_coverage mean edges from it, or none is found, the path goes through
+                                    ///< waypoints on the curve about this x mean boundary edge apart (<= 0: never). Default 4.
+    double waypoint_coverage = 2.0; ///< see waypoint_spacing. Default 2.
     double corner_window = 0.5;     ///< corner candidates: within this x mean boundary edge of the nearest node. Default 0.5.
     double quality_floor = 0.05;    ///< a move may lower a hex's scaled Jacobian down to max(this, the mesh minimum on
                                     ///< entry), never below (nor below the hex's own entry value if that is lower).
@@ -84,6 +90,9 @@ struct CurveChain {
     std::vector<Index> nodes;     ///< mesh vertices in curve order (closed curves: first not repeated)
     bool preserved = false;       ///< a chain joins the curve's joint points
     double hausdorff = 0.0;       ///< two-sided Hausdorff distance curve <-> chain (world units; inf if not preserved)
+    double target_hausdorff = 0.0;  ///< the same for the chain with every node at its target (what the path alone
+                                    ///< allows: hausdorff > target_hausdorff means moves were refused)
+    Index nodes_short = 0;        ///< chain nodes left short of their target (moves refused by the quality guard)
 };
 
 struct FeatureReport {
@@ -131,6 +140,43 @@ inline double polyline_hausdorff(std::span<const Point> a, std::span<const Point
     return std::max(one(a, b), one(b, a));
 }
 }  // namespace detail
+
+/// Measures again, after the mesh points changed (e.g. moves undone): per-chain Hausdorff distances, nodes short
+/// of their curve, corners matched, inverted hexes and the minimum scaled Jacobian. Chains and constraints stay.
+inline void update_feature_report(FeatureReport& r, const HexMesh& mesh, const SurfaceIndex& surface, const FeatureSet& fs,
+                                  const PreserveOptions& opt = {}) {
+    const double diag = surface.diagonal() > 0 ? surface.diagonal() : 1.0;
+    const double eps = 1e-12 * diag;
+    r.max_hausdorff = 0;
+    for (std::size_t ci = 0; ci < fs.curves.size() && ci < r.chains.size(); ++ci) {
+        CurveChain& ch = r.chains[ci];
+        if (!ch.preserved) continue;
+        std::vector<Point> cp;
+        ch.nodes_short = 0;
+        for (const Index v : ch.nodes) {
+            cp.push_back(mesh.points[v]);
+            if (r.constraint[v] == VertexConstraint::curve)
+                ch.nodes_short += closest_point_on_polyline(mesh.points[v], fs.curves[ci].points).distance > 1e3 * eps ? 1 : 0;
+        }
+        if (fs.curves[ci].closed && !cp.empty()) cp.push_back(cp.front());
+        ch.hausdorff = detail::polyline_hausdorff(cp, fs.curves[ci].points, std::max(1, opt.hausdorff_samples));
+        r.max_hausdorff = std::max(r.max_hausdorff, ch.hausdorff);
+    }
+    r.max_hausdorff_relative = r.max_hausdorff / diag;
+    r.corners_matched = 0;
+    const SurfaceMesh& sm = surface.surface();
+    for (std::size_t i = 0; i < fs.corners.size() && i < r.corner_nodes.size(); ++i) {
+        const Index v = r.corner_nodes[i];
+        if (v != invalid_index && (mesh.points[v] - sm.points[fs.corners[i]]).norm() <= 1e-9 * diag) ++r.corners_matched;
+    }
+    r.min_scaled_jacobian = mesh.hexes.empty() ? 0.0 : 1.0;
+    r.inverted_after = 0;
+    for (Index hI = 0; hI < mesh.num_hexes(); ++hI) {
+        const double q = scaled_jacobian(mesh.corners(hI));
+        r.min_scaled_jacobian = std::min(r.min_scaled_jacobian, q);
+        r.inverted_after += q <= 0 ? 1 : 0;
+    }
+}
 
 inline FeatureReport preserve_features(HexMesh& mesh, const SurfaceIndex& surface, const FeatureSet& fs,
                                        const PreserveOptions& opt = {}) {
@@ -253,84 +299,125 @@ inline FeatureReport preserve_features(HexMesh& mesh, const SurfaceIndex& surfac
                 }
             return bv;
         };
-        // joint points
-        std::vector<Index> joints;
-        if (!c.closed) {
-            const Index a = corner_slot[c.vertices.front()], b = corner_slot[c.vertices.back()];
-            joints.push_back(a != invalid_index ? r.corner_nodes[a] : nearest_free(c.points.front()));
-            joints.push_back(b != invalid_index ? r.corner_nodes[b] : nearest_free(c.points.back()));
-        } else {
-            double acc = 0;
-            std::size_t next = 0;
-            for (std::size_t i = 0; i + 1 < c.points.size() && next < 3; ++i) {
-                while (next < 3 && acc >= len[ci] * next / 3.0) {
-                    const Index v = nearest_free(c.points[i]);
-                    if (v != invalid_index) {
-                        if (std::find(joints.begin(), joints.end(), v) == joints.end()) joints.push_back(v);
-                        used[v] = 1;  // keep anchors apart
-                    }
-                    ++next;
-                }
-                acc += (c.points[i + 1] - c.points[i]).norm();
+        // joint points: the curve's ends (corners) or, for a closed curve, anchors; between them waypoints, the
+        // nearest free boundary nodes of curve points every waypoint_spacing mean edges of arc length, so that
+        // each shortest path joins two nearby points of the curve (measured on anchor_dense: a curve whose two
+        // ends are 0.5% of the diagonal apart took the short way, 7.6%; a curve from a corner back to the same
+        // corner had no path at all)
+        std::vector<double> cum(c.points.size(), 0.0);
+        for (std::size_t k = 1; k < c.points.size(); ++k) cum[k] = cum[k - 1] + (c.points[k] - c.points[k - 1]).norm();
+        auto at_arc = [&](double sa) {
+            const std::size_t k = static_cast<std::size_t>(std::clamp<std::ptrdiff_t>(
+                std::upper_bound(cum.begin(), cum.end(), sa) - cum.begin() - 1, 0, static_cast<std::ptrdiff_t>(cum.size()) - 2));
+            const double seg = cum[k + 1] - cum[k];
+            const double t = seg > 0 ? std::clamp((sa - cum[k]) / seg, 0.0, 1.0) : 0.0;
+            return Point(c.points[k] + t * (c.points[k + 1] - c.points[k]));
+        };
+        std::vector<Index> joints, waypoints;
+        auto add_waypoint = [&](double sa) {
+            const Point p = at_arc(sa);
+            const Index v = nearest_free(p);
+            if (v == invalid_index || (mesh.points[v] - p).norm() > 2 * h) return;
+            if (!joints.empty() && joints.back() == v) return;
+            joints.push_back(v);
+            used[v] = 1;  // keeps waypoints apart, and paths off the later ones
+            waypoints.push_back(v);
+        };
+        // first the ends (closed: 3 anchors) alone; when that chain leaves part of the curve uncovered (a U-shaped
+        // curve whose ends are close takes the short way) or no chain is found, again through waypoints
+        std::vector<Index> nodes, plain;
+        bool ok = false;
+        for (int attempt = 0; attempt < 2 && !ok; ++attempt) {
+            const bool use_waypoints = attempt == 1;
+            if (use_waypoints && !(opt.waypoint_spacing > 0)) break;
+            joints.clear();
+            waypoints.clear();
+            const int nseg = use_waypoints ? std::max(1, static_cast<int>(std::lround(len[ci] / (opt.waypoint_spacing * h)))) : 1;
+            if (!c.closed) {
+                const Index a = corner_slot[c.vertices.front()], b = corner_slot[c.vertices.back()];
+                const Index ja = a != invalid_index ? r.corner_nodes[a] : nearest_free(c.points.front());
+                const Index jb = b != invalid_index ? r.corner_nodes[b] : nearest_free(c.points.back());
+                joints.push_back(ja);
+                for (int k = 1; k < nseg; ++k) add_waypoint(len[ci] * k / nseg);
+                if (joints.size() > 1 && joints.back() == jb) joints.pop_back();
+                joints.push_back(jb);
+            } else {
+                const int n = std::max(3, nseg);
+                for (int k = 0; k < n; ++k) add_waypoint(len[ci] * k / n);
+                if (joints.size() >= 2) joints.push_back(joints.front());
             }
-            for (const Index v : joints) used[v] = 0;
-            if (joints.size() >= 2) joints.push_back(joints.front());
-        }
-        bool ok = joints.size() >= 2;
-        for (const Index v : joints) ok = ok && v != invalid_index;
-        std::vector<Index> nodes;
-        for (std::size_t s = 0; ok && s + 1 < joints.size(); ++s) {
-            const Index src = joints[s], dst = joints[s + 1];
-            if (src == dst) { ok = false; break; }
-            // Dijkstra inside a corridor around the curve (1, 2, 4 mean edges; no chain beyond: a path farther
-            // away would not represent the curve)
-            bool reached = false;
-            for (const double rf : {1.0, 2.0, 4.0}) {
-                const double radius = rf * h;
-                // Dijkstra (stamp marks the nodes seen in this search)
-                ++stamp_id;
-                using QE = std::pair<double, Index>;
-                std::priority_queue<QE, std::vector<QE>, std::greater<QE>> pq;
-                auto visit = [&](Index v) {
-                    if (stamp[v] != stamp_id) { stamp[v] = stamp_id; done[v] = 0; dist[v] = std::numeric_limits<double>::infinity(); }
-                };
-                visit(src);
-                dist[src] = 0;
-                prev[src] = invalid_index;
-                pq.push({0, src});
-                while (!pq.empty()) {
-                    const auto [d, u] = pq.top();
-                    pq.pop();
-                    if (done[u] || d > dist[u]) continue;
-                    done[u] = 1;
-                    if (u == dst) { reached = true; break; }
-                    for (Index j = first[u]; j < first[u + 1]; ++j) {
-                        const Index w = adj[j];
-                        if (w != dst && (used[w] || inchain[w] == ci + 1 || dcurve(w) > radius)) continue;
-                        visit(w);
-                        if (done[w]) continue;
-                        const Point mid = 0.5 * (mesh.points[u] + mesh.points[w]);
-                        const double dm = closest_point_on_polyline(mid, c.points).distance;
-                        const double wgt = (mesh.points[u] - mesh.points[w]).norm() *
-                                           (1 + opt.distance_penalty * (dcurve(u) + dcurve(w) + 2 * dm) / (4 * h));
-                        if (d + wgt < dist[w]) {
-                            dist[w] = d + wgt;
-                            prev[w] = u;
-                            pq.push({dist[w], w});
+            ok = joints.size() >= 2;
+            for (const Index v : joints) ok = ok && v != invalid_index;
+            nodes.clear();
+            for (std::size_t s = 0; ok && s + 1 < joints.size(); ++s) {
+                const Index src = joints[s], dst = joints[s + 1];
+                if (src == dst) { ok = false; break; }
+                // Dijkstra inside a corridor around the curve (1, 2, 4 mean edges; no chain beyond: a path farther
+                // away would not represent the curve)
+                bool reached = false;
+                for (const double rf : {1.0, 2.0, 4.0}) {
+                    const double radius = rf * h;
+                    // Dijkstra (stamp marks the nodes seen in this search)
+                    ++stamp_id;
+                    using QE = std::pair<double, Index>;
+                    std::priority_queue<QE, std::vector<QE>, std::greater<QE>> pq;
+                    auto visit = [&](Index v) {
+                        if (stamp[v] != stamp_id) { stamp[v] = stamp_id; done[v] = 0; dist[v] = std::numeric_limits<double>::infinity(); }
+                    };
+                    visit(src);
+                    dist[src] = 0;
+                    prev[src] = invalid_index;
+                    pq.push({0, src});
+                    while (!pq.empty()) {
+                        const auto [d, u] = pq.top();
+                        pq.pop();
+                        if (done[u] || d > dist[u]) continue;
+                        done[u] = 1;
+                        if (u == dst) { reached = true; break; }
+                        for (Index j = first[u]; j < first[u + 1]; ++j) {
+                            const Index w = adj[j];
+                            if (w != dst && (used[w] || inchain[w] == ci + 1 || dcurve(w) > radius)) continue;
+                            visit(w);
+                            if (done[w]) continue;
+                            const Point mid = 0.5 * (mesh.points[u] + mesh.points[w]);
+                            const double dm = closest_point_on_polyline(mid, c.points).distance;
+                            const double wgt = (mesh.points[u] - mesh.points[w]).norm() *
+                                               (1 + opt.distance_penalty * (dcurve(u) + dcurve(w) + 2 * dm) / (4 * h));
+                            if (d + wgt < dist[w]) {
+                                dist[w] = d + wgt;
+                                prev[w] = u;
+                                pq.push({dist[w], w});
+                            }
                         }
                     }
+                    if (reached) break;
                 }
-                if (reached) break;
+                if (!reached) { ok = false; break; }
+                std::vector<Index> path;
+                for (Index v = dst; v != invalid_index; v = prev[v]) path.push_back(v);
+                std::reverse(path.begin(), path.end());
+                if (!nodes.empty()) path.erase(path.begin());
+                for (const Index v : path) inchain[v] = ci + 1;
+                inchain[joints.front()] = 0;  // a closed chain returns to its first anchor
+                nodes.insert(nodes.end(), path.begin(), path.end());
             }
-            if (!reached) { ok = false; break; }
-            std::vector<Index> path;
-            for (Index v = dst; v != invalid_index; v = prev[v]) path.push_back(v);
-            std::reverse(path.begin(), path.end());
-            if (!nodes.empty()) path.erase(path.begin());
-            for (const Index v : path) inchain[v] = ci + 1;
-            inchain[joints.front()] = 0;  // a closed chain returns to its first anchor
-            nodes.insert(nodes.end(), path.begin(), path.end());
+            for (const Index v : waypoints) used[v] = 0;  // chain nodes are marked again below
+            for (const Index v : nodes) inchain[v] = 0;   // a second attempt starts clean
+            if (ok && !use_waypoints && opt.waypoint_spacing > 0) {
+                // coverage: every curve point (vertices and midpoints) within waypoint_coverage mean edges of the chain
+                std::vector<Point> cp;
+                for (const Index v : nodes) cp.push_back(mesh.points[v]);
+                if (c.closed && !cp.empty()) cp.push_back(cp.front());
+                double worst = 0;
+                for (std::size_t k = 0; k < c.points.size(); ++k) {
+                    worst = std::max(worst, closest_point_on_polyline(c.points[k], cp).distance);
+                    if (k + 1 < c.points.size())
+                        worst = std::max(worst, closest_point_on_polyline(Point(0.5 * (c.points[k] + c.points[k + 1])), cp).distance);
+                }
+                if (worst > opt.waypoint_coverage * h) plain = nodes, ok = false;
+            }
         }
+        if (!ok && !plain.empty()) nodes = plain, ok = true;  // the waypoints found no chain: the plain one
         for (const Index v : touched) dcache[v] = -1.0;
         touched.clear();
         if (!ok) continue;
@@ -551,6 +638,13 @@ inline FeatureReport preserve_features(HexMesh& mesh, const SurfaceIndex& surfac
         for (const Index v : ch.nodes) cp.push_back(mesh.points[v]);
         if (fs.curves[ci].closed && !cp.empty()) cp.push_back(cp.front());
         ch.hausdorff = detail::polyline_hausdorff(cp, fs.curves[ci].points, std::max(1, opt.hausdorff_samples));
+        cp.clear();
+        for (const Index v : ch.nodes) {
+            cp.push_back(has_target[v] ? target[v] : mesh.points[v]);
+            ch.nodes_short += (mesh.points[v] - cp.back()).norm() > eps ? 1 : 0;
+        }
+        if (fs.curves[ci].closed && !cp.empty()) cp.push_back(cp.front());
+        ch.target_hausdorff = detail::polyline_hausdorff(cp, fs.curves[ci].points, std::max(1, opt.hausdorff_samples));
         r.max_hausdorff = std::max(r.max_hausdorff, ch.hausdorff);
     }
     r.max_hausdorff_relative = r.max_hausdorff / diag;
