@@ -62,8 +62,9 @@ void BM_pipeline(benchmark::State& state, const char* model, double size) {
 // Sizes (relative to the diagonal, thin-part sizing on as by default) from measured hex counts: bunny 0.02 ->
 // 96 k, 0.008 -> 485 k, 0.005 -> 2.25 M; armadillo 0.02 -> 37 k, 0.012 -> 272 k, 0.008 -> 1.62 M; the 1e5/1e6
 // sizes below are interpolated in log-log between those (the `hexes` counter gives the real count; sizes snap
-// to tree levels: armadillo 0.0155 gives the same 272 k as 0.012 and bunny 0.0065 the same 2.25 M as 0.005).
+// to tree levels: armadillo 0.0155 gives the same 272 k as 0.012 (and 0.009 too), bunny 0.0065 the same 2.25 M as 0.005;
+// peak memory is the process-wide high-water mark: run one benchmark per process (--benchmark_filter) for its own).
 BENCHMARK_CAPTURE(BM_pipeline, bunny_1e5, "bunny.obj", 0.02)->Unit(benchmark::kSecond)->Iterations(1);
 BENCHMARK_CAPTURE(BM_pipeline, armadillo_1e5, "armadillo.obj", 0.0155)->Unit(benchmark::kSecond)->Iterations(1);
 BENCHMARK_CAPTURE(BM_pipeline, bunny_1e6, "bunny.obj", 0.0065)->Unit(benchmark::kSecond)->Iterations(1);
-BENCHMARK_CAPTURE(BM_pipeline, armadillo_1e6, "armadillo.obj", 0.009)->Unit(benchmark::kSecond)->Iterations(1);
+BENCHMARK_CAPTURE(BM_pipeline, armadillo_1e6, "armadillo.obj", 0.008)->Unit(benchmark::kSecond)->Iterations(1);
