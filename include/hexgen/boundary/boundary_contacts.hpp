@@ -123,16 +123,7 @@ inline SeparateContactsReport separate_boundary_contacts(HexMesh& mesh, const st
     std::vector<std::uint8_t> on_boundary(mesh.points.size(), 0);
     for (const auto& q : mesh.boundary)
         for (Index v : q.nodes) on_boundary[v] = 1;
-    static constexpr int hex_edges[12][2] = {{0, 1}, {1, 2}, {2, 3}, {3, 0}, {4, 5}, {5, 6},
-                                             {6, 7}, {7, 4}, {0, 4}, {1, 5}, {2, 6}, {3, 7}};
-    auto worst_around = [&](Index v) {
-        double w = 1;
-        for (Index h : vh.of(v)) {
-            const HexJacobian J = hex_jacobian(mesh.corners(h));
-            w = std::min(w, J.degenerate ? -1.0 : J.scaled_jacobian);
-        }
-        return w;
-    };
+    auto worst_around = [&](Index v) { return detail::worst_scaled_jacobian_around(mesh, vh, v); };
     // where "into its own hexes" is: the mean of the interior edge neighbours, else the mean hex centre
     auto inward_point = [&](Index v) {
         Point s = Point::Zero();
@@ -140,7 +131,7 @@ inline SeparateContactsReport separate_boundary_contacts(HexMesh& mesh, const st
         for (Index h : vh.of(v)) {
             const Hex& H = mesh.hexes[h];
             const int k = static_cast<int>(std::find(H.begin(), H.end(), v) - H.begin());
-            for (const auto& e : hex_edges)
+            for (const auto& e : detail::hex_edge_corners)
                 for (int s2 = 0; s2 < 2; ++s2)
                     if (e[s2] == k && !on_boundary[H[e[1 - s2]]]) s += mesh.points[H[e[1 - s2]]], ++n;
         }

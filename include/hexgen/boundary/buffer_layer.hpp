@@ -504,18 +504,9 @@ SnapReport snap_to_surface(HexMesh& mesh, const Surface& surface, const SnapOpti
     std::vector<std::uint8_t> off(bv.size(), 0), partial(bv.size(), 0);
     std::vector<std::uint8_t> on_boundary(mesh.points.size(), 0);
     for (Index v : bv) on_boundary[v] = 1;
-    static constexpr int hex_edges[12][2] = {{0, 1}, {1, 2}, {2, 3}, {3, 0}, {4, 5}, {5, 6},
-                                             {6, 7}, {7, 4}, {0, 4}, {1, 5}, {2, 6}, {3, 7}};
     std::vector<Index> inner;
     std::vector<Point> saved;
-    auto worst_around = [&](Index v) {
-        double w = 1;
-        for (Index h : vh.of(v)) {
-            const HexJacobian J = hex_jacobian(mesh.corners(h));
-            w = std::min(w, J.degenerate ? -1.0 : J.scaled_jacobian);
-        }
-        return w;
-    };
+    auto worst_around = [&](Index v) { return detail::worst_scaled_jacobian_around(mesh, vh, v); };
     for (int round = 0; round < std::max(1, opt.rounds); ++round) {
         Index still = 0;
         for (std::size_t i = 0; i < bv.size(); ++i) {
@@ -542,16 +533,7 @@ SnapReport snap_to_surface(HexMesh& mesh, const Surface& surface, const SnapOpti
             if (!moved && opt.drag_fraction > 0) {
                 // drag the interior edge neighbours along
                 mesh.points[v] = p;
-                inner.clear();
-                for (Index h : vh.of(v)) {
-                    const Hex& H = mesh.hexes[h];
-                    const int k = static_cast<int>(std::find(H.begin(), H.end(), v) - H.begin());
-                    for (const auto& e : hex_edges)
-                        for (int s2 = 0; s2 < 2; ++s2)
-                            if (e[s2] == k && !on_boundary[H[e[1 - s2]]]) inner.push_back(H[e[1 - s2]]);
-                }
-                std::sort(inner.begin(), inner.end());
-                inner.erase(std::unique(inner.begin(), inner.end()), inner.end());
+                detail::interior_edge_neighbours(mesh, vh, on_boundary, v, inner);
                 double before_all = before;
                 for (Index w : inner) before_all = std::min(before_all, worst_around(w));
                 const double need_all = std::min(before_all, opt.min_scaled_jacobian);

@@ -98,16 +98,7 @@ inline ReachReport reach_surface_points(HexMesh& mesh, const SurfaceIndex& surfa
         for (std::size_t qi = 0; qi < nq; ++qi)
             for (Index v : mesh.boundary[qi].nodes) qadj[fill[v]++] = static_cast<Index>(qi);
     }
-    static constexpr int hex_edges[12][2] = {{0, 1}, {1, 2}, {2, 3}, {3, 0}, {4, 5}, {5, 6},
-                                             {6, 7}, {7, 4}, {0, 4}, {1, 5}, {2, 6}, {3, 7}};
-    auto worst_around = [&](Index v) {
-        double w = 1;
-        for (Index h : vh.of(v)) {
-            const HexJacobian J = hex_jacobian(mesh.corners(h));
-            w = std::min(w, J.degenerate ? -1.0 : J.scaled_jacobian);
-        }
-        return w;
-    };
+    auto worst_around = [&](Index v) { return detail::worst_scaled_jacobian_around(mesh, vh, v); };
     auto mean_edge = [&](const Quad& q) {
         double e = 0;
         for (int j = 0; j < 4; ++j) e += (mesh.points[q[j]] - mesh.points[q[(j + 1) % 4]]).norm();
@@ -162,16 +153,7 @@ inline ReachReport reach_surface_points(HexMesh& mesh, const SurfaceIndex& surfa
                 const Point old = mesh.points[v];
                 const double need = std::min(worst_around(v), floor);
                 // interior edge neighbours (for the dragged move) and the worst hex around them
-                inner.clear();
-                for (Index h : vh.of(v)) {
-                    const Hex& H = mesh.hexes[h];
-                    const int kk = static_cast<int>(std::find(H.begin(), H.end(), v) - H.begin());
-                    for (const auto& e : hex_edges)
-                        for (int s2 = 0; s2 < 2; ++s2)
-                            if (e[s2] == kk && !on_boundary[H[e[1 - s2]]]) inner.push_back(H[e[1 - s2]]);
-                }
-                std::sort(inner.begin(), inner.end());
-                inner.erase(std::unique(inner.begin(), inner.end()), inner.end());
+                detail::interior_edge_neighbours(mesh, vh, on_boundary, v, inner);
                 double need_all = need;
                 for (Index w : inner) need_all = std::min(need_all, std::min(worst_around(w), floor));
                 saved.clear();

@@ -39,6 +39,7 @@
 #include <vector>
 
 #include "../core/hex_mesh.hpp"
+#include "../boundary/detail/hex_adjacency.hpp"
 #include "../geometry/polyline_projection.hpp"
 #include "../geometry/surface_index.hpp"
 #include "../quality/improve.hpp"
@@ -497,16 +498,7 @@ inline FeatureReport preserve_features(HexMesh& mesh, const SurfaceIndex& surfac
         std::vector<Index> fill(nb_first.begin(), nb_first.end() - 1);
         for (const auto& e : he) nb[fill[e[0]]++] = e[1], nb[fill[e[1]]++] = e[0];
     }
-    std::vector<Index> vh_first(np + 1, 0), vh;
-    for (const Hex& hx : mesh.hexes)
-        for (const Index v : hx) ++vh_first[v + 1];
-    for (Index v = 0; v < np; ++v) vh_first[v + 1] += vh_first[v];
-    vh.resize(vh_first[np]);
-    {
-        std::vector<Index> fill(vh_first.begin(), vh_first.end() - 1);
-        for (Index hI = 0; hI < mesh.num_hexes(); ++hI)
-            for (const Index v : mesh.hexes[hI]) vh[fill[v]++] = hI;
-    }
+    const detail::VertexHexes vh = detail::vertex_hexes(mesh);
     auto sj = [&](Index hI) { return scaled_jacobian(mesh.corners(hI)); };
     // quality bound: a hex may end at min(its value on entry, max(quality_floor, the mesh minimum on entry)),
     // never lower, so the mesh minimum never drops
@@ -541,8 +533,8 @@ inline FeatureReport preserve_features(HexMesh& mesh, const SurfaceIndex& surfac
         ++hstamp_id;
         hexes_touched.clear();
         for (const Index x : moved)
-            for (Index j = vh_first[x]; j < vh_first[x + 1]; ++j)
-                if (hstamp[vh[j]] != hstamp_id) hstamp[vh[j]] = hstamp_id, hexes_touched.push_back(vh[j]);
+            for (const Index h : vh.of(x))
+                if (hstamp[h] != hstamp_id) hstamp[h] = hstamp_id, hexes_touched.push_back(h);
         saved.clear();
         for (const Index x : moved) saved.push_back(mesh.points[x]);
         for (const double f : {1.0, 0.5, 0.25})

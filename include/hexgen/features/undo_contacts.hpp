@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "../boundary/boundary_contacts.hpp"
+#include "../boundary/detail/hex_adjacency.hpp"
 #include "../core/hex_mesh.hpp"
 #include "../quality/scaled_jacobian.hpp"
 
@@ -32,21 +33,11 @@ inline constexpr double contact_tolerance = 1e-6;
 
 inline std::size_t undo_new_contacts(HexMesh& mesh, const std::vector<Point>& reference,
                                      const std::vector<BoundaryContact>& allowed, int max_rounds = 16) {
-    const Index np = mesh.num_points();
-    std::vector<Index> vh_first(np + 1, 0), vh;
-    for (const Hex& hx : mesh.hexes)
-        for (const Index v : hx) ++vh_first[v + 1];
-    for (Index v = 0; v < np; ++v) vh_first[v + 1] += vh_first[v];
-    vh.resize(vh_first[np]);
-    {
-        std::vector<Index> fill(vh_first.begin(), vh_first.end() - 1);
-        for (Index h = 0; h < mesh.num_hexes(); ++h)
-            for (const Index v : mesh.hexes[h]) vh[fill[v]++] = h;
-    }
+    const detail::VertexHexes vh = detail::vertex_hexes(mesh);
     std::size_t restored = 0;
     auto put_back = [&](Index v) {
-        for (Index j = vh_first[v]; j < vh_first[v + 1]; ++j)
-            for (const Index w : mesh.hexes[vh[j]])
+        for (const Index h : vh.of(v))
+            for (const Index w : mesh.hexes[h])
                 if (static_cast<std::size_t>(w) < reference.size() && mesh.points[w] != reference[w])
                     mesh.points[w] = reference[w], ++restored;
     };

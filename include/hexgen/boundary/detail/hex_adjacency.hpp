@@ -7,11 +7,13 @@
 //   signed_distances(span<const Point>, span<double>, threads) is used when present.
 #pragma once
 #include <algorithm>
+#include <cstdint>
 #include <span>
 #include <vector>
 
 #include "../../core/hex_mesh.hpp"
 #include "../../core/parallel.hpp"
+#include "../../quality/scaled_jacobian.hpp"
 
 HEXGEN_NAMESPACE_BEGIN
 namespace detail {
@@ -38,6 +40,35 @@ inline VertexHexes vertex_hexes(const HexMesh& m) {
 }
 
 inline bool hex_has(const Hex& h, Index v) { return std::find(h.begin(), h.end(), v) != h.end(); }
+
+/// The 12 edges of a hex as pairs of local corners (VTK corner order).
+inline constexpr int hex_edge_corners[12][2] = {{0, 1}, {1, 2}, {2, 3}, {3, 0}, {4, 5}, {5, 6},
+                                                {6, 7}, {7, 4}, {0, 4}, {1, 5}, {2, 6}, {3, 7}};
+
+/// The lowest scaled Jacobian of the hexes around v (-1 for a degenerate hex, 1 when v has none).
+inline double worst_scaled_jacobian_around(const HexMesh& m, const VertexHexes& vh, Index v) {
+    double w = 1;
+    for (Index h : vh.of(v)) {
+        const HexJacobian J = hex_jacobian(m.corners(h));
+        w = std::min(w, J.degenerate ? -1.0 : J.scaled_jacobian);
+    }
+    return w;
+}
+
+/// The vertices joined to v by a hex edge that are not on the boundary, ascending and unique, into out.
+inline void interior_edge_neighbours(const HexMesh& m, const VertexHexes& vh, const std::vector<std::uint8_t>& on_boundary,
+                                     Index v, std::vector<Index>& out) {
+    out.clear();
+    for (Index h : vh.of(v)) {
+        const Hex& H = m.hexes[h];
+        const int k = static_cast<int>(std::find(H.begin(), H.end(), v) - H.begin());
+        for (const auto& e : hex_edge_corners)
+            for (int s = 0; s < 2; ++s)
+                if (e[s] == k && !on_boundary[H[e[1 - s]]]) out.push_back(H[e[1 - s]]);
+    }
+    std::sort(out.begin(), out.end());
+    out.erase(std::unique(out.begin(), out.end()), out.end());
+}
 
 /// nb[6*h+f]: the hex other than h containing the 4 corners of face f of h, or invalid_index.
 inline std::vector<Index> face_neighbors(const HexMesh& m, const VertexHexes& vh, int threads) {
