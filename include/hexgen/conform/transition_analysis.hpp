@@ -82,6 +82,15 @@ constexpr int corner_index(int x, int y, int z) {
     return t[x][y][z];
 }
 
+/// The lowest (low = true) or highest corner key of the leaf mesh's vertices, per axis ({0,0,0} when empty).
+inline GridKey leaf_key_box(const LeafMesh& lm, bool low) {
+    GridKey b = low ? GridKey{INT64_MAX, INT64_MAX, INT64_MAX} : GridKey{INT64_MIN, INT64_MIN, INT64_MIN};
+    for (const GridKey& k : lm.keys)
+        for (int a = 0; a < 3; ++a) b[a] = low ? std::min(b[a], k[a]) : std::max(b[a], k[a]);
+    if (lm.keys.empty()) b = GridKey{0, 0, 0};
+    return b;
+}
+
 /// Hash lookups shared by the analysis, the pairing rule and the pillow: vertex by key, leaf by
 /// (min corner, level), and the key box of the domain. Keys are packed into one 64-bit word when the key box
 /// allows it (detail::GridCellMap).
@@ -93,7 +102,7 @@ struct LeafIndex {
 
     /// Builds both maps; with threads != 1 the vertex map and the cell map are built at the same time.
     explicit LeafIndex(const LeafMesh& lm, int threads = 1)
-        : lo(key_box(lm, true)), hi(key_box(lm, false)), max_level(lm.max_level),
+        : lo(leaf_key_box(lm, true)), hi(leaf_key_box(lm, false)), max_level(lm.max_level),
           vertex_of_key(lo, hi, lm.keys.size(), false), leaf_of_cell(lo, hi, lm.hexes.size(), true) {
         parallel_for(2, threads, [&](std::size_t task) {
             if (task == 0) {
@@ -118,15 +127,6 @@ struct LeafIndex {
         for (int a = 0; a < 3; ++a)
             if (min_corner[a] < lo[a] || min_corner[a] + h > hi[a]) return false;
         return true;
-    }
-
-private:
-    static GridKey key_box(const LeafMesh& lm, bool low) {
-        GridKey b = low ? GridKey{INT64_MAX, INT64_MAX, INT64_MAX} : GridKey{INT64_MIN, INT64_MIN, INT64_MIN};
-        for (const GridKey& k : lm.keys)
-            for (int a = 0; a < 3; ++a) b[a] = low ? std::min(b[a], k[a]) : std::max(b[a], k[a]);
-        if (lm.keys.empty()) b = GridKey{0, 0, 0};
-        return b;
     }
 };
 

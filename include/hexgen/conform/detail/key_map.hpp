@@ -18,15 +18,6 @@
 HEXGEN_NAMESPACE_BEGIN
 namespace detail {
 
-inline std::uint64_t mix64(std::uint64_t x) {
-    x ^= x >> 33;
-    x *= 0xff51afd7ed558ccdULL;
-    x ^= x >> 33;
-    x *= 0xc4ceb9fe1a85ec53ULL;
-    x ^= x >> 33;
-    return x;
-}
-
 /// Hash of any key made of 64-bit words (GridKey, arrays of ids widened to 64 bit).
 template <class Key>
 struct WordHash {
@@ -40,7 +31,7 @@ struct WordHash {
             h = (h ^ w) * 0x9fb21c651e98df25ULL;
             h ^= h >> 29;
         }
-        return mix64(h);
+        return u64_mix(h);
     }
 };
 

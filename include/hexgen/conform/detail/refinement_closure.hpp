@@ -60,7 +60,7 @@ public:
     std::int64_t balance_splits = 0, pairing_splits = 0, non_manifold_splits = 0;
 
     RefinementClosure(const LeafMesh& lm, BlockOffsets& offsets, int threads = 1, bool shifted_blocks = true)
-        : lm_(lm), M_(lm.max_level), lo_(key_box(lm, true)), hi_(key_box(lm, false)),
+        : lm_(lm), M_(lm.max_level), lo_(leaf_key_box(lm, true)), hi_(leaf_key_box(lm, false)),
           cells_(lo_, hi_, lm.hexes.size() + lm.hexes.size() / 2 + 16), offsets_(offsets), threads_(threads) {
         if (static_cast<int>(offsets_.size()) < M_ + 1) offsets_.resize(M_ + 1, -1);
         internal_by_level_.resize(M_ + 1);
@@ -180,13 +180,6 @@ private:
     };
 
     std::int64_t size(int L) const { return std::int64_t{1} << (M_ - L); }
-    static GridKey key_box(const LeafMesh& lm, bool low) {
-        GridKey b = low ? GridKey{INT64_MAX, INT64_MAX, INT64_MAX} : GridKey{INT64_MIN, INT64_MIN, INT64_MIN};
-        for (const GridKey& k : lm.keys)
-            for (int a = 0; a < 3; ++a) b[a] = low ? std::min(b[a], k[a]) : std::max(b[a], k[a]);
-        if (lm.keys.empty()) b = GridKey{0, 0, 0};
-        return b;
-    }
     GridKey align(const GridKey& p, int L) const {
         const std::int64_t h = size(L);
         GridKey m;
@@ -339,10 +332,10 @@ private:
     }
 
     /// True if the node with key K is a transition node of interface L that is not pillowable (read-only).
-    bool unpillowable(const GridKey& K, int L) const {
+    /// The 8 cells around the node with key K on interface L and their states (1 fine, 0 coarse, -1 outside);
+    /// false when it is not a transition node of L (a coarser cell around it, or not both fine and coarse).
+    bool node_octants(const GridKey& K, int L, std::array<std::int8_t, 8>& st, std::array<GridKey, 8>& cell) const {
         const std::int64_t h = size(L);
-        std::array<std::int8_t, 8> st{};  // 1 fine, 0 coarse, -1 outside
-        std::array<GridKey, 8> cell{};
         bool fine = false, coarse = false;
         for (int o = 0; o < 8; ++o) {
             GridKey m;
@@ -354,7 +347,14 @@ private:
             fine = fine || st[o] == 1;
             coarse = coarse || st[o] == 0;
         }
-        if (!fine || !coarse) return false;
+        return fine && coarse;
+    }
+
+    bool unpillowable(const GridKey& K, int L) const {
+        const std::int64_t h = size(L);
+        std::array<std::int8_t, 8> st{};
+        std::array<GridKey, 8> cell{};
+        if (!node_octants(K, L, st, cell)) return false;
         unsigned p = 0;
         for (int o = 0; o < 8; ++o) {
             int src = o;
@@ -371,20 +371,9 @@ private:
     /// Checks the node with key K on interface L; an unpillowable one requests the fewest coarse octants.
     void fix_node(const GridKey& K, int L) {
         const std::int64_t h = size(L);
-        std::array<std::int8_t, 8> st{};  // 1 fine, 0 coarse, -1 outside
+        std::array<std::int8_t, 8> st{};
         std::array<GridKey, 8> cell{};
-        bool fine = false, coarse = false;
-        for (int o = 0; o < 8; ++o) {
-            GridKey m;
-            for (int a = 0; a < 3; ++a) m[a] = K[a] + (((o >> a) & 1) ? 0 : -h);
-            cell[o] = m;
-            const State s = state(m, L);
-            if (s == State::coarser) return;  // not a node of interface L
-            st[o] = s == State::outside ? -1 : s == State::internal ? 1 : 0;
-            fine = fine || st[o] == 1;
-            coarse = coarse || st[o] == 0;
-        }
-        if (!fine || !coarse) return;
+        if (!node_octants(K, L, st, cell)) return;
         std::array<int, 8> src{};
         for (int o = 0; o < 8; ++o) {
             src[o] = o;
