@@ -7,6 +7,7 @@
 // body are re-thrown on the calling thread (the first one, by block order).
 #pragma once
 #include <algorithm>
+#include <atomic>
 #include <cstddef>
 #include <exception>
 #include <thread>
@@ -55,6 +56,45 @@ void parallel_for(std::size_t n, int threads, Body&& body, std::size_t min_block
     parallel_blocks(n, threads, [&](std::size_t lo, std::size_t hi, int) {
         for (std::size_t i = lo; i < hi; ++i) body(i);
     }, min_block);
+}
+
+/// Calls body(i) for every i in [0, n) on up to `threads` threads that take chunks of `chunk` indices in turn,
+/// for loops whose iterations cost very different amounts (boundary vertices with surface queries next to
+/// interior ones). Which thread runs an index varies from run to run, so the body must write only index-owned
+/// slots and read nothing another index of the same loop writes; then the result is the same on any thread
+/// count. An exception stops the loop and the one of the lowest-numbered thread that threw is re-thrown.
+template <class Body>
+void parallel_for_dynamic(std::size_t n, int threads, Body&& body, std::size_t chunk = 16) {
+    chunk = std::max<std::size_t>(chunk, 1);
+    const int t = std::max(1, std::min<int>(resolve_threads(threads), static_cast<int>((n + chunk - 1) / chunk)));
+    if (t <= 1 || n == 0) {
+        for (std::size_t i = 0; i < n; ++i) body(i);
+        return;
+    }
+    std::atomic<std::size_t> next{0};
+    std::atomic<bool> failed{false};
+    std::vector<std::exception_ptr> errors(t);
+    auto run = [&](int b) {
+        try {
+            for (;;) {
+                if (failed.load(std::memory_order_relaxed)) return;
+                const std::size_t lo = next.fetch_add(chunk, std::memory_order_relaxed);
+                if (lo >= n) return;
+                const std::size_t hi = std::min(n, lo + chunk);
+                for (std::size_t i = lo; i < hi; ++i) body(i);
+            }
+        } catch (...) {
+            errors[b] = std::current_exception();
+            failed.store(true, std::memory_order_relaxed);
+        }
+    };
+    std::vector<std::thread> pool;
+    pool.reserve(t - 1);
+    for (int b = 1; b < t; ++b) pool.emplace_back(run, b);
+    run(0);
+    for (auto& th : pool) th.join();
+    for (auto& e : errors)
+        if (e) std::rethrow_exception(e);
 }
 
 HEXGEN_NAMESPACE_END

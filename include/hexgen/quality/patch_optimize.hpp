@@ -301,7 +301,7 @@ PatchOptimizeReport optimize_patches(HexMesh& mesh, const Surface& surface, cons
         // parallel. Patches that share no hex do not see each other's moves, and two patches that share one run
         // in worklist order, so the result is that of the serial worst-first loop, on any thread count.
         std::vector<detail::HexPatch> patches(work.size());
-        parallel_for(work.size(), opt.threads, [&](std::size_t i) {
+        parallel_for_dynamic(work.size(), opt.threads, [&](std::size_t i) {
             patches[i] = patch_of(work[i]);
             patches[i].hexes.push_back(work[i]);  // its own hex (q / stuck of it are read and written)
         }, 16);
@@ -330,7 +330,7 @@ PatchOptimizeReport optimize_patches(HexMesh& mesh, const Surface& surface, cons
             }
             if (batch.empty()) break;
             rose.assign(batch.size(), 0);
-            parallel_for(batch.size(), opt.threads, [&](std::size_t k) {
+            parallel_for_dynamic(batch.size(), opt.threads, [&](std::size_t k) {
                 const std::size_t i = batch[k];
                 patches[i].hexes.pop_back();  // optimise over the patch proper
                 rose[k] = optimise(work[i], patches[i]) ? 1 : 0;

@@ -78,7 +78,7 @@ SurfaceFitReport fit_boundary_to_surface(HexMesh& mesh, const Surface& surface, 
     std::vector<Index> off;
     {
         std::vector<std::uint8_t> flag(mesh.points.size(), 0);
-        parallel_for(mesh.points.size(), opt.threads, [&](std::size_t i) {
+        parallel_for_dynamic(mesh.points.size(), opt.threads, [&](std::size_t i) {
             const Index v = static_cast<Index>(i);
             if (t.on_boundary[v] && t.valence(v) > 0 && !is_locked(v))
                 flag[v] = detail::is_off_surface(ctx, surface, v, opt.tolerance);
@@ -92,7 +92,7 @@ SurfaceFitReport fit_boundary_to_surface(HexMesh& mesh, const Surface& surface, 
         return r;
     }
     const std::vector<Point> saved = mesh.points;
-    parallel_for(off.size(), opt.threads, [&](std::size_t i) { mesh.points[off[i]] = detail::surface_point(surface, saved[off[i]]); }, 256);
+    parallel_for_dynamic(off.size(), opt.threads, [&](std::size_t i) { mesh.points[off[i]] = detail::surface_point(surface, saved[off[i]]); }, 64);
     r.inverted_after_projection = detail::count_inverted(mesh, q, opt.threads);
     Index inv = r.inverted_after_projection;
     if (inv > 0) {

@@ -72,7 +72,7 @@ Index reproject_boundary(HexMesh& mesh, const Surface& surface, int threads = 0,
     for (Index v = 0; v < mesh.num_points(); ++v)
         if (t.on_boundary[v] && t.valence(v) > 0 && !(v < static_cast<Index>(locked.size()) && locked[v])) cand.push_back(v);
     std::vector<std::uint8_t> off(mesh.points.size(), 0), moved(mesh.points.size(), 0);
-    parallel_for(cand.size(), threads, [&](std::size_t i) { off[cand[i]] = detail::is_off_surface(ctx, surface, cand[i]); }, 256);
+    parallel_for_dynamic(cand.size(), threads, [&](std::size_t i) { off[cand[i]] = detail::is_off_surface(ctx, surface, cand[i]); }, 64);
     std::vector<Index> offv;
     for (Index v : cand)
         if (off[v]) offv.push_back(v);

@@ -685,10 +685,12 @@ inline Index color_pass(const SmoothTopology& t, const std::vector<Index>& verts
     bucket_by_color(t, verts, order, off);
     for (int c = 0; c < t.num_colors; ++c) {
         const std::size_t lo = off[c], hi = off[c + 1];
-        parallel_for(hi - lo, threads, [&](std::size_t i) {
+        // vertices of one colour share no hex, so they move independently: dynamic chunks balance the
+        // expensive boundary vertices (surface queries) against interior ones without changing the result
+        parallel_for_dynamic(hi - lo, threads, [&](std::size_t i) {
             const Index v = order[lo + i];
             if (body(v)) moved[v] = 1;
-        }, 64);
+        }, 32);
     }
     Index n = 0;
     for (Index v : verts) n += moved[v];
