@@ -1,5 +1,6 @@
 // Geometric flow, worst-element optimisation and the improve_quality stage on synthetic core + buffer meshes
 // of analytic surfaces (sphere, ellipsoid, torus).
+#include <hexgen/pipeline/stages/smooth_stage.hpp>
 #include <hexgen/quality/geometric_flow.hpp>
 #include <hexgen/quality/improve.hpp>
 #include <hexgen/quality/optimize.hpp>
@@ -273,19 +274,9 @@ TEST_CASE("improve_quality reports the time budget and progress, and cancels") {
 TEST_CASE("the pipeline's smoothing settings (fit, max-min, patches) give bit-identical meshes on 1, 2 and 3 threads") {
     const TorusSurface torus;
     const HexMesh base = build_buffer_mesh(torus, 0.1, Point(-1.5, -1.5, -0.5), Point(1.5, 1.5, 0.5), 1);
-    ImproveOptions o;  // as SmoothStage sets them
-    o.fit_to_surface = true;
-    o.flow.iterations = 4;
-    o.optimize.threshold = 0.3;
-    o.optimize.max_passes = 4;
-    o.run_max_min = true;
-    o.run_patch = true;
-    o.patch.max_offset = 0.15;
-    o.patch_moves_sharp = true;
+    ImproveOptions o = SmoothStage{}.improve;  // the pipeline's own settings
     o.patch.threshold = 0.9;  // this small mesh ends the max-min sweep above 0.6: give the patches work
     o.patch.band = 0.2;
-    o.max_seconds = 0;
-    o.fit.max_seconds = 0;
     std::vector<HexMesh> out;
     std::vector<ImproveReport> rep;
     for (int threads : {1, 2, 3}) {
