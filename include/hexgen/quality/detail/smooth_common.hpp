@@ -280,6 +280,37 @@ struct LocalEval {
     int inverted = 0;   ///< incident hexes whose minimum sample is <= 0
 };
 
+/// Running minimum, sum and inverted count of per-hex minima around a vertex, turned into a LocalEval.
+struct HexMinima {
+    double sum = 0.0, min = std::numeric_limits<double>::infinity();
+    int inverted = 0;
+    void add(double hq) {
+        sum += hq;
+        min = std::min(min, hq);
+        inverted += hq <= 0.0;
+    }
+    /// soft = min (no soft minimum); the default LocalEval when there is no hex.
+    LocalEval plain(std::size_t hexes) const {
+        LocalEval e;
+        if (hexes == 0) return e;
+        e.min = min;
+        e.soft = min;
+        e.mean = sum / static_cast<double>(hexes);
+        e.inverted = inverted;
+        return e;
+    }
+    /// soft from the soft minimum of all samples; the default LocalEval when it saw none.
+    LocalEval with_soft(const SoftMin& soft, std::size_t hexes) const {
+        LocalEval e;
+        if (soft.empty()) return e;
+        e.min = min;
+        e.soft = soft.value();
+        e.mean = sum / static_cast<double>(hexes);
+        e.inverted = inverted;
+        return e;
+    }
+};
+
 /// How a vertex may move.
 enum class VertexMode : std::uint8_t {
     fixed,        ///< does not move
@@ -375,32 +406,22 @@ struct VertexStar {
     }
     /// Min / mean / inverted count with the vertex at x (as LocalContext::eval_plain).
     LocalEval eval_plain(const Point& x) {
-        double sum = 0.0, truemin = std::numeric_limits<double>::infinity();
-        int inv = 0;
+        HexMinima acc;
         for (Item& it : items) {
             it.P[it.at] = x;
             double hq = it.fixed_min;
             hq = std::min(hq, corner_sample(it.P, it.at));
             for (int e : hex_topology::corner_neighbors[it.at]) hq = std::min(hq, corner_sample(it.P, e));
             hq = std::min(hq, centre_sample(it.P));
-            sum += hq;
-            truemin = std::min(truemin, hq);
-            inv += hq <= 0.0;
+            acc.add(hq);
         }
-        LocalEval e;
-        if (items.empty()) return e;
-        e.min = truemin;
-        e.soft = truemin;
-        e.mean = sum / static_cast<double>(items.size());
-        e.inverted = inv;
-        return e;
+        return acc.plain(items.size());
     }
     /// With the soft minimum (as LocalContext::eval with jac_scale 0): the samples enter the soft minimum in the
     /// same order (hexes in v2h order, corners 0..7, then the centre), so the result is bit-identical.
     LocalEval eval_soft(const Point& x, double temperature, double clip) {
         SoftMin soft{temperature, clip};
-        double sum = 0.0, truemin = std::numeric_limits<double>::infinity();
-        int inv = 0;
+        HexMinima acc;
         for (Item& it : items) {
             it.P[it.at] = x;
             std::array<double, 8> c = it.corner;
@@ -414,17 +435,9 @@ struct VertexStar {
             }
             soft.add(centre);
             hq = std::min(hq, centre);
-            sum += hq;
-            truemin = std::min(truemin, hq);
-            inv += hq <= 0.0;
+            acc.add(hq);
         }
-        LocalEval e;
-        if (soft.empty()) return e;
-        e.min = truemin;
-        e.soft = soft.value();
-        e.mean = sum / static_cast<double>(items.size());
-        e.inverted = inv;
-        return e;
+        return acc.with_soft(soft, items.size());
     }
 };
 
@@ -454,8 +467,7 @@ struct LocalContext {
     LocalEval eval(Index v, const Point& x, double temperature, double clip = 1.0, double jac_scale = 0.0,
                    bool per_hex_scale = true) const {
         SoftMin soft{temperature, clip};
-        double sum = 0.0, truemin = std::numeric_limits<double>::infinity();
-        int inv = 0;
+        HexMinima acc;
         for (Index k = t.v2h_offset[v]; k < t.v2h_offset[v + 1]; ++k) {
             const Hex& h = m.hexes[t.v2h[k]];
             std::array<Point, 8> P;
@@ -473,40 +485,23 @@ struct LocalContext {
             } else {
                 hq = hex_min_quality(P, sink);
             }
-            sum += hq;
-            truemin = std::min(truemin, hq);
-            inv += hq <= 0.0;
+            acc.add(hq);
         }
-        LocalEval e;
-        if (soft.empty()) return e;
-        e.min = truemin;
-        e.soft = soft.value();
-        e.mean = sum / static_cast<double>(t.valence(v));
-        e.inverted = inv;
-        return e;
+        return acc.with_soft(soft, static_cast<std::size_t>(t.valence(v)));
     }
 
     /// Like eval(), without the soft minimum (no exponentials): min, mean and inverted count of the scaled
     /// Jacobians of the hexes at v with v placed at x (soft is set to min). Same min/mean/inverted as eval().
     LocalEval eval_plain(Index v, const Point& x) const {
-        double sum = 0.0, truemin = std::numeric_limits<double>::infinity();
-        int inv = 0;
+        HexMinima acc;
         for (Index k = t.v2h_offset[v]; k < t.v2h_offset[v + 1]; ++k) {
             const Hex& h = m.hexes[t.v2h[k]];
             std::array<Point, 8> P;
             for (int i = 0; i < 8; ++i) P[i] = h[i] == v ? x : m.points[h[i]];
             const double hq = hex_min_quality(P);
-            sum += hq;
-            truemin = std::min(truemin, hq);
-            inv += hq <= 0.0;
+            acc.add(hq);
         }
-        LocalEval e;
-        if (t.valence(v) == 0) return e;
-        e.min = truemin;
-        e.soft = truemin;
-        e.mean = sum / static_cast<double>(t.valence(v));
-        e.inverted = inv;
-        return e;
+        return acc.plain(static_cast<std::size_t>(t.valence(v)));
     }
 
     /// Largest distance to the surface of the boundary quads at v (with v placed at x), sampled at the quad
