@@ -291,9 +291,7 @@ int main(int argc, char** argv) {
         }
         // never a silently wrong mesh: a final mesh that fails validation is refused unless asked for,
         // and then written with a warning that --quiet does not hide
-        const bool invalid = opt.stop_after == MeshStage::final &&
-                             (r.report.quality.below_0 > 0 || (r.report.validated && !r.report.valid));
-        if (invalid) {
+        if (opt.stop_after == MeshStage::final && r.report.mesh_invalid()) {
             const std::string what = r.report.validity_problems.empty()
                                          ? std::to_string(r.report.quality.below_0) + " inverted hexes"
                                          : r.report.validity_problems;

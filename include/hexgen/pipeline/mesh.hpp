@@ -76,8 +76,12 @@ inline MeshResult try_mesh(const SurfaceMesh& surface, const MeshOptions& option
         return detail::run_with_conform<RhombicCell>(surface, o);
     };
     auto is_bad = [&](const MeshResult& m) {
-        return !m.report.ok || (options.stop_after == MeshStage::final &&
-                                (m.report.quality.below_0 > 0 || (m.report.validated && !m.report.valid)));
+        return !m.report.ok || (options.stop_after == MeshStage::final && m.report.mesh_invalid());
+    };
+    auto describe_problem = [](const MeshReport& rep) {  // what went wrong with a bad result, for a warning
+        return !rep.ok ? "a failure (" + rep.message + ")"
+               : rep.quality.below_0 > 0 ? std::to_string(rep.quality.below_0) + " inverted hexes"
+                                         : "an invalid mesh (" + rep.validity_problems + ")";
     };
     auto is_better = [](const MeshResult& a, const MeshResult& b) {  // a better than b
         return a.report.ok && (!b.report.ok || a.report.quality.below_0 < b.report.quality.below_0 ||
@@ -94,9 +98,7 @@ inline MeshResult try_mesh(const SurfaceMesh& surface, const MeshOptions& option
         MeshResult m2 = run_once(o2);
         if (!is_better(m2, m)) return m;
         m2.report.warnings.push_back(std::string("features locked for the smoothing gave ") +
-                                     (!m.report.ok ? "a failure (" + m.report.message + ")"
-                                      : m.report.quality.below_0 > 0 ? std::to_string(m.report.quality.below_0) + " inverted hexes"
-                                                                     : "an invalid mesh (" + m.report.validity_problems + ")") +
+                                     describe_problem(m.report) +
                                      ": meshed again with the features placed after the smoothing only");
         m2.report.seconds += m.report.seconds;
         return m2;
@@ -112,9 +114,7 @@ inline MeshResult try_mesh(const SurfaceMesh& surface, const MeshOptions& option
         if (is_better(r2, r)) {
             r2.report.warnings.push_back("thin-part sizing (" + std::to_string(r.report.thin_extra_levels) +
                                          " extra level(s)) gave " +
-                                         (!r.report.ok ? "a failure (" + r.report.message + ")"
-                                          : r.report.quality.below_0 > 0 ? std::to_string(r.report.quality.below_0) + " inverted hexes"
-                                                                         : "an invalid mesh (" + r.report.validity_problems + ")") +
+                                         describe_problem(r.report) +
                                          ": meshed without it (thin parts may be lost)");
             r2.report.thin_triangles = r.report.thin_triangles;
             r2.report.min_thickness = r.report.min_thickness;

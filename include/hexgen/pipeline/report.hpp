@@ -84,6 +84,8 @@ struct MeshReport {
     bool valid = false;                 ///< validate_mesh(...).ok()
     bool conforming = false;            ///< validate_mesh(...).conforming()
     std::string validity_problems;      ///< the nonzero problem counts of validate_mesh, e.g. "inverted_hexes 4"
+    /// The mesh has inverted hexes or failed validation (meaningful for the final stage).
+    bool mesh_invalid() const { return quality.below_0 > 0 || (validated && !valid); }
     std::size_t hexes = 0, points = 0;
     double seconds = 0.0;               ///< total wall time
     double cpu_seconds = 0.0;           ///< total CPU time of the process (all threads) during the pipeline
