@@ -94,55 +94,38 @@ void BM_build(benchmark::State& st, const std::string& name) {
     st.counters["cpu_s"] = (process_cpu_seconds() - c0) / static_cast<double>(st.iterations());
 }
 
-void BM_closest_point(benchmark::State& st, const std::string& name, bool seeding) {
-    const SurfaceIndex* idx = index_of(name, seeding);
+// Runs `query(points, out)` over `count` points near the surface of `idx` and reports points per
+// second and per CPU-second: the shared body of the batched query benchmarks.
+template <class Out, class Query>
+void run_point_query(benchmark::State& st, const SurfaceIndex* idx, std::size_t count, Query query) {
     if (!idx) {
         st.SkipWithError("data not found");
         return;
     }
-    const std::vector<Point> pts = near_points(*idx, 200000);
-    std::vector<ClosestPoint> out(pts.size());
+    const std::vector<Point> pts = near_points(*idx, count);
+    std::vector<Out> out(pts.size());
     const double c0 = process_cpu_seconds();
     for (auto _ : st) {
-        idx->closest_points(pts, out, 2);
+        query(*idx, pts, out);
         benchmark::DoNotOptimize(out.data());
     }
     st.SetItemsProcessed(st.iterations() * static_cast<std::int64_t>(pts.size()));
     cpu_counters(st, static_cast<double>(st.iterations()) * static_cast<double>(pts.size()), process_cpu_seconds() - c0);
+}
+
+void BM_closest_point(benchmark::State& st, const std::string& name, bool seeding) {
+    run_point_query<ClosestPoint>(st, index_of(name, seeding), 200000,
+                                  [](const SurfaceIndex& idx, const auto& pts, auto& out) { idx.closest_points(pts, out, 2); });
 }
 
 void BM_signed_distance(benchmark::State& st, const std::string& name) {
-    const SurfaceIndex* idx = index_of(name);
-    if (!idx) {
-        st.SkipWithError("data not found");
-        return;
-    }
-    const std::vector<Point> pts = near_points(*idx, 50000);
-    std::vector<double> out(pts.size());
-    const double c0 = process_cpu_seconds();
-    for (auto _ : st) {
-        idx->signed_distances(pts, out, 2);
-        benchmark::DoNotOptimize(out.data());
-    }
-    st.SetItemsProcessed(st.iterations() * static_cast<std::int64_t>(pts.size()));
-    cpu_counters(st, static_cast<double>(st.iterations()) * static_cast<double>(pts.size()), process_cpu_seconds() - c0);
+    run_point_query<double>(st, index_of(name), 50000,
+                            [](const SurfaceIndex& idx, const auto& pts, auto& out) { idx.signed_distances(pts, out, 2); });
 }
 
 void BM_winding_number(benchmark::State& st, const std::string& name) {
-    const SurfaceIndex* idx = index_of(name);
-    if (!idx) {
-        st.SkipWithError("data not found");
-        return;
-    }
-    const std::vector<Point> pts = near_points(*idx, 50000);
-    std::vector<double> out(pts.size());
-    const double c0 = process_cpu_seconds();
-    for (auto _ : st) {
-        idx->winding_numbers(pts, out, 2);
-        benchmark::DoNotOptimize(out.data());
-    }
-    st.SetItemsProcessed(st.iterations() * static_cast<std::int64_t>(pts.size()));
-    cpu_counters(st, static_cast<double>(st.iterations()) * static_cast<double>(pts.size()), process_cpu_seconds() - c0);
+    run_point_query<double>(st, index_of(name), 50000,
+                            [](const SurfaceIndex& idx, const auto& pts, auto& out) { idx.winding_numbers(pts, out, 2); });
 }
 
 void BM_brute_force(benchmark::State& st, const std::string& name) {

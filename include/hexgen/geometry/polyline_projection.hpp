@@ -27,6 +27,23 @@ struct CurvePoint {
     double distance = std::numeric_limits<double>::infinity(); ///< |p - point|
 };
 
+namespace detail {
+/// Replaces `best` by the closest point of p on segment `segment` = [a, b] when that is closer than
+/// sqrt(best2) (best2 holds the squared distance of `best`).
+inline void keep_closer_on_segment(const Point& p, const Point& a, const Point& b, Index segment, CurvePoint& best,
+                                   double& best2) {
+    const double t = closest_point_on_segment(p, a, b);
+    const Point q = a + t * (b - a);
+    const double d2 = (p - q).squaredNorm();
+    if (d2 < best2) {
+        best2 = d2;
+        best.point = q;
+        best.segment = segment;
+        best.t = t;
+    }
+}
+}  // namespace detail
+
 /// Closest point of p on the polyline q0..q(n-1) (open; repeat q0 at the end for a closed loop).
 inline CurvePoint closest_point_on_polyline(const Point& p, std::span<const Point> polyline) {
     if (polyline.empty()) throw Error("closest_point_on_polyline: the polyline has no points");
@@ -39,17 +56,7 @@ inline CurvePoint closest_point_on_polyline(const Point& p, std::span<const Poin
     }
     double best2 = std::numeric_limits<double>::infinity();
     for (std::size_t i = 0; i + 1 < polyline.size(); ++i) {
-        const Point& a = polyline[i];
-        const Point& b = polyline[i + 1];
-        const double t = closest_point_on_segment(p, a, b);
-        const Point q = a + t * (b - a);
-        const double d2 = (p - q).squaredNorm();
-        if (d2 < best2) {
-            best2 = d2;
-            best.point = q;
-            best.segment = static_cast<Index>(i);
-            best.t = t;
-        }
+        detail::keep_closer_on_segment(p, polyline[i], polyline[i + 1], static_cast<Index>(i), best, best2);
     }
     best.distance = std::sqrt(best2);
     return best;
@@ -67,17 +74,7 @@ inline CurvePoint closest_point_on_edges(const Point& p, std::span<const Point> 
             static_cast<std::size_t>(ib) >= points.size())
             throw Error("closest_point_on_edges: edge vertex index out of range",
                         ErrorLocation{{}, -1, -1, static_cast<std::int64_t>(i)});
-        const Point& a = points[ia];
-        const Point& b = points[ib];
-        const double t = closest_point_on_segment(p, a, b);
-        const Point q = a + t * (b - a);
-        const double d2 = (p - q).squaredNorm();
-        if (d2 < best2) {
-            best2 = d2;
-            best.point = q;
-            best.segment = static_cast<Index>(i);
-            best.t = t;
-        }
+        detail::keep_closer_on_segment(p, points[ia], points[ib], static_cast<Index>(i), best, best2);
     }
     best.distance = std::sqrt(best2);
     return best;

@@ -57,27 +57,37 @@ inline void check_surface_indices(const SurfaceMesh& m, std::string_view name) {
             }
 }
 
+// "x y z\n" of one point, shared by the OBJ and OFF writers.
+inline void append_point_line(std::string& o, const Point& p) {
+    append_double(o, p.x());
+    o += ' ';
+    append_double(o, p.y());
+    o += ' ';
+    append_double(o, p.z());
+    o += '\n';
+}
+
+// "a b c\n" of one triangle's vertex indices plus `base` (1 for OBJ, 0 for OFF).
+inline void append_triangle_line(std::string& o, const Tri& t, std::int64_t base) {
+    append_int(o, t[0] + base);
+    o += ' ';
+    append_int(o, t[1] + base);
+    o += ' ';
+    append_int(o, t[2] + base);
+    o += '\n';
+}
+
 inline std::string surface_to_obj(const SurfaceMesh& m) {
     std::string o;
     o.reserve(m.points.size() * 60 + m.triangles.size() * 24 + 64);
     o += "# written by hexgen " HEXGEN_VERSION_STRING "\n";
     for (const Point& p : m.points) {
         o += "v ";
-        append_double(o, p.x());
-        o += ' ';
-        append_double(o, p.y());
-        o += ' ';
-        append_double(o, p.z());
-        o += '\n';
+        append_point_line(o, p);
     }
     for (const Tri& t : m.triangles) {
         o += "f ";
-        append_int(o, t[0] + 1);
-        o += ' ';
-        append_int(o, t[1] + 1);
-        o += ' ';
-        append_int(o, t[2] + 1);
-        o += '\n';
+        append_triangle_line(o, t, 1);
     }
     return o;
 }
@@ -91,21 +101,11 @@ inline std::string surface_to_off(const SurfaceMesh& m) {
     append_int(o, m.num_triangles());
     o += " 0\n";
     for (const Point& p : m.points) {
-        append_double(o, p.x());
-        o += ' ';
-        append_double(o, p.y());
-        o += ' ';
-        append_double(o, p.z());
-        o += '\n';
+        append_point_line(o, p);
     }
     for (const Tri& t : m.triangles) {
         o += "3 ";
-        append_int(o, t[0]);
-        o += ' ';
-        append_int(o, t[1]);
-        o += ' ';
-        append_int(o, t[2]);
-        o += '\n';
+        append_triangle_line(o, t, 0);
     }
     return o;
 }

@@ -226,6 +226,15 @@ inline std::vector<PlyRole> ply_roles(const PlyElement& e, bool& is_vertex, bool
     return roles;
 }
 
+/// Reserves room for the `count` items of a vertex or face element before they are read.
+inline void ply_reserve(PlySurfaceBuilder& b, std::int64_t count, bool is_vertex, bool is_face) {
+    if (is_vertex) b.m.points.reserve(static_cast<std::size_t>(count));
+    if (is_face) {
+        b.m.triangles.reserve(b.m.triangles.size() + static_cast<std::size_t>(count));
+        b.m.source_polygon.reserve(b.m.triangles.capacity());
+    }
+}
+
 /// Adds the triangles of a polygon (face) or of a strip to the builder. loc(msg) throws a located Error.
 template <class Fail>
 void ply_emit(PlySurfaceBuilder& b, bool strip, std::int64_t item, Fail&& fail) {
@@ -310,11 +319,7 @@ inline SurfaceMesh parse_ply(std::string_view bytes, std::string_view name) {
                                  " bytes of data");
             bool is_vertex, is_face, is_strip;
             const auto roles = ply_roles(e, is_vertex, is_face, is_strip);
-            if (is_vertex) b.m.points.reserve(static_cast<std::size_t>(e.count));
-            if (is_face) {
-                b.m.triangles.reserve(b.m.triangles.size() + static_cast<std::size_t>(e.count));
-                b.m.source_polygon.reserve(b.m.triangles.capacity());
-            }
+            ply_reserve(b, e.count, is_vertex, is_face);
             for (std::int64_t i = 0; i < e.count; ++i) {
                 double xyz[3] = {0, 0, 0};
                 for (std::size_t k = 0; k < e.props.size(); ++k) {
@@ -373,11 +378,7 @@ inline SurfaceMesh parse_ply(std::string_view bytes, std::string_view name) {
                 r.skip(item_min * static_cast<std::size_t>(e.count));
                 continue;
             }
-            if (is_vertex) b.m.points.reserve(static_cast<std::size_t>(e.count));
-            if (is_face) {
-                b.m.triangles.reserve(b.m.triangles.size() + static_cast<std::size_t>(e.count));
-                b.m.source_polygon.reserve(b.m.triangles.capacity());
-            }
+            ply_reserve(b, e.count, is_vertex, is_face);
             for (std::int64_t i = 0; i < e.count; ++i) {
                 double xyz[3] = {0, 0, 0};
                 const std::size_t item_start = r.offset();
