@@ -3,6 +3,8 @@
 #pragma once
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <string>
 
 namespace hexgen_test {
@@ -18,6 +20,14 @@ inline bool have_data() { return std::filesystem::is_directory(HEXGEN_DATA_DIR);
 /// A scratch path in the build tree for files a test writes.
 inline std::filesystem::path tmp_file(const std::string& name) {
     return std::filesystem::path(HEXGEN_TEST_TMP) / name;
+}
+
+/// The whole content of a file as bytes (empty when it cannot be read).
+inline std::string slurp(const std::filesystem::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    std::ostringstream s;
+    s << in.rdbuf();
+    return s.str();
 }
 
 /// Runs a shell command, returns its exit status (0 = success).

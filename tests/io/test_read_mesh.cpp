@@ -11,6 +11,7 @@
 #include "test_support.hpp"
 
 using namespace hexgen;
+using hexgen_test::slurp;
 using hexgen_test::tmp_file;
 
 namespace {
@@ -44,12 +45,6 @@ HexMesh small_grid(int n, bool perturb = false) {
 void save(const std::filesystem::path& p, const std::string& text) {
     std::ofstream f(p, std::ios::binary);
     f << text;
-}
-std::string slurp(const std::filesystem::path& p) {
-    std::ifstream f(p, std::ios::binary);
-    std::stringstream s;
-    s << f.rdbuf();
-    return s.str();
 }
 
 /// Runs read_mesh and returns the Error (fails the test when there is none).

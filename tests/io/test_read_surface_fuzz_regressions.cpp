@@ -16,15 +16,9 @@
 
 using namespace hexgen;
 namespace fs = std::filesystem;
+using hexgen_test::slurp;
 
 namespace {
-
-std::string slurp(const fs::path& p) {
-    std::ifstream in(p, std::ios::binary);
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
-}
 
 /// 1 when read fine, 0 when a hexgen::Error was thrown.
 int replay(const fs::path& p, const std::string& format) {

@@ -12,6 +12,7 @@
 #include "test_support.hpp"
 
 using namespace hexgen;
+using hexgen_test::slurp;
 using hexgen_test::tmp_file;
 
 namespace {
@@ -119,13 +120,6 @@ void check_round_trip(const HexMesh& m, const Case& c) {
     } else {
         CHECK(r.boundary.empty());
     }
-}
-
-std::string slurp(const std::filesystem::path& p) {
-    std::ifstream f(p, std::ios::binary);
-    std::stringstream s;
-    s << f.rdbuf();
-    return s.str();
 }
 
 bool no_temp_files_in(const std::filesystem::path& dir) {
