@@ -68,6 +68,15 @@ struct FeatureSet {
     }
 };
 
+/// Chains and corner nodes found on a hex mesh by an earlier preserve_features (features/preserve_features.hpp) on
+/// the same mesh, possibly with vertices added since (feature pillowing): given back to preserve_features, they are
+/// kept instead of searched again, so that the pipeline's two feature stages use the same chains.
+struct FeatureChains {
+    std::vector<Index> corner_nodes;         ///< per FeatureSet corner, its mesh vertex (invalid_index: none)
+    std::vector<std::vector<Index>> chains;  ///< per FeatureSet curve, its mesh vertices in order (empty: none)
+    bool empty() const { return corner_nodes.empty() && chains.empty(); }
+};
+
 namespace detail {
 /// Unique undirected surface edges with the triangles using them (CSR over sorted edges).
 struct SurfaceEdges {

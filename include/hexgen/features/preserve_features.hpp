@@ -82,6 +82,8 @@ struct PreserveOptions {
     double min_gap = 0.25;          ///< ... at least this x (curve length / chain edges) apart. Default 0.25.
     int drag_rings = 1;             ///< 1: the free neighbours of a moved feature node follow it (interior fully,
                                     ///< boundary by half, back onto the surface); 0: none. Default 1.
+    bool place = true;              ///< move the feature nodes (off: only find corners, chains and constraints; the
+                                    ///< report's distances and quality are then not measured). Default on.
     int quality_rings = 3;          ///< the quality stage moves only vertices within this many rings of a feature
                                     ///< node (<= 0: all). Default 3.
 };
@@ -179,8 +181,16 @@ inline void update_feature_report(FeatureReport& r, const HexMesh& mesh, const S
     }
 }
 
+/// The chains and corner nodes of a FeatureReport, in the form preserve_features takes them back.
+inline FeatureChains chains_of(const FeatureReport& r) {
+    FeatureChains c;
+    c.corner_nodes = r.corner_nodes;
+    for (const CurveChain& ch : r.chains) c.chains.push_back(ch.preserved ? ch.nodes : std::vector<Index>{});
+    return c;
+}
+
 inline FeatureReport preserve_features(HexMesh& mesh, const SurfaceIndex& surface, const FeatureSet& fs,
-                                       const PreserveOptions& opt = {}) {
+                                       const PreserveOptions& opt = {}, const FeatureChains* given = nullptr) {
     const auto t0 = std::chrono::steady_clock::now();
     FeatureReport r;
     if (mesh.boundary.empty()) compute_boundary(mesh);
@@ -225,6 +235,42 @@ inline FeatureReport preserve_features(HexMesh& mesh, const SurfaceIndex& surfac
     std::vector<Point> target(np);
     std::vector<std::uint8_t> has_target(np, 0);
 
+    // curves, longest first
+    std::vector<Index> order(fs.curves.size());
+    std::iota(order.begin(), order.end(), 0);
+    std::vector<double> len(fs.curves.size());
+    for (std::size_t i = 0; i < len.size(); ++i) len[i] = fs.curves[i].length();
+    std::stable_sort(order.begin(), order.end(), [&](Index a, Index b) { return len[a] > len[b]; });
+    bool use_given = given != nullptr && given->corner_nodes.size() == fs.corners.size() && given->chains.size() == fs.curves.size();
+    if (use_given)
+        for (const std::vector<Index>& ch : given->chains)
+            for (const Index v : ch) use_given = use_given && v >= 0 && v < np;
+    if (use_given) {
+        // (1, 2) the chains found before: corners at their corner, chain nodes projected onto their curve
+        r.corner_nodes = given->corner_nodes;
+        for (std::size_t i = 0; i < fs.corners.size(); ++i) {
+            const Index v = r.corner_nodes[i];
+            if (v == invalid_index || v < 0 || v >= np) { r.corner_nodes[i] = invalid_index; continue; }
+            used[v] = 2;
+            target[v] = sm.points[fs.corners[i]];
+            has_target[v] = 1;
+            r.constraint[v] = VertexConstraint::corner;
+        }
+        for (const Index ci : order) {
+            const std::vector<Index>& nodes = given->chains[ci];
+            if (nodes.empty() || fs.curves[ci].points.size() < 2) continue;
+            r.chains[ci].nodes = nodes;
+            r.chains[ci].preserved = true;
+            for (const Index v : nodes) {
+                if (used[v] == 2) continue;
+                used[v] = 1;
+                target[v] = closest_point_on_polyline(mesh.points[v], fs.curves[ci].points).point;
+                has_target[v] = 1;
+                r.constraint[v] = VertexConstraint::curve;
+                r.curve_of_vertex[v] = ci;
+            }
+        }
+    } else {
     // (1) corners
     r.corner_nodes.assign(fs.corners.size(), invalid_index);
     std::vector<Index> corner_slot(sm.points.size(), invalid_index);
@@ -268,11 +314,6 @@ inline FeatureReport preserve_features(HexMesh& mesh, const SurfaceIndex& surfac
     }
 
     // (2) curves, longest first
-    std::vector<Index> order(fs.curves.size());
-    std::iota(order.begin(), order.end(), 0);
-    std::vector<double> len(fs.curves.size());
-    for (std::size_t i = 0; i < len.size(); ++i) len[i] = fs.curves[i].length();
-    std::stable_sort(order.begin(), order.end(), [&](Index a, Index b) { return len[a] > len[b]; });
 
     std::vector<double> dcache(np, -1.0), dist(np);
     std::vector<Index> touched, prev(np, invalid_index);
@@ -435,6 +476,8 @@ inline FeatureReport preserve_features(HexMesh& mesh, const SurfaceIndex& surfac
         }
     }
 
+    }  // chains searched
+
     // (3a) open chains: targets at monotone arc-length positions along the curve (projections of neighbouring
     // chain nodes may otherwise cross or coincide, which folds the quads between them)
     if (opt.monotone_targets)
@@ -479,6 +522,10 @@ inline FeatureReport preserve_features(HexMesh& mesh, const SurfaceIndex& surfac
     // minimum never drops.
     const auto t_move = std::chrono::steady_clock::now();
     r.seconds_match = std::chrono::duration<double>(t_move - t0).count();
+    if (!opt.place) {  // chains and constraints only
+        r.seconds = r.seconds_match;
+        return r;
+    }
     const std::vector<Point> old = mesh.points;
     // vertex neighbours over hex edges (CSR), vertex -> hexes (CSR)
     std::vector<Index> nb_first(np + 1, 0), nb;

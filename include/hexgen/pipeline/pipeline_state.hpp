@@ -9,6 +9,7 @@
 
 #include "../core/hex_mesh.hpp"
 #include "../core/surface_mesh.hpp"
+#include "../features/feature_set.hpp"
 #include "../geometry/surface_index.hpp"
 #include "../tree/tree.hpp"
 #include "options.hpp"
@@ -33,6 +34,8 @@ struct PipelineState {
     MeshReport report;
     std::vector<std::uint8_t> locked;  ///< per mesh vertex, 1 = the smoothing never moves it (feature vertices
                                        ///< put there by FeatureLockStage); empty = none
+    FeatureChains feature_chains;      ///< the chains FeatureLockStage placed (mesh vertex ids), which the final
+                                       ///< FeatureStage keeps; empty = none
 };
 
 namespace detail {

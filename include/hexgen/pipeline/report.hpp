@@ -108,6 +108,8 @@ struct MeshReport {
         std::size_t nodes_backed_off = 0;     ///< feature nodes left short of their curve to keep hexes valid
         std::size_t hexes_over_curve = 0;     ///< hexes with more than two edges on one curve
         std::size_t hexes_over_patch = 0;     ///< hexes with more than one boundary face on one surface patch
+        std::size_t hexes_curve_turn = 0;     ///< hexes in which a chain turns: two or more edges of one curve at a
+                                              ///< chain node (features/feature_pillow.hpp; includes hexes_over_curve)
         bool reverted = false;                ///< preservation left inverted hexes: the mesh before it was kept
         double seconds = 0.0;                 ///< wall time of the stage
     };
@@ -451,6 +453,7 @@ inline std::string to_json(const MeshReport& r) {
         p.integer("nodes_backed_off", static_cast<long long>(f.nodes_backed_off));
         p.integer("hexes_over_curve", static_cast<long long>(f.hexes_over_curve));
         p.integer("hexes_over_patch", static_cast<long long>(f.hexes_over_patch));
+        p.integer("hexes_curve_turn", static_cast<long long>(f.hexes_curve_turn));
         p.boolean("reverted", f.reverted);
         p.num("seconds", f.seconds);
         o.raw("features", p.s + "}");

@@ -20,6 +20,7 @@
 #include "../../quality/surface_fit.hpp"
 #include "../../quality/untangle.hpp"
 #include "../../features/undo_contacts.hpp"
+#include "../../features/feature_pillow.hpp"
 #include "feature_stage.hpp"
 
 HEXGEN_NAMESPACE_BEGIN
@@ -42,6 +43,17 @@ struct FeatureLockStage {
     int unlock_rings = 1;       ///< see unlock_below. Default 1.
     bool fit_first = true;  ///< untangle and fit the boundary to the surface (as the smoothing does first) before
                             ///< placing the features. Default on.
+    /// Feature pillowing (features/feature_pillow.hpp): a pillow layer around the hexes in which a chain turns.
+    enum class TurnPillow {
+        off,           ///< none
+        before_moves,  ///< chains found, turn hexes pillowed, then the same chains placed
+        after_moves    ///< chains found and placed, then the turn hexes pillowed (the smoothing repairs the layer)
+    };
+    /// Default off: measured on fandisk (--features auto, 428 turn hexes, +1,878 hexes) both orders remove every
+    /// turn but end worse than without: min SJ 0.246 -> 0.100 (before_moves) / 0.102 (after_moves), curves
+    /// within 0.2% 24 -> 5 / 10 (the layer around the turn quads leaves 135-271 inverted hexes to untangle).
+    TurnPillow turn_pillow = TurnPillow::off;
+    ShrinkPillowOptions turn_pillow_options{};  ///< see turn_pillow
     static const char* name() { return "feature-lock"; }
     static MeshStage completes() { return MeshStage::final; }
     static bool is_prefix() { return false; }
@@ -50,6 +62,7 @@ struct FeatureLockStage {
     void run(State& s, StageReport& st) const {
         st.cells = s.mesh.hexes.size();
         s.locked.clear();
+        s.feature_chains = {};
         if (s.options.features.mode == MeshOptions::Features::Mode::none || !s.options.smoothing || !s.options.features.lock) {
             st.message = "off";
             return;
@@ -60,8 +73,9 @@ struct FeatureLockStage {
             return;
         }
         const auto [before, inverted_before] = FeatureStage::start(s.mesh, pillow, s.options.threads);
-        const std::vector<Point> reference = s.mesh.points;  // after the pillow layer: the ids the moves use
-        const std::vector<BoundaryContact> contacts_before = boundary_contacts(s.mesh, contact_tolerance);
+        std::vector<Point> reference = s.mesh.points;  // after the pillow layer: the ids the moves use
+        std::vector<BoundaryContact> contacts_before = boundary_contacts(s.mesh, contact_tolerance);
+        std::size_t undone = 0;
         if (fit_first) {
             // the smoothing's first two steps, so that the features are put on the mesh it will smooth: a
             // vertex that the fit later puts on a crease next to locked chain nodes flattens its hex for good
@@ -77,13 +91,53 @@ struct FeatureLockStage {
         }
         PreserveOptions po = preserve;
         po.threads = s.options.threads;
-        const FeatureReport r = preserve_features(s.mesh, *s.index, fs, po);
+        std::string fp_msg;
+        auto pillow_turns = [&](const FeatureReport& fr) {
+            const std::vector<std::uint8_t> set = curve_turn_hexes(s.mesh, fr);
+            const ShrinkPillowReport pr = pillow_shrink_set(s.mesh, set, s.index.get(), turn_pillow_options);
+            fp_msg = "feature pillow: " + std::to_string(pr.set_hexes) + " turn hexes, +" + std::to_string(pr.hexes_added) +
+                     " hexes" + (pr.applied ? "" : " (not applied)") + " (" + std::to_string(pr.inverted_after) + " inverted), ";
+            if (pr.applied && pr.inverted_after > 0) {
+                UntangleOptions uo;
+                uo.threads = s.options.threads;
+                uo.max_seconds = 0;
+                untangle(s.mesh, *s.index, uo);
+            }
+            return pr.applied;
+        };
+        FeatureChains pre_chains;
+        if (turn_pillow == TurnPillow::before_moves) {
+            // chains found on the fitted mesh, the hexes in which they turn pillowed while the mesh is still well
+            // shaped, then the same chains placed
+            PreserveOptions find = po;
+            find.place = false;
+            const FeatureReport r0 = preserve_features(s.mesh, *s.index, fs, find);
+            undone += undo_new_contacts(s.mesh, reference, contacts_before);  // the fit's, before the ids change
+            if (pillow_turns(r0)) {
+                // contacts are listed by boundary quad, which the layer renumbered: measured again from here
+                reference = s.mesh.points;
+                contacts_before = boundary_contacts(s.mesh, contact_tolerance);
+            }
+            pre_chains = chains_of(r0);
+        }
+        FeatureReport r = preserve_features(s.mesh, *s.index, fs, po, pre_chains.empty() ? nullptr : &pre_chains);
         // moves that pulled the boundary onto itself (measured on part: 1 -> 5 hanging nodes) are undone
-        const std::size_t undone = undo_new_contacts(s.mesh, reference, contacts_before);
+        undone += undo_new_contacts(s.mesh, reference, contacts_before);
         if (FeatureStage::count_inverted(s.mesh) > inverted_before) {
             s.mesh = before;
             st.message = "reverted (" + std::to_string(FeatureStage::count_inverted(s.mesh)) + " inverted hexes); nothing locked";
             return;
+        }
+        if (turn_pillow == TurnPillow::after_moves) {
+            const Index np_before = s.mesh.num_points();
+            if (pillow_turns(r)) {
+                // the copies are free: boundary copies stay on the surface, the others are interior
+                r.constraint.resize(s.mesh.points.size(), VertexConstraint::interior);
+                r.curve_of_vertex.resize(s.mesh.points.size(), invalid_index);
+                for (const BoundaryQuad& q : s.mesh.boundary)
+                    for (const Index v : q.nodes)
+                        if (v >= np_before) r.constraint[v] = VertexConstraint::surface;
+            }
         }
         // lock the feature vertices that are on their curve / at their corner
         const SurfaceMesh& sm = s.index->surface();
@@ -135,8 +189,9 @@ struct FeatureLockStage {
             for (const Index v : clash)
                 if (s.locked[v]) s.locked[v] = 0, ++n_freed, --n_locked;
         }
+        s.feature_chains = chains_of(r);
         if (s.mesh.boundary.empty()) compute_boundary(s.mesh);
-        st.message = std::to_string(undone) + " vertices put back (boundary contacts), " + std::to_string(n_freed) + " freed near poor hexes, " + std::to_string(n_locked) + " of " + std::to_string(n_feature) + " feature vertices locked, " +
+        st.message = fp_msg + std::to_string(undone) + " vertices put back (boundary contacts), " + std::to_string(n_freed) + " freed near poor hexes, " + std::to_string(n_locked) + " of " + std::to_string(n_feature) + " feature vertices locked, " +
                      std::to_string(r.curves_preserved) + " of " + std::to_string(r.curves_found) + " curves";
     }
 };

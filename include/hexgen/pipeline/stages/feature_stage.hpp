@@ -21,6 +21,7 @@
 #include "../../features/undo_contacts.hpp"
 #include "../../features/detect_features.hpp"
 #include "../../features/feature_file.hpp"
+#include "../../features/feature_pillow.hpp"
 #include "../../features/preserve_features.hpp"
 #include "../../quality/boundary_pillow.hpp"
 #include "../pipeline_state.hpp"
@@ -36,6 +37,10 @@ struct FeatureStage {
     }();
     double tolerance = 0.002;  ///< distance target curve <-> chain, relative to the diagonal (report only). Default 0.2%.
     bool pillow = true;        ///< insert a boundary pillow layer first when some hex has >= 2 boundary faces. Default on.
+    bool reuse_chains = false;  ///< keep the chains FeatureLockStage placed (PipelineState::feature_chains) instead of
+                                ///< searching again. Default off: measured on fandisk, same min SJ (0.246), features stage
+                                ///< 1.00 -> 0.83 CPU-s, but 24 -> 21 curves within 0.2% (the search on the smoothed
+                                ///< mesh finds better chains for some curves).
     static const char* name() { return "features"; }
     static MeshStage completes() { return MeshStage::final; }
     static bool is_prefix() { return false; }
@@ -98,7 +103,8 @@ struct FeatureStage {
         const std::vector<BoundaryContact> contacts_before = boundary_contacts(s.mesh, contact_tolerance);
         PreserveOptions po = preserve;
         po.threads = s.options.threads;
-        FeatureReport r = preserve_features(s.mesh, *s.index, fs, po);
+        const bool reuse = reuse_chains && !s.feature_chains.empty();
+        FeatureReport r = preserve_features(s.mesh, *s.index, fs, po, reuse ? &s.feature_chains : nullptr);
         // moves that made the boundary touch itself are undone (the mesh stays conforming), distances again
         if (undo_new_contacts(s.mesh, reference, contacts_before) > 0) update_feature_report(r, s.mesh, *s.index, fs, po);
         if (count_inverted(s.mesh) > inverted_before) {
@@ -128,6 +134,7 @@ struct FeatureStage {
         fr.nodes_backed_off = static_cast<std::size_t>(r.feature_nodes_backed_off);
         fr.hexes_over_curve = static_cast<std::size_t>(r.hexes_over_curve);
         fr.hexes_over_patch = static_cast<std::size_t>(r.hexes_over_patch);
+        fr.hexes_curve_turn = fr.reverted ? 0 : static_cast<std::size_t>(count_curve_turn_hexes(s.mesh, r));
         fr.seconds = detail::pipeline_seconds(t0);
         st.message = std::to_string(fr.curves_preserved) + " of " + std::to_string(fr.curves_found) + " curves, " +
                      std::to_string(fr.corners_matched) + " of " + std::to_string(fr.corners_found) + " corners, max distance " +

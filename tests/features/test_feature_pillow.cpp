@@ -1,0 +1,100 @@
+// Tests of feature pillowing: the shrink-set pillow (features/feature_pillow.hpp) and the turn hexes it targets.
+#include <doctest/doctest.h>
+
+#include <hexgen/conform/validate.hpp>
+#include <hexgen/features/feature_pillow.hpp>
+
+using namespace hexgen;
+
+namespace {
+// n x n x n unit cubes, VTK corner order, boundary computed
+HexMesh grid(int n) {
+    HexMesh m;
+    auto id = [&](int i, int j, int k) { return static_cast<Index>(i + (n + 1) * (j + (n + 1) * k)); };
+    for (int k = 0; k <= n; ++k)
+        for (int j = 0; j <= n; ++j)
+            for (int i = 0; i <= n; ++i) m.points.push_back(Point(i, j, k));
+    for (int k = 0; k < n; ++k)
+        for (int j = 0; j < n; ++j)
+            for (int i = 0; i < n; ++i)
+                m.hexes.push_back({id(i, j, k), id(i + 1, j, k), id(i + 1, j + 1, k), id(i, j + 1, k), id(i, j, k + 1),
+                                   id(i + 1, j, k + 1), id(i + 1, j + 1, k + 1), id(i, j + 1, k + 1)});
+    compute_boundary(m);
+    return m;
+}
+Index hex_at(int n, int i, int j, int k) { return static_cast<Index>(i + n * (j + n * k)); }
+void check_valid(const HexMesh& m) {
+    ValidateOptions vo;
+    vo.check_hanging_nodes = false;
+    const MeshValidity v = validate_mesh(m, vo);
+    CHECK(v.overshared_faces == 0);
+    CHECK(v.misoriented_interior_faces == 0);
+    CHECK(v.boundary_closed_manifold());
+    CHECK(v.inverted_hexes == 0);
+    CHECK(v.degenerate_hexes == 0);
+    CHECK(v.volumes_match());
+    for (Index h = 0; h < m.num_hexes(); ++h) CHECK(scaled_jacobian(m.corners(h)) > 0);
+}
+}  // namespace
+
+TEST_CASE("pillow_shrink_set: one boundary hex gets a layer of 5 hexes, the mesh stays valid") {
+    const int n = 3;
+    HexMesh m = grid(n);
+    const std::size_t quads0 = m.boundary.size();
+    std::vector<std::uint8_t> set(m.hexes.size(), 0);
+    set[hex_at(n, 1, 1, 2)] = 1;  // middle of the top face: 5 faces shared with other hexes
+    const ShrinkPillowReport r = pillow_shrink_set(m, set, nullptr);
+    REQUIRE(r.applied);
+    CHECK(r.hexes_added == 5);
+    CHECK(r.vertices_added == 8);
+    CHECK(m.num_hexes() == 27 + 5);
+    CHECK(m.boundary.size() == quads0 + 4);  // the hex's top quad now has a ring of 4 quads around it
+    check_valid(m);
+}
+
+TEST_CASE("pillow_shrink_set: hexes touching along an edge or at a corner get separate copies (conforming)") {
+    const int n = 4;
+    HexMesh m = grid(n);
+    std::vector<std::uint8_t> set(m.hexes.size(), 0);
+    set[hex_at(n, 1, 1, 3)] = set[hex_at(n, 2, 2, 3)] = 1;  // diagonal on the top face: share one edge
+    set[hex_at(n, 2, 1, 1)] = set[hex_at(n, 1, 2, 2)] = 1;  // share a vertex only... and edges with the others
+    set[hex_at(n, 0, 0, 0)] = 1;                           // a corner hex: 3 shared faces
+    const ShrinkPillowReport r = pillow_shrink_set(m, set, nullptr);
+    REQUIRE(r.applied);
+    check_valid(m);
+    // the vertex shared by the two diagonal top hexes (edge between them) has one copy per hex
+    Index copies_of_shared = 0;
+    const Index shared = static_cast<Index>(2 + 5 * (2 + 5 * 4));  // point (2,2,4)
+    for (const Index v : r.copy_of) copies_of_shared += v == shared ? 1 : 0;
+    CHECK(copies_of_shared == 2);
+}
+
+TEST_CASE("pillow_shrink_set: an empty set changes nothing; a wrong-sized set is an error") {
+    HexMesh m = grid(2);
+    const HexMesh before = m;
+    const ShrinkPillowReport r = pillow_shrink_set(m, std::vector<std::uint8_t>(m.hexes.size(), 0), nullptr);
+    CHECK_FALSE(r.applied);
+    CHECK(m.hexes == before.hexes);
+    CHECK_THROWS_AS(pillow_shrink_set(m, std::vector<std::uint8_t>(3, 1), nullptr), Error);
+}
+
+TEST_CASE("curve_turn_hexes: a chain turning inside a boundary quad marks its hex, a straight chain does not") {
+    const int n = 3;
+    HexMesh m = grid(n);
+    FeatureReport r;
+    r.constraint.assign(m.points.size(), VertexConstraint::interior);
+    r.curve_of_vertex.assign(m.points.size(), invalid_index);
+    auto pid = [&](int i, int j, int k) { return static_cast<Index>(i + 4 * (j + 4 * k)); };
+    // curve 0 on the top face: (0,1,3) -> (1,1,3) -> (1,2,3) turns at (1,1,3); curve 1 straight along y = 3
+    for (const Index v : {pid(0, 1, 3), pid(1, 1, 3), pid(1, 2, 3)}) r.constraint[v] = VertexConstraint::curve, r.curve_of_vertex[v] = 0;
+    for (const Index v : {pid(0, 3, 3), pid(1, 3, 3), pid(2, 3, 3)}) r.constraint[v] = VertexConstraint::curve, r.curve_of_vertex[v] = 1;
+    const std::vector<std::uint8_t> t = curve_turn_hexes(m, r);
+    CHECK(count_curve_turn_hexes(m, r) == 1);
+    CHECK(t[hex_at(n, 0, 1, 2)] == 1);  // the top hex whose quad holds (0,1) (1,1) (1,2)
+    // after pillowing that hex no hex has the turn
+    REQUIRE(pillow_shrink_set(m, t, nullptr).applied);
+    r.constraint.resize(m.points.size(), VertexConstraint::interior);
+    r.curve_of_vertex.resize(m.points.size(), invalid_index);
+    CHECK(count_curve_turn_hexes(m, r) == 0);
+    check_valid(m);
+}
