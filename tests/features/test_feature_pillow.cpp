@@ -2,6 +2,7 @@
 #include <doctest/doctest.h>
 
 #include <hexgen/conform/validate.hpp>
+#include <hexgen/features/detect_features.hpp>
 #include <hexgen/features/feature_pillow.hpp>
 
 using namespace hexgen;
@@ -97,4 +98,36 @@ TEST_CASE("curve_turn_hexes: a chain turning inside a boundary quad marks its he
     r.curve_of_vertex.resize(m.points.size(), invalid_index);
     CHECK(count_curve_turn_hexes(m, r) == 0);
     check_valid(m);
+}
+
+TEST_CASE("preserve_features: place off finds chains without moving; given chains are kept") {
+    // the box [0,3]^3 as 12 triangles and a 3x3x3 grid filling it: every box edge is a chain of 3 grid edges
+    SurfaceMesh box;
+    for (int i = 0; i < 8; ++i) box.points.push_back(Point(3.0 * (i & 1), 3.0 * ((i >> 1) & 1), 3.0 * ((i >> 2) & 1)));
+    const int q[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+    for (auto& f : q) box.triangles.push_back({f[0], f[1], f[2]}), box.triangles.push_back({f[0], f[2], f[3]});
+    for (Index t = 0; t < 12; ++t) box.source_polygon.push_back(t);
+    const SurfaceIndex index(box);
+    const FeatureSet fs = detect_features(box);
+    REQUIRE(fs.curves.size() == 12);
+    HexMesh m = grid(3);
+    const std::vector<Point> p0 = m.points;
+    PreserveOptions find;
+    find.place = false;
+    find.threads = 1;
+    const FeatureReport r0 = preserve_features(m, index, fs, find);
+    CHECK(m.points == p0);
+    Index preserved = 0;
+    for (const CurveChain& c : r0.chains) preserved += c.preserved && c.nodes.size() == 4 ? 1 : 0;
+    CHECK(preserved == 12);
+    CHECK(count_curve_turn_hexes(m, r0) == 0);  // straight chains along the box edges never turn
+    // the same chains given back (with a wrong-sized set they are searched again)
+    const FeatureChains given = chains_of(r0);
+    PreserveOptions po;
+    po.threads = 1;
+    const FeatureReport r1 = preserve_features(m, index, fs, po, &given);
+    for (std::size_t i = 0; i < fs.curves.size(); ++i) CHECK(r1.chains[i].nodes == r0.chains[i].nodes);
+    CHECK(r1.corner_nodes == r0.corner_nodes);
+    CHECK(r1.corners_matched == 8);
+    CHECK(r1.max_hausdorff_relative < 1e-9);
 }
