@@ -49,8 +49,8 @@ struct FeatureLockStage {
         before_moves,  ///< chains found, turn hexes pillowed, then the same chains placed
         after_moves    ///< chains found and placed, then the turn hexes pillowed (the smoothing repairs the layer)
     };
-    /// Default off: measured on fandisk (--features auto, 428 turn hexes, +1,878 hexes) both orders remove every
-    /// turn but end worse than without: min SJ 0.246 -> 0.100 (before_moves) / 0.102 (after_moves), curves
+    /// Default off: measured on fandisk (--features auto, FeatureStage::reuse_chains on, 428 turn hexes, +1,878
+    /// hexes) both orders remove every turn but end worse than without: min SJ 0.246 -> 0.100 (before_moves) / 0.102 (after_moves), curves
     /// within 0.2% 24 -> 5 / 10 (the layer around the turn quads leaves 135-271 inverted hexes to untangle).
     TurnPillow turn_pillow = TurnPillow::off;
     ShrinkPillowOptions turn_pillow_options{};  ///< see turn_pillow
