@@ -43,6 +43,8 @@ const char* const usage_text =
     "  --thin-levels N        extra levels for cells where the surface folds back (thin parts) (default 0)\n"
     "  --no-thin-parts        no thin-part sizing (local thickness refinement)\n"
     "  --thin-max-levels N    extra levels below the finest for thin parts, 0..6 (default 1)\n"
+    "  --topology-levels N    when the core's boundary topology differs from the input's, build it again with\n"
+    "                         the surface band up to N levels finer, 0..6 (0: off; default 1)\n"
     "  --thin-local           refine only near thin parts (fewer hexes; transitions reach the surface)\n"
     "  --thin-cells-across X  cells wanted across a thin part (default 4)\n"
     "  --thin-halo X          thin-part refinement reach beyond the thin part, in finest edges (default 4)\n"
@@ -197,6 +199,9 @@ int main(int argc, char** argv) {
                 if (opt.thin_levels < 0 || opt.thin_levels > 3) throw UsageError{"--thin-levels must be 0..3"};
             } else if (a == "--no-thin-parts") {
                 opt.thin_parts = false;
+            } else if (a == "--topology-levels") {
+                opt.topology_levels = parse_number<int>(a, value());
+                if (opt.topology_levels < 0 || opt.topology_levels > 6) throw UsageError{"--topology-levels must be 0..6"};
             } else if (a == "--thin-max-levels") {
                 opt.thin_max_levels = parse_number<int>(a, value());
                 if (opt.thin_max_levels < 0 || opt.thin_max_levels > 6) throw UsageError{"--thin-max-levels must be 0..6"};

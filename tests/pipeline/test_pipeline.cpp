@@ -186,3 +186,120 @@ TEST_CASE("part.off keeps its thin-part mesh: no boundary sheets touch after the
     CHECK(r.report.quality.below_0 == 0);
     CHECK(r.report.fidelity.hausdorff_relative < 0.02);  // measured 1.33%
 }
+
+namespace {
+/// Closed outward surface of a union of cells of the tensor grid breaks[0] x breaks[1] x breaks[2]
+/// (filled(i, j, k)), each exposed cell face split into m x m quads of two triangles, welded.
+template <class Filled>
+SurfaceMesh voxel_surface(const std::array<std::vector<double>, 3>& breaks, Filled filled, int m) {
+    SurfaceMesh s;
+    std::map<std::array<double, 3>, Index> ids;
+    auto vid = [&](const Point& p) {
+        auto [it, fresh] = ids.emplace(std::array<double, 3>{p.x(), p.y(), p.z()}, static_cast<Index>(s.points.size()));
+        if (fresh) s.points.push_back(p);
+        return it->second;
+    };
+    const std::array<int, 3> n{int(breaks[0].size()) - 1, int(breaks[1].size()) - 1, int(breaks[2].size()) - 1};
+    auto in = [&](std::array<int, 3> c) {
+        for (int a = 0; a < 3; ++a)
+            if (c[a] < 0 || c[a] >= n[a]) return false;
+        return bool(filled(c[0], c[1], c[2]));
+    };
+    for (int i = 0; i < n[0]; ++i)
+        for (int j = 0; j < n[1]; ++j)
+            for (int k = 0; k < n[2]; ++k) {
+                const std::array<int, 3> c{i, j, k};
+                if (!in(c)) continue;
+                for (int a = 0; a < 3; ++a)
+                    for (int side = 0; side < 2; ++side) {
+                        std::array<int, 3> d = c;
+                        d[a] += side ? 1 : -1;
+                        if (in(d)) continue;
+                        const int b = (a + 1) % 3, e = (a + 2) % 3;
+                        auto coord = [&](int axis, int t) {
+                            const double lo = breaks[axis][c[axis]], hi = breaks[axis][c[axis] + 1];
+                            return t == 0 ? lo : t == m ? hi : lo + (hi - lo) * t / m;
+                        };
+                        auto P = [&](int u, int v) {
+                            Point p;
+                            p[a] = breaks[a][c[a] + side];
+                            p[b] = coord(b, u);
+                            p[e] = coord(e, v);
+                            return vid(p);
+                        };
+                        for (int v = 0; v < m; ++v)
+                            for (int u = 0; u < m; ++u) {
+                                const Index v0 = P(u, v), v1 = P(u + 1, v), v2 = P(u + 1, v + 1), v3 = P(u, v + 1);
+                                if (side) {
+                                    s.triangles.push_back({v0, v1, v2});
+                                    s.triangles.push_back({v0, v2, v3});
+                                } else {
+                                    s.triangles.push_back({v0, v2, v1});
+                                    s.triangles.push_back({v0, v3, v2});
+                                }
+                            }
+                    }
+            }
+    return s;
+}
+}  // namespace
+
+TEST_CASE("topology retry: a hole behind a thin wall stays a hole (the core is built again one level finer)") {
+    // a 1 x 1 x 0.3 plate with a square hole; the wall between the hole and the plate's edge is 0.07 thick:
+    // 1.3 finest cells at size 0.08 with the one thin-part level the default allows, so its core is cleared
+    // away and the hole opens to the outside (core chi 2 against the input's 0); one level finer (2.7 cells)
+    // keeps it (measured: 1,608 hexes -> 14,700)
+    const double wall = 0.07;
+    const SurfaceMesh s = voxel_surface({std::vector<double>{0, 0.3, 0.7, 1}, std::vector<double>{0, wall, 0.6, 1},
+                                         std::vector<double>{0, 0.3}},
+                                        [](int i, int j, int) { return !(i == 1 && j == 1); }, 4);
+    REQUIRE(surface_topology(s).manifold);
+    REQUIRE(surface_topology(s).euler_total() == 0);
+    MeshOptions o;
+    o.size = 0.08;
+    o.threads = 2;
+    o.smoothing = false;  // the topology is decided before the smoothing
+    o.topology_levels = 0;
+    const MeshResult off = try_mesh(s, o);
+    INFO(summary_text(off.report));
+    REQUIRE(off.report.ok);
+    CHECK(off.report.thin_extra_levels == 1);
+    CHECK(off.report.core_topology.euler_total() != 0);
+    CHECK_FALSE(off.report.topology_matches);
+    o.topology_levels = 1;
+    const MeshResult r = try_mesh(s, o);
+    INFO(summary_text(r.report));
+    REQUIRE(r.report.ok);
+    CHECK(r.report.topology_extra_levels == 1);
+    CHECK(r.report.thin_extra_levels == 2);
+    CHECK(r.report.core_topology.euler_total() == 0);
+    CHECK(r.report.topology_matches);
+    CHECK(r.report.valid);
+    CHECK(r.report.quality.below_0 == 0);
+    CHECK(!r.report.warnings.empty());
+    // a budget the retry's tree exceeds: the first mesh is kept
+    o.topology_max_cells = 2000;
+    const MeshResult b = try_mesh(s, o);
+    CHECK(b.report.ok);
+    CHECK(b.report.topology_extra_levels == 0);
+    CHECK(b.report.thin_extra_levels == 1);
+    CHECK(b.mesh.num_hexes() == off.mesh.num_hexes());
+}
+
+TEST_CASE("thin_min_levels: the whole band that many levels finer, with or without thin parts") {
+    const SurfaceMesh s = slab_surface(Point(0, 0, 0), Point(1, 1, 1), 4);
+    MeshOptions o;
+    o.size = 0.1;
+    o.threads = 2;
+    o.stop_after = MeshStage::tree;
+    const MeshResult a = try_mesh(s, o);
+    REQUIRE(a.report.ok);
+    CHECK(a.report.thin_extra_levels == 0);
+    o.thin_min_levels = 1;
+    const MeshResult b = try_mesh(s, o);
+    REQUIRE(b.report.ok);
+    CHECK(b.report.thin_extra_levels == 1);
+    CHECK(b.report.finest_level == a.report.finest_level + 1);
+    CHECK(b.mesh.num_hexes() > 2 * a.mesh.num_hexes());
+}
+

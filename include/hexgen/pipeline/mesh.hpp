@@ -67,6 +67,9 @@ MeshResult run_with_conform(const SurfaceMesh& surface, const MeshOptions& optio
 /// or failed, the surface is meshed again without it and the better result is returned (with a warning).
 /// With features locked for the smoothing (MeshOptions::features.lock) and an invalid result, each of those
 /// runs is repeated with the lock off first (the better result is kept, with a warning).
+/// When the core's boundary topology differs from a closed manifold input's, the core is built again with a
+/// finer surface band (MeshOptions::topology_levels, topology_max_cells) and, when it then matches, that
+/// band is meshed to the end (with a warning; report.topology_extra_levels).
 inline MeshResult try_mesh(const SurfaceMesh& surface, const MeshOptions& options = {}) {
     if (options.buffer_layers != 1 && options.buffer_layers != 2) throw Error("mesh: buffer_layers must be 1 or 2");
     if (options.min_level < 0) throw Error("mesh: min_level must be >= 0");
@@ -121,6 +124,42 @@ inline MeshResult try_mesh(const SurfaceMesh& surface, const MeshOptions& option
             r2.report.seconds += r.report.seconds;
             return r2;
         }
+    }
+    // topology retry: the core (before any projection) has another boundary topology than a closed manifold
+    // input: build the core again with the whole band finer, and mesh to the end with the first level whose
+    // core matches (a retry whose tree exceeds topology_max_cells, or whose final mesh is invalid or no longer
+    // matches, is given up and the first result kept)
+    const auto core_matches = [&](const MeshReport& rep) {
+        return rep.core_topology.components == rep.input_topology.components && rep.core_topology.euler == rep.input_topology.euler;
+    };
+    const bool retry = options.topology_levels > 0 && r.report.ok && r.report.input_topology.closed &&
+                       r.report.input_topology.manifold && r.report.core_topology.components > 0 &&
+                       !core_matches(r.report) &&
+                       (options.stop_after == MeshStage::final || options.stop_after == MeshStage::core);
+    if (retry) {
+        double spent = r.report.seconds;
+        for (int k = 1; k <= std::min(options.topology_levels, 6); ++k) {
+            MeshOptions o2 = options;
+            o2.thin_local = false;
+            o2.thin_min_levels = r.report.thin_extra_levels + k;
+            o2.max_cells = std::min(options.max_cells, options.topology_max_cells);
+            o2.stop_after = MeshStage::core;
+            MeshResult c = run_once(o2);
+            spent += c.report.seconds;
+            if (!c.report.ok) break;  // over the budget (or failed): finer is no option
+            if (!core_matches(c.report)) continue;
+            o2.stop_after = options.stop_after;
+            MeshResult f = options.stop_after == MeshStage::core ? std::move(c) : run(o2);
+            if (options.stop_after == MeshStage::final) spent += f.report.seconds;
+            if (is_bad(f) || (options.stop_after == MeshStage::final && !f.report.topology_matches)) break;
+            f.report.topology_extra_levels = k;
+            f.report.warnings.push_back("the core's boundary topology (chi " + std::to_string(r.report.core_topology.euler_total()) +
+                                        ") differed from the input's (chi " + std::to_string(r.report.input_topology.euler_total()) +
+                                        "): meshed again with the surface band " + std::to_string(k) + " level(s) finer");
+            f.report.seconds = spent;
+            return f;
+        }
+        r.report.seconds = spent;
     }
     return r;
 }

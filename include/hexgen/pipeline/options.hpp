@@ -62,6 +62,18 @@ struct MeshOptions {
     bool thin_local = false;
     /// thin_local: the refinement reaches this many finest edges beyond the thin triangles. Default 4.
     double thin_halo = 4.0;
+    /// The whole surface band at least this many levels finer than `size` asks for (uniform mode only, 0..6,
+    /// with or without thin parts; the thin-part sizing may ask for more). The topology retry sets it. Default 0.
+    int thin_min_levels = 0;
+    /// Topology retry (try_mesh): when the core boundary after buffer-zone clearance has other components or
+    /// Euler characteristics than a closed 2-manifold input (thin walls between a hole and the outside, or
+    /// between two holes, left without core cells open the hole), the core is built again with the whole
+    /// surface band up to this many levels finer than the run used, and the first level whose core matches is
+    /// meshed to the end (measured on lever.stl: chi -2 -> -10 as the input, Hausdorff 4.7% -> 0.7%, 9x the
+    /// hexes). 0: off. Default 1.
+    int topology_levels = 1;
+    /// Cell budget of a topology retry's tree (more: that retry is given up, the first mesh kept). Default 1e6.
+    std::size_t topology_max_cells = 1'000'000;
     int buffer_layers = 1;    ///< 1 or 2 hex layers between the core and the surface. Default 1.
     bool smoothing = true;    ///< run the quality stage (untangle, geometric flow, optimisation). Default on.
     bool fidelity = true;     ///< measure Hausdorff distance and volume difference for the report. Default on.

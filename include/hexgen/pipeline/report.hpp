@@ -71,6 +71,8 @@ struct MeshReport {
     SurfaceDiagnostics input;           ///< diagnostics of the input surface
     SurfaceReport repairs;              ///< what SurfaceIndex repaired
     SurfaceTopology input_topology;     ///< components / Euler characteristics of the input
+    SurfaceTopology core_topology;      ///< of the core boundary after buffer-zone clearance (core stage)
+    int topology_extra_levels = 0;      ///< band levels added by the topology retry (MeshOptions::topology_levels)
     std::vector<StageReport> stages;
     BufferZoneReport buffer_zone;
     BufferLayerReport buffer_layer;
@@ -325,6 +327,10 @@ inline std::string to_json(const MeshReport& r) {
         p.integer("thin_triangles", r.thin_triangles);
         p.num("min_thickness", r.min_thickness);
         p.integer("thin_extra_levels", r.thin_extra_levels);
+        p.integer("thin_min_levels", m.thin_min_levels);
+        p.integer("topology_levels", m.topology_levels);
+        p.integer("topology_max_cells", static_cast<long long>(m.topology_max_cells));
+        p.integer("topology_extra_levels", r.topology_extra_levels);
         o.raw("options", p.s + "}");
     }
     o.raw("input_diagnostics", to_json(r.input));
@@ -345,6 +351,7 @@ inline std::string to_json(const MeshReport& r) {
         o.raw("repairs", p.s + "}");
     }
     o.raw("input_topology", detail::topology_json(r.input_topology));
+    o.raw("core_topology", detail::topology_json(r.core_topology));
     {
         std::string st = "[";
         for (std::size_t i = 0; i < r.stages.size(); ++i) {

@@ -31,6 +31,7 @@ struct CoreStage {
             throw Error("no hex lies inside the surface: it encloses nothing, or it is thinner than the cells "
                         "(finest edge " + detail::general_number(s.report.finest_size, 4) + "; try a smaller --size)");
         s.mesh = std::move(z.core);
+        s.report.core_topology = boundary_topology(s.mesh);
     }
 };
 

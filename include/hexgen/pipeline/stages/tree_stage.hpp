@@ -144,6 +144,7 @@ struct TreeStage {
         int level = 0;
         Policy policy = detail::make_policy<Policy>(box, s.options, diag, level);
         if (level > 20) throw Error("mesh: max_level " + std::to_string(level) + " is too deep (at most 20)");
+        const int base_level = level;
         const double base_size = detail::finest_edge(policy, level);
         // thin parts: local thickness per triangle (inner medial radius)
         const int max_extra = s.options.thin_parts ? std::clamp(s.options.thin_max_levels, 0, std::max(0, 20 - level)) : 0;
@@ -168,6 +169,14 @@ struct TreeStage {
                     policy = detail::make_policy<Policy>(box, o2, diag, level);
                 }
             }
+        }
+        // forced uniform levels (the topology retry): the whole band that much finer, thin parts or not
+        const int forced = std::clamp(s.options.thin_min_levels, 0, std::max(0, std::min(6, 20 - base_level)));
+        if (forced > extra && !s.options.thin_local) {
+            extra = forced;
+            MeshOptions o2 = s.options;
+            o2.max_level = base_level + extra;
+            policy = detail::make_policy<Policy>(box, o2, diag, level);
         }
         s.report.thin_extra_levels = extra;
         const int thin_level = std::min(20, level + std::max(0, s.options.thin_levels));
