@@ -2,15 +2,23 @@
 // CoreStage: buffer-zone clearance (boundary/buffer_zone.hpp).
 #pragma once
 #include <string>
+#include <type_traits>
 
 #include "../../boundary/buffer_zone.hpp"
+#include "../../boundary/core_boundary_smooth.hpp"
+#include "../../tree/rhombic_cell.hpp"
 #include "../pipeline_state.hpp"
 
 HEXGEN_NAMESPACE_BEGIN
 
-/// Buffer-zone clearance.
+/// Buffer-zone clearance, then (rhombic-dodecahedral tree) the core boundary smoothed before the projection.
 struct CoreStage {
     BufferZoneOptions zone{};  ///< threads and progress are taken from MeshOptions
+    /// Core boundary smoothing of an RD core (its stepped boundary is not visible from the surface:
+    /// boundary/core_boundary_smooth.hpp). Default 5 rounds.
+    CoreSmoothOptions smooth_rd{};
+    /// The same for an octree core. Default off (its boundary is visible: 0.1% of the vertices are not).
+    CoreSmoothOptions smooth_octree{.rounds = 0};
     static const char* name() { return "core"; }
     static MeshStage completes() { return MeshStage::core; }
     static bool is_prefix() { return false; }
@@ -32,6 +40,9 @@ struct CoreStage {
                         "(finest edge " + detail::general_number(s.report.finest_size, 4) + "; try a smaller --size)");
         s.mesh = std::move(z.core);
         s.report.core_topology = boundary_topology(s.mesh);
+        const bool rd = std::is_same_v<typename State::policy_type, RhombicCell>;
+        const CoreSmoothReport cs = smooth_core_boundary(s.mesh, rd ? smooth_rd : smooth_octree);
+        if (cs.rounds > 0) st.message = std::to_string(cs.moves) + " core boundary vertex moves in " + std::to_string(cs.rounds) + " rounds";
     }
 };
 
