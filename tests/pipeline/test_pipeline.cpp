@@ -303,3 +303,55 @@ TEST_CASE("thin_min_levels: the whole band that many levels finer, with or witho
     CHECK(b.mesh.num_hexes() > 2 * a.mesh.num_hexes());
 }
 
+
+namespace {
+/// Fraction of the boundary vertices where the sum of the corner normals of their boundary quads is not
+/// positive against every one of them (a buffer hex blended along it folds).
+double not_visible_fraction(const HexMesh& m) {
+    std::map<Index, std::vector<Vec3>> normals;
+    for (const BoundaryQuad& q : m.boundary)
+        for (int k = 0; k < 4; ++k) {
+            const Point& p = m.points[q.nodes[k]];
+            const Vec3 n = (m.points[q.nodes[(k + 1) % 4]] - p).cross(m.points[q.nodes[(k + 3) % 4]] - p);
+            normals[q.nodes[k]].push_back(n.normalized());
+        }
+    Index bad = 0;
+    for (const auto& [v, ns] : normals) {
+        Vec3 s = Vec3::Zero();
+        for (const Vec3& n : ns) s += n;
+        bool ok = true;
+        for (const Vec3& n : ns) ok = ok && s.dot(n) > 0;
+        bad += !ok;
+    }
+    return normals.empty() ? 1.0 : double(bad) / double(normals.size());
+}
+}  // namespace
+
+TEST_CASE("RD core: the smoothed core boundary is visible from outside, the RD mesh valid") {
+    const SurfaceMesh s = builtin_surface({.shape = BuiltinShape::sphere, .resolution = 24});
+    MeshOptions o;
+    o.tree = TreeKind::rd;
+    o.size = 0.08;
+    o.threads = 2;
+    o.stop_after = MeshStage::core;
+    Pipeline<RhombicCell, IndexStage, TreeStage, ConformStage<TwoRefinement>, CoreStage> raw{
+        IndexStage{}, TreeStage{}, ConformStage<TwoRefinement>{}, CoreStage{.smooth_rd = {.rounds = 0}}};
+    const MeshResult a = raw.run(s, o);
+    const MeshResult b = try_mesh(s, o);
+    REQUIRE(a.report.ok);
+    REQUIRE(b.report.ok);
+    CHECK(a.mesh.num_hexes() == b.mesh.num_hexes());
+    CHECK(b.report.core_topology.euler_total() == 2);
+    const double fa = not_visible_fraction(a.mesh), fb = not_visible_fraction(b.mesh);
+    MESSAGE("RD core boundary not visible: " << fa << " raw, " << fb << " smoothed");  // sphere.off: 39.9% -> 0.1%
+    CHECK(fa > 0.1);
+    CHECK(fb < 0.25 * fa);
+    CHECK(b.report.quality.below_0 == 0);
+    o.stop_after = MeshStage::final;
+    const MeshResult f = try_mesh(s, o);
+    INFO(summary_text(f.report));
+    REQUIRE(f.report.ok);
+    CHECK(f.report.valid);
+    CHECK(f.report.topology_matches);
+    CHECK(f.report.quality.below_0 == 0);
+}

@@ -1,0 +1,70 @@
+#include <doctest/doctest.h>
+
+#include <hexgen/boundary/core_boundary_smooth.hpp>
+#include <hexgen/boundary/surface_topology.hpp>
+#include <hexgen/quality/scaled_jacobian.hpp>
+
+#include "analytic_surfaces.hpp"
+
+using namespace hexgen;
+using namespace hexgen_test;
+
+namespace {
+/// A staircase: the cells (i, j, k) of an 8 x 8 x 8 grid with i + j + k < 12, boundary computed.
+HexMesh staircase() {
+    HexMesh g = uniform_grid(Point(0, 0, 0), 1.0, {8, 8, 8});
+    HexMesh m;
+    m.points = g.points;
+    for (int k = 0; k < 8; ++k)
+        for (int j = 0; j < 8; ++j)
+            for (int i = 0; i < 8; ++i)
+                if (i + j + k < 12) m.hexes.push_back(g.hexes[i + 8 * (j + 8 * k)]);
+    compute_boundary(m);
+    return m;
+}
+double worst(const HexMesh& m) {
+    double w = 1;
+    for (Index h = 0; h < m.num_hexes(); ++h) w = std::min(w, scaled_jacobian(m.corners(h)));
+    return w;
+}
+}  // namespace
+
+TEST_CASE("core boundary smoothing: only boundary vertices move, hexes stay above the bound, steps flatten") {
+    HexMesh m = staircase();
+    const HexMesh before = m;
+    REQUIRE(boundary_topology(m).manifold);
+    // off: nothing moves
+    CHECK(smooth_core_boundary(m, {.rounds = 0}).moves == 0);
+    CHECK(m.points == before.points);
+    const CoreSmoothReport r = smooth_core_boundary(m, {.rounds = 5, .step = 0.5, .min_quality = 0.2});
+    CHECK(r.moves > 0);
+    CHECK(r.rounds >= 1);
+    CHECK(r.rounds <= 5);
+    std::vector<std::uint8_t> on_boundary(m.points.size(), 0);
+    for (const BoundaryQuad& q : m.boundary)
+        for (Index v : q.nodes) on_boundary[v] = 1;
+    Index moved = 0;
+    for (std::size_t v = 0; v < m.points.size(); ++v) {
+        const bool same = m.points[v] == before.points[v];
+        if (!on_boundary[v]) CHECK(same);
+        moved += !same;
+    }
+    CHECK(moved > 0);
+    CHECK(worst(m) >= 0.2 - 1e-12);  // every hex was a unit cube (1.0): the bound holds
+    CHECK(m.hexes == before.hexes);
+    // the steps of the diagonal face flatten: the boundary vertices near the cut plane i + j + k = 12 move
+    // toward it (their distance to the plane shrinks on average)
+    double d0 = 0, d1 = 0;
+    int n = 0;
+    const Point nrm = Point(1, 1, 1).normalized();
+    for (std::size_t v = 0; v < m.points.size(); ++v) {
+        const Point& p = before.points[v];
+        if (!on_boundary[v] || p.minCoeff() < 1 || p.maxCoeff() > 7) continue;  // stay off the box faces
+        d0 += std::abs(nrm.dot(p) - 12 / std::sqrt(3.0));
+        d1 += std::abs(nrm.dot(m.points[v]) - 12 / std::sqrt(3.0));
+        ++n;
+    }
+    REQUIRE(n > 10);
+    CHECK(d1 < 0.8 * d0);
+    CHECK_THROWS_AS(smooth_core_boundary(m, {.rounds = 1, .step = 0}), Error);
+}
