@@ -4,6 +4,8 @@
 #include <hexgen/boundary/surface_topology.hpp>
 #include <hexgen/quality/scaled_jacobian.hpp>
 
+#include <map>
+
 #include "analytic_surfaces.hpp"
 
 using namespace hexgen;
@@ -21,6 +23,19 @@ HexMesh staircase() {
                 if (i + j + k < 12) m.hexes.push_back(g.hexes[i + 8 * (j + 8 * k)]);
     compute_boundary(m);
     return m;
+}
+/// Sum over boundary edges of 1 - cos(angle between the normals of the two boundary quads at the edge).
+double roughness(const HexMesh& m) {
+    std::map<std::pair<Index, Index>, std::vector<Vec3>> at;
+    for (const BoundaryQuad& q : m.boundary) {
+        const auto& P = m.points;
+        const Vec3 n = (P[q.nodes[2]] - P[q.nodes[0]]).cross(P[q.nodes[3]] - P[q.nodes[1]]).normalized();
+        for (int k = 0; k < 4; ++k) at[std::minmax(q.nodes[k], q.nodes[(k + 1) % 4])].push_back(n);
+    }
+    double r = 0;
+    for (const auto& [e, ns] : at)
+        if (ns.size() == 2) r += 1 - ns[0].dot(ns[1]);
+    return r;
 }
 double worst(const HexMesh& m) {
     double w = 1;
@@ -52,19 +67,9 @@ TEST_CASE("core boundary smoothing: only boundary vertices move, hexes stay abov
     CHECK(moved > 0);
     CHECK(worst(m) >= 0.2 - 1e-12);  // every hex was a unit cube (1.0): the bound holds
     CHECK(m.hexes == before.hexes);
-    // the steps of the diagonal face flatten: the boundary vertices near the cut plane i + j + k = 12 move
-    // toward it (their distance to the plane shrinks on average)
-    double d0 = 0, d1 = 0;
-    int n = 0;
-    const Point nrm = Point(1, 1, 1).normalized();
-    for (std::size_t v = 0; v < m.points.size(); ++v) {
-        const Point& p = before.points[v];
-        if (!on_boundary[v] || p.minCoeff() < 1 || p.maxCoeff() > 7) continue;  // stay off the box faces
-        d0 += std::abs(nrm.dot(p) - 12 / std::sqrt(3.0));
-        d1 += std::abs(nrm.dot(m.points[v]) - 12 / std::sqrt(3.0));
-        ++n;
-    }
-    REQUIRE(n > 10);
-    CHECK(d1 < 0.8 * d0);
+    // the steps flatten: neighbouring boundary quads turn less against each other
+    const double r0 = roughness(before), r1 = roughness(m);
+    MESSAGE("roughness " << r0 << " -> " << r1);
+    CHECK(r1 < 0.8 * r0);
     CHECK_THROWS_AS(smooth_core_boundary(m, {.rounds = 1, .step = 0}), Error);
 }

@@ -16,6 +16,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "../core/error.hpp"
 #include "../core/hex_mesh.hpp"
 #include "detail/hex_adjacency.hpp"
 
