@@ -27,6 +27,7 @@
 // with the note's tuned table; 0.220 with 8 optimisation sweeps).
 #pragma once
 #include <chrono>
+#include <concepts>
 #include <span>
 #include <vector>
 
@@ -156,6 +157,13 @@ inline void optimise_new_nodes(HexMesh& mesh, Index first_new, const Box& domain
     }
 }
 
+
+/// The tree's leaf cells: its leaf_cells() member when it has one, else taken from its leaf_mesh().
+template <class TreeT>
+LeafCells tree_leaf_cells(const TreeT& tree) {
+    if constexpr (requires { { tree.leaf_cells() } -> std::convertible_to<LeafCells>; }) return tree.leaf_cells();
+    else return leaf_cells(tree.leaf_mesh());
+}
 
 }  // namespace detail
 
@@ -316,16 +324,20 @@ struct TwoRefinement {
             tree.balance();
             rep.balance_splits += (static_cast<std::int64_t>(tree.num_leaves()) - before) / 7;
         };
-        auto split = [&](const LeafMesh& lm, const std::vector<Index>& cells, std::int64_t& counter) {
+        auto split_handles = [&](const std::vector<std::int32_t>& leaf, const std::vector<Index>& which, std::int64_t& counter) {
             std::vector<std::int32_t> handles;
-            handles.reserve(cells.size());
-            for (Index c : cells) handles.push_back(lm.leaf[c]);
+            handles.reserve(which.size());
+            for (Index c : which) handles.push_back(leaf[c]);
             tree.split_leaves(std::span<const std::int32_t>(handles));
-            counter += static_cast<std::int64_t>(cells.size());
+            counter += static_cast<std::int64_t>(which.size());
+        };
+        auto split = [&](const LeafMesh& lm, const std::vector<Index>& which, std::int64_t& counter) {
+            split_handles(lm.leaf, which, counter);
         };
         balance();
-        LeafMesh lm = tree.leaf_mesh();
-        if (!detail::is_axis_cube_mesh(lm)) {
+        LeafCells cells = detail::tree_leaf_cells(tree);
+        if (!cells.axis_cubes) {
+            LeafMesh lm = tree.leaf_mesh();
             for (int it = 0;; ++it) {
                 if (opt.max_iterations > 0 && it >= opt.max_iterations)
                     throw Error("conform_two_refinement: no fixed point of pairing / pillowability after " + std::to_string(it) + " rounds");
@@ -371,29 +383,34 @@ struct TwoRefinement {
         // octree: the closure of detail/refinement_closure.hpp, applied to the tree, to a fixed point (it is
         // reached in one pass; the loop re-checks the result and terminates because every pass that does not
         // return only adds splits, bounded by the full refinement)
+        // (the closure works on the leaf cells; the leaf mesh, with its vertex welding, is built once per pass,
+        // after the closure's splits are applied)
         detail::BlockOffsets offsets;
         for (int it = 0;; ++it) {
             if (opt.max_iterations > 0 && it >= opt.max_iterations)
                 throw Error("conform_two_refinement: no fixed point of pairing / pillowability after " + std::to_string(it) + " rounds");
-            detail::RefinementClosure C(lm, offsets, opt.threads, opt.shifted_blocks);
-            C.run();
-            rep.pairing_splits += C.pairing_splits;
-            rep.non_manifold_splits += C.non_manifold_splits;
-            rep.balance_splits += C.balance_splits;
-            if (C.total_splits() > 0) {
-                ++rep.iterations;
-                std::int64_t applied = 0;
-                split(lm, C.original_splits(), applied);
-                lm = tree.leaf_mesh();
-                while (C.deeper_splits()) {  // cells the closure made and split again
-                    std::vector<Index> more;
-                    for (Index c = 0; c < lm.num_leaves(); ++c)
-                        if (C.is_internal(lm.keys[lm.hexes[c][0]], lm.level[c])) more.push_back(c);
-                    if (more.empty()) break;
-                    split(lm, more, applied);
-                    lm = tree.leaf_mesh();
+            if (it > 0) cells = detail::tree_leaf_cells(tree);
+            {
+                detail::RefinementClosure C(cells, offsets, opt.threads, opt.shifted_blocks);
+                C.run();
+                rep.pairing_splits += C.pairing_splits;
+                rep.non_manifold_splits += C.non_manifold_splits;
+                rep.balance_splits += C.balance_splits;
+                if (C.total_splits() > 0) {
+                    ++rep.iterations;
+                    std::int64_t applied = 0;
+                    split_handles(cells.leaf, C.original_splits(), applied);
+                    while (C.deeper_splits()) {  // cells the closure made and split again
+                        const LeafCells now = detail::tree_leaf_cells(tree);
+                        std::vector<Index> more;
+                        for (Index c = 0; c < now.num_leaves(); ++c)
+                            if (C.is_internal(now.corner[c], now.level[c])) more.push_back(c);
+                        if (more.empty()) break;
+                        split_handles(now.leaf, more, applied);
+                    }
                 }
             }
+            const LeafMesh lm = tree.leaf_mesh();
             const detail::LeafIndex ix(lm, opt.threads);
             const auto ta = std::chrono::steady_clock::now();
             TransitionAnalysis A = analyze_transitions(lm, ix, opt.threads);

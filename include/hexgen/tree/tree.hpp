@@ -654,6 +654,34 @@ public:
     }
 
     // ---- output --------------------------------------------------------------------------------------------
+    /// The leaves as cells only (corner 0 key, level, handle; see leaf_mesh.hpp): what leaf_mesh() gives without
+    /// the vertex welding, in the same order. axis_cubes is true when every root frame has the unit axes.
+    LeafCells leaf_cells() const {
+        LeafCells lc;
+        const int M = max_level_;
+        lc.max_level = M;
+        const std::size_t n = cells_.size();
+        lc.corner.resize(n);
+        lc.level.resize(n);
+        lc.leaf.resize(n);
+        for (const Frame& f : frames_)
+            for (int a = 0; a < 3; ++a)
+                for (int d = 0; d < 3; ++d) lc.axis_cubes = lc.axis_cubes && f.axes[a][d] == (a == d ? 1 : 0);
+        const int shift = depth - M;
+        parallel_for(n, options_.threads, [&](std::size_t i) {
+            const TreeCell& c = cells_[i];
+            const Frame& f = frames_[c.root];
+            const Local l = anchor(c);
+            const Local s{l[0] >> shift, l[1] >> shift, l[2] >> shift};
+            GridKey g;
+            for (int d = 0; d < 3; ++d) g[d] = (f.corner[d] << M) + f.axes[0][d] * s[0] + f.axes[1][d] * s[1] + f.axes[2][d] * s[2];
+            lc.corner[i] = g;
+            lc.level[i] = c.level;
+            lc.leaf[i] = static_cast<std::int32_t>(i);
+        }, 4096);
+        return lc;
+    }
+
     /// The leaves as a non-conforming hex mesh with exact keys at the scale of max_level() (see leaf_mesh.hpp).
     /// Vertices are numbered in order of first appearance (leaf order, then VTK corner order). With
     /// TreeOptions::threads > 1 the welding runs on that many threads, each owning the keys of one hash shard;

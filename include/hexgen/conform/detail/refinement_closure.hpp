@@ -7,7 +7,7 @@
 //       offset 0 the blocks are the octree's sibling groups (and 2x2x2 groups of roots), so the transition faces
 //       of every interface come in aligned 2x2 groups, as the block template needs, and
 //   (3) every transition node is pillowable on the coarse side (node_patterns.hpp).
-// Input: a LeafMesh of axis-aligned cube leaves (already strongly balanced: the caller runs tree.balance()),
+// Input: the LeafCells of axis-aligned cube leaves (already strongly balanced: the caller runs tree.balance()),
 // and per level the block offset (-1 = not decided: chosen here, the offset that needs the fewest extra
 // splits for the level's current refined cells; ties -> the lowest code, 0 = octree siblings; with
 // shifted_blocks = false always 0).
@@ -59,26 +59,18 @@ public:
 
     std::int64_t balance_splits = 0, pairing_splits = 0, non_manifold_splits = 0;
 
-    RefinementClosure(const LeafMesh& lm, BlockOffsets& offsets, int threads = 1, bool shifted_blocks = true)
-        : lm_(lm), M_(lm.max_level), lo_(leaf_key_box(lm, true)), hi_(leaf_key_box(lm, false)),
-          cells_(lo_, hi_, lm.hexes.size() + lm.hexes.size() / 2 + 16), offsets_(offsets), threads_(threads) {
+    RefinementClosure(const LeafCells& lc, BlockOffsets& offsets, int threads = 1, bool shifted_blocks = true)
+        : lc_(lc), M_(lc.max_level), lo_(cell_key_box(lc, true)), hi_(cell_key_box(lc, false)),
+          cells_(lo_, hi_, lc.corner.size() + lc.corner.size() / 2 + 16), offsets_(offsets), threads_(threads) {
+        if (!lc.axis_cubes) throw Error("conform: leaves are not axis-aligned cubes of their level's size (octree cells expected)");
         if (static_cast<int>(offsets_.size()) < M_ + 1) offsets_.resize(M_ + 1, -1);
         internal_by_level_.resize(M_ + 1);
-        const Index nc = lm.num_leaves();
-        for (Index c = 0; c < nc; ++c) {
-            const GridKey& m = lm.keys[lm.hexes[c][0]];
-            const GridKey& X = lm.keys[lm.hexes[c][6]];
-            const int L = lm.level[c];
-            const std::int64_t h = size(L);
-            if (X[0] - m[0] != h || X[1] - m[1] != h || X[2] - m[2] != h)
-                throw Error("conform: leaf is not an axis-aligned cube of its level's size (octree cells expected)",
-                            ErrorLocation{{}, -1, -1, c});
-            cells_.set(m, L, static_cast<std::int32_t>(c));
-        }
+        const Index nc = lc.num_leaves();
+        for (Index c = 0; c < nc; ++c) cells_.set(lc.corner[c], lc.level[c], static_cast<std::int32_t>(c));
         // the internal ancestors of the leaves
         for (Index c = 0; c < nc; ++c) {
-            GridKey m = lm.keys[lm.hexes[c][0]];
-            for (int L = lm.level[c] - 1; L >= 0; --L) {
+            GridKey m = lc.corner[c];
+            for (int L = lc.level[c] - 1; L >= 0; --L) {
                 m = align(m, L);
                 if (cells_.set(m, L, CellStateMap::internal) != CellStateMap::empty) break;
                 internal_by_level_[L].push_back(m);
@@ -95,13 +87,13 @@ public:
             for (const GridKey& m : internal_by_level_[L]) request_block(m, L);
         drain();
         // transition nodes of the (partly closed) input: corners of the original leaves' transition faces
-        const Index nc = lm_.num_leaves();
+        const Index nc = lc_.num_leaves();
         std::vector<std::uint8_t> mask(nc, 0);
         parallel_for(static_cast<std::size_t>(nc), threads_, [&](std::size_t ci) {
             const Index c = static_cast<Index>(ci);
-            const int L = lm_.level[c];
+            const int L = lc_.level[c];
             if (L >= M_) return;
-            const GridKey& m = lm_.keys[lm_.hexes[c][0]];
+            const GridKey& m = lc_.corner[c];
             if (cells_.get(m, L) == CellStateMap::internal) return;  // split by the closure: its nodes are queued
             const std::int64_t h = size(L);
             std::uint8_t bits = 0;
@@ -114,9 +106,14 @@ public:
         }, 1024);
         for (Index c = 0; c < nc; ++c) {
             if (!mask[c]) continue;
+            const GridKey& m = lc_.corner[c];
+            const std::int64_t h = size(lc_.level[c]);
             for (int f = 0; f < 6; ++f)
                 if ((mask[c] >> f) & 1)
-                    for (int j = 0; j < 4; ++j) nodes_.push_back({lm_.keys[lm_.hexes[c][hex_topology::faces[f][j]]], lm_.level[c]});
+                    for (int j = 0; j < 4; ++j) {
+                        const auto& cc = hex_topology::corner_coords[hex_topology::faces[f][j]];
+                        nodes_.push_back({GridKey{m[0] + cc[0] * h, m[1] + cc[1] * h, m[2] + cc[2] * h}, lc_.level[c]});
+                    }
         }
         // batches of changed nodes, each checked in key order (as one serial pass would): the nodes that are
         // unpillowable at the start of the batch are found in parallel (a pure check); a node is checked again
@@ -150,11 +147,11 @@ public:
 
     /// True if the level-L cell with min corner m was split (in the input or by the closure).
     bool is_internal(const GridKey& m, int L) const { return cells_.get(m, L) == CellStateMap::internal; }
-    /// Leaf mesh cells (of the input) that the closure split.
+    /// Leaf cells (of the input) that the closure split.
     std::vector<Index> original_splits() const {
         std::vector<Index> out;
-        for (Index c = 0; c < lm_.num_leaves(); ++c)
-            if (cells_.get(lm_.keys[lm_.hexes[c][0]], lm_.level[c]) == CellStateMap::internal) out.push_back(c);
+        for (Index c = 0; c < lc_.num_leaves(); ++c)
+            if (cells_.get(lc_.corner[c], lc_.level[c]) == CellStateMap::internal) out.push_back(c);
         return out;
     }
     /// True if a cell made by the closure was split again (the caller needs another pass on the tree).
@@ -424,7 +421,18 @@ private:
             if ((best >> o) & 1) stack_.push_back({cell[o], L, Reason::non_manifold});
     }
 
-    const LeafMesh& lm_;
+    /// The key box tiled by the cells: lowest corner (low = true) or highest ({0,0,0} when empty).
+    static GridKey cell_key_box(const LeafCells& lc, bool low) {
+        GridKey b = low ? GridKey{INT64_MAX, INT64_MAX, INT64_MAX} : GridKey{INT64_MIN, INT64_MIN, INT64_MIN};
+        for (Index c = 0; c < lc.num_leaves(); ++c) {
+            const std::int64_t e = low ? 0 : lc.edge(c);
+            for (int a = 0; a < 3; ++a) b[a] = low ? std::min(b[a], lc.corner[c][a]) : std::max(b[a], lc.corner[c][a] + e);
+        }
+        if (lc.corner.empty()) b = GridKey{0, 0, 0};
+        return b;
+    }
+
+    const LeafCells& lc_;
     int M_;
     GridKey lo_{}, hi_{};
     CellStateMap cells_;
