@@ -26,6 +26,7 @@
 // random 4-level forests: all valid; worst min scaled Jacobian 0.204 with the octree template table (0.139
 // with the note's tuned table; 0.220 with 8 optimisation sweeps).
 #pragma once
+#include <bit>
 #include <chrono>
 #include <concepts>
 #include <span>
@@ -66,16 +67,23 @@ inline void box_boundary(HexMesh& mesh, const LeafMesh& lm, int threads = 1) {
     parallel_blocks(n, blocks, [&](std::size_t lo, std::size_t hi, int b) {
         for (std::size_t hh = lo; hh < hi; ++hh) {
             const Index h = static_cast<Index>(hh);
+            // bit 2a / 2a+1: the corner lies in the plane lo[a] / hi[a]; a face is on the boundary when its
+            // four corners share a bit
+            std::uint8_t on_plane[8];
+            std::uint8_t any = 0;
+            for (int j = 0; j < 8; ++j) {
+                const Point& p = mesh.points[mesh.hexes[h][j]];
+                std::uint8_t bits = 0;
+                for (int a = 0; a < 3; ++a)
+                    bits |= static_cast<std::uint8_t>((p[a] == domain.lo[a] ? 1u : 0u) << (2 * a) | (p[a] == domain.hi[a] ? 2u : 0u) << (2 * a));
+                on_plane[j] = bits;
+                any |= bits;
+            }
+            if (!any) continue;
             for (int f = 0; f < 6; ++f) {
-                const Quad q = mesh.face(h, f);
-                bool on = false;
-                for (int a = 0; a < 3 && !on; ++a)
-                    for (const double plane : {domain.lo[a], domain.hi[a]}) {
-                        bool all = true;
-                        for (Index v : q) all = all && mesh.points[v][a] == plane;
-                        on = on || all;
-                    }
-                if (on) part[b].push_back({q, h, static_cast<std::int8_t>(f), 0});
+                const auto& fc = hex_topology::faces[f];
+                if (on_plane[fc[0]] & on_plane[fc[1]] & on_plane[fc[2]] & on_plane[fc[3]])
+                    part[b].push_back({mesh.face(h, f), h, static_cast<std::int8_t>(f), 0});
             }
         }
     }, 4096);
@@ -180,24 +188,24 @@ inline HexMesh build_two_refinement_mesh(const LeafMesh& lm, const detail::LeafI
     rep.time_pillow_s += detail::seconds_since(t0);
     t0 = std::chrono::steady_clock::now();
 
+    // Four passes, deterministic and with the ids of one serial pass over the faces in order (a node shared
+    // by several templates gets its id, and its position, from the first face that uses it):
+    //   1. per face (parallel): its 3x3 fine nodes, 4 copies and orientation;
+    //   2. serial, integers only: the template's node ids, new ids numbered in order of first use;
+    //   3. per face (parallel): positions of the nodes the face created, its 7 hexes at 7 * face.
     HexMesh mesh;
     const Index nv = lm.num_vertices();
     const Index ncopy = static_cast<Index>(P.copy_points.size());
-    mesh.points.reserve(nv + ncopy + A.faces.size() * 6);
-    mesh.points = lm.points;
-    mesh.points.insert(mesh.points.end(), P.copy_points.begin(), P.copy_points.end());
-    mesh.hexes = std::move(P.corners);
     const Index nleaf = lm.num_leaves();
-    mesh.hexes.reserve(nleaf + A.faces.size() * T::num_hexes);
-    std::vector<std::int32_t> level(lm.level.begin(), lm.level.end());
-    level.reserve(mesh.hexes.capacity());
-    std::vector<std::int32_t> transition(nleaf, 0);
-    transition.reserve(mesh.hexes.capacity());
-
-    std::vector<Index> vertical(static_cast<std::size_t>(ncopy) * 2, invalid_index);
-    detail::FlatKeyMap<detail::SideKey> side(A.faces.size() * 3);
-
-    for (const TransitionFace& t : A.faces) {
+    const std::size_t nf = A.faces.size();
+    struct Frame {
+        Index fine[3][3], copy[2][2];
+        bool flip;
+    };
+    std::vector<Frame> frames(nf);
+    parallel_for(nf, opt.threads, [&](std::size_t fi) {
+        const TransitionFace& t = A.faces[fi];
+        Frame& fr = frames[fi];
         const Index c = t.leaf;
         const int f = t.face;
         const std::int64_t h = ix.cell_size(t.level);
@@ -210,74 +218,106 @@ inline HexMesh build_two_refinement_mesh(const LeafMesh& lm, const detail::LeafI
         const int sX = lowU ? 1 : -1, sY = lowW ? 1 : -1;
         const std::int64_t u0 = lowU ? m[u] : m[u] + h, w0 = lowW ? m[w] : m[w] + h;
         const std::int64_t plane = m[k] + (s > 0 ? h : 0);
-        Index fine[3][3], copy[2][2];
         for (int a = 0; a < 3; ++a)
             for (int b = 0; b < 3; ++b) {
                 GridKey q{};
                 q[k] = plane;
                 q[u] = u0 + sX * a * h / 2;
                 q[w] = w0 + sY * b * h / 2;
-                fine[a][b] = ix.vertex_at(q);
-                HEXGEN_ASSERT(fine[a][b] != invalid_index, "fine node of a transition face exists");
+                fr.fine[a][b] = ix.vertex_at(q);
+                HEXGEN_ASSERT(fr.fine[a][b] != invalid_index, "fine node of a transition face exists");
                 if (a % 2 == 0 && b % 2 == 0) {
                     int loc[3];
                     for (int e = 0; e < 3; ++e) loc[e] = static_cast<int>((q[e] - m[e]) / h);
-                    copy[a / 2][b / 2] = mesh.hexes[c][detail::corner_index(loc[0], loc[1], loc[2])];
-                    HEXGEN_ASSERT(copy[a / 2][b / 2] >= nv, "transition face corner has a pillow copy");
+                    fr.copy[a / 2][b / 2] = P.corners[c][detail::corner_index(loc[0], loc[1], loc[2])];
+                    HEXGEN_ASSERT(fr.copy[a / 2][b / 2] >= nv, "transition face corner has a pillow copy");
                 }
             }
-        const bool flip = sX * sY * (-s) * detail::axis_perm_sign(u, w, k) < 0;
-        auto position = [&](const std::array<double, 3>& r) {
+        fr.flip = sX * sY * (-s) * detail::axis_perm_sign(u, w, k) < 0;
+    }, 1024);
+
+    static constexpr int edge_ends[4][2][2] = {{{0, 0}, {1, 0}}, {{1, 0}, {1, 1}}, {{0, 1}, {1, 1}}, {{0, 0}, {0, 1}}};
+    static_assert(T::num_nodes <= 32, "created-node mask is 32 bits");
+    std::vector<std::array<Index, T::num_nodes>> ids(nf);
+    std::vector<std::uint32_t> created(nf, 0);
+    Index next = nv + ncopy;
+    {
+        std::vector<Index> vertical(static_cast<std::size_t>(ncopy) * 2, invalid_index);
+        detail::FlatKeyMap<detail::SideKey> side(nf * 3);
+        for (std::size_t fi = 0; fi < nf; ++fi) {
+            const Frame& fr = frames[fi];
+            auto& id = ids[fi];
+            std::uint32_t made = 0;
+            for (int i = 0; i < T::num_nodes; ++i) {
+                const TemplateNode& n = T::nodes[i];
+                switch (n.kind) {
+                    case TemplateNodeKind::Fine: id[i] = fr.fine[n.a][n.b]; break;
+                    case TemplateNodeKind::Copy: id[i] = fr.copy[n.a][n.b]; break;
+                    case TemplateNodeKind::Vertical: {
+                        Index& slot = vertical[static_cast<std::size_t>(fr.copy[n.a][n.b] - nv) * 2 + n.slot];
+                        if (slot == invalid_index) {
+                            slot = next++;
+                            made |= 1u << i;
+                        }
+                        id[i] = slot;
+                        break;
+                    }
+                    case TemplateNodeKind::Side: {
+                        const auto& e = edge_ends[n.edge];
+                        Index ca = fr.copy[e[0][0]][e[0][1]], cb = fr.copy[e[1][0]][e[1][1]];
+                        if (ca > cb) std::swap(ca, cb);
+                        const Index got = side.insert(detail::SideKey{ca, cb, n.slot, 0}, next);
+                        if (got == next) {
+                            ++next;
+                            made |= 1u << i;
+                        }
+                        id[i] = got;
+                        break;
+                    }
+                    case TemplateNodeKind::Interior:
+                        id[i] = next++;
+                        made |= 1u << i;
+                        break;
+                }
+            }
+            created[fi] = made;
+        }
+    }
+
+    mesh.points.resize(static_cast<std::size_t>(next));
+    std::copy(lm.points.begin(), lm.points.end(), mesh.points.begin());
+    std::copy(P.copy_points.begin(), P.copy_points.end(), mesh.points.begin() + nv);
+    const std::size_t nh = static_cast<std::size_t>(nleaf) + nf * T::num_hexes;
+    mesh.hexes.resize(nh);
+    std::copy(P.corners.begin(), P.corners.end(), mesh.hexes.begin());
+    std::vector<std::int32_t> level(nh), transition(nh, 0);
+    std::copy(lm.level.begin(), lm.level.end(), level.begin());
+    parallel_for(nf, opt.threads, [&](std::size_t fi) {
+        const Frame& fr = frames[fi];
+        const auto& id = ids[fi];
+        const auto& p = mesh.points;
+        for (std::uint32_t made = created[fi]; made; made &= made - 1) {
+            const int i = std::countr_zero(made);
+            const TemplateNode& n = T::nodes[i];
+            const auto& r = !opt.tuned_template ? n.canonical : opt.octree_table ? n.octree : n.tuned;
             const double fx = 2 * r[0], fy = 2 * r[1];
             const int i0 = fx >= 1 ? 1 : 0, j0 = fy >= 1 ? 1 : 0;
             const double tx = fx - i0, ty = fy - j0;
-            const auto& p = mesh.points;
-            const Point B = detail::lerp(detail::lerp(p[fine[i0][j0]], p[fine[i0 + 1][j0]], tx),
-                                         detail::lerp(p[fine[i0][j0 + 1]], p[fine[i0 + 1][j0 + 1]], tx), ty);
-            const Point Tt = detail::lerp(detail::lerp(p[copy[0][0]], p[copy[1][0]], r[0]),
-                                          detail::lerp(p[copy[0][1]], p[copy[1][1]], r[0]), r[1]);
-            return detail::lerp(B, Tt, r[2]);
-        };
-        auto fresh = [&](const std::array<double, 3>& r) {
-            const Index id = static_cast<Index>(mesh.points.size());
-            mesh.points.push_back(position(r));
-            return id;
-        };
-        static constexpr int edge_ends[4][2][2] = {{{0, 0}, {1, 0}}, {{1, 0}, {1, 1}}, {{0, 1}, {1, 1}}, {{0, 0}, {0, 1}}};
-        Index id[T::num_nodes];
-        for (int i = 0; i < T::num_nodes; ++i) {
-            const TemplateNode& n = T::nodes[i];
-            const auto& r = !opt.tuned_template ? n.canonical : opt.octree_table ? n.octree : n.tuned;
-            switch (n.kind) {
-                case TemplateNodeKind::Fine: id[i] = fine[n.a][n.b]; break;
-                case TemplateNodeKind::Copy: id[i] = copy[n.a][n.b]; break;
-                case TemplateNodeKind::Vertical: {
-                    Index& slot = vertical[static_cast<std::size_t>(copy[n.a][n.b] - nv) * 2 + n.slot];
-                    if (slot == invalid_index) slot = fresh(r);
-                    id[i] = slot;
-                    break;
-                }
-                case TemplateNodeKind::Side: {
-                    const auto& e = edge_ends[n.edge];
-                    Index ca = copy[e[0][0]][e[0][1]], cb = copy[e[1][0]][e[1][1]];
-                    if (ca > cb) std::swap(ca, cb);
-                    const detail::SideKey key{ca, cb, n.slot, 0};
-                    Index got = side.find(key);
-                    if (got == invalid_index) got = side.insert(key, fresh(r));
-                    id[i] = got;
-                    break;
-                }
-                case TemplateNodeKind::Interior: id[i] = fresh(r); break;
-            }
+            const Point B = detail::lerp(detail::lerp(p[fr.fine[i0][j0]], p[fr.fine[i0 + 1][j0]], tx),
+                                         detail::lerp(p[fr.fine[i0][j0 + 1]], p[fr.fine[i0 + 1][j0 + 1]], tx), ty);
+            const Point Tt = detail::lerp(detail::lerp(p[fr.copy[0][0]], p[fr.copy[1][0]], r[0]),
+                                          detail::lerp(p[fr.copy[0][1]], p[fr.copy[1][1]], r[0]), r[1]);
+            mesh.points[id[i]] = detail::lerp(B, Tt, r[2]);
         }
-        for (const auto& hx : T::hexes) {
-            Hex out;
-            for (int j = 0; j < 8; ++j) out[j] = id[hx[flip ? (j + 4) % 8 : j]];
-            mesh.hexes.push_back(out);
-            level.push_back(t.level);
-            transition.push_back(1);
+        const std::size_t h0 = static_cast<std::size_t>(nleaf) + fi * T::num_hexes;
+        for (int j = 0; j < T::num_hexes; ++j) {
+            const auto& hx = T::hexes[j];
+            Hex& out = mesh.hexes[h0 + j];
+            for (int q = 0; q < 8; ++q) out[q] = id[hx[fr.flip ? (q + 4) % 8 : q]];
+            level[h0 + j] = A.faces[fi].level;
+            transition[h0 + j] = 1;
         }
-    }
+    }, 1024);
     rep.template_hexes = static_cast<std::int64_t>(A.faces.size()) * T::num_hexes;
     if (opt.smoothing_sweeps > 0) {
         Box domain;
