@@ -14,6 +14,7 @@
 // fine nodes against the 4 copies), which two_refinement.hpp fills with the template. Every pillow hex has
 // exactly one transition face; coarse leaves no longer touch fine ones.
 #pragma once
+#include <algorithm>
 #include <vector>
 
 #include "../core/parallel.hpp"
@@ -27,10 +28,12 @@ struct PillowLayer {
     std::vector<Index> copy_of;
 };
 
+/// `reserve_hexes`: capacity to give `corners` (a caller that appends hexes to it avoids a reallocation).
 inline PillowLayer pillow_coarse_side(const LeafMesh& lm, const TransitionAnalysis& A, double distance_fraction,
-                                      int threads = 1) {
+                                      int threads = 1, std::size_t reserve_hexes = 0) {
     PillowLayer P;
-    P.corners = lm.hexes;
+    P.corners.reserve(std::max(reserve_hexes, lm.hexes.size()));
+    P.corners.assign(lm.hexes.begin(), lm.hexes.end());
     const std::size_t nn = A.nodes.size();
     std::vector<Index> first(nn + 1, 0);
     for (std::size_t i = 0; i < nn; ++i) {

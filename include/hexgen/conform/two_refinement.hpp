@@ -184,7 +184,8 @@ inline HexMesh build_two_refinement_mesh(const LeafMesh& lm, const detail::LeafI
                                          const detail::BlockOffsets* offsets = nullptr) {
     namespace T = two_refinement_template;
     auto t0 = std::chrono::steady_clock::now();
-    PillowLayer P = pillow_coarse_side(lm, A, opt.pillow_distance, opt.threads);
+    PillowLayer P = pillow_coarse_side(lm, A, opt.pillow_distance, opt.threads,
+                                       lm.hexes.size() + A.faces.size() * T::num_hexes);
     rep.time_pillow_s += detail::seconds_since(t0);
     t0 = std::chrono::steady_clock::now();
 
@@ -284,12 +285,13 @@ inline HexMesh build_two_refinement_mesh(const LeafMesh& lm, const detail::LeafI
         }
     }
 
+    mesh.points.reserve(static_cast<std::size_t>(next));
+    mesh.points.assign(lm.points.begin(), lm.points.end());
+    mesh.points.insert(mesh.points.end(), P.copy_points.begin(), P.copy_points.end());
     mesh.points.resize(static_cast<std::size_t>(next));
-    std::copy(lm.points.begin(), lm.points.end(), mesh.points.begin());
-    std::copy(P.copy_points.begin(), P.copy_points.end(), mesh.points.begin() + nv);
     const std::size_t nh = static_cast<std::size_t>(nleaf) + nf * T::num_hexes;
+    mesh.hexes = std::move(P.corners);  // its capacity is nh (pillow_coarse_side's reserve_hexes)
     mesh.hexes.resize(nh);
-    std::copy(P.corners.begin(), P.corners.end(), mesh.hexes.begin());
     std::vector<std::int32_t> level(nh), transition(nh, 0);
     std::copy(lm.level.begin(), lm.level.end(), level.begin());
     parallel_for(nf, opt.threads, [&](std::size_t fi) {

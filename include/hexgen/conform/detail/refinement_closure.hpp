@@ -82,9 +82,30 @@ public:
 
     /// Runs the closure to its fixed point.
     void run() {
-        // rule (2) on the refined cells of the input
-        for (int L = 0; L < M_; ++L)
-            for (const GridKey& m : internal_by_level_[L]) request_block(m, L);
+        // rule (2) on the refined cells of the input: the block-mates of every split cell, in order; mates that
+        // are split already or outside the domain are left out (found in parallel): drain() would skip them,
+        // since cells only ever become split, so the result is that of requesting all of them
+        for (int L = 0; L < M_; ++L) {
+            const auto& cells = internal_by_level_[L];
+            if (cells.empty()) continue;
+            offset(L);  // decided before the parallel pass
+            const std::int64_t h = size(L);
+            const int blocks = std::max(1, std::min(resolve_threads(threads_), static_cast<int>(cells.size() / 8192) + 1));
+            std::vector<std::vector<GridKey>> part(blocks);
+            parallel_blocks(cells.size(), blocks, [&](std::size_t lo, std::size_t hi, int b) {
+                for (std::size_t i = lo; i < hi; ++i) {
+                    const GridKey& m = cells[i];
+                    const GridKey f = block_first_decided(m, L);
+                    for (int j = 0; j < 8; ++j) {
+                        const GridKey q{f[0] + (j & 1) * h, f[1] + ((j >> 1) & 1) * h, f[2] + ((j >> 2) & 1) * h};
+                        if (q == m || !inside(q, h) || cells_.get(q, L) == CellStateMap::internal) continue;
+                        part[b].push_back(q);
+                    }
+                }
+            }, 8192);
+            for (const auto& pv : part)
+                for (const GridKey& q : pv) stack_.push_back({q, L, Reason::pairing});
+        }
         drain();
         // transition nodes of the (partly closed) input: corners of the original leaves' transition faces
         const Index nc = lc_.num_leaves();
@@ -123,6 +144,16 @@ public:
         while (!nodes_.empty()) {
             std::vector<NodeRef> batch;
             batch.swap(nodes_);
+            {  // drop repeats first (most nodes are queued by several splits), then sort the distinct ones
+                GridCellMap<> seen(lo_, hi_, batch.size() / 4 + 16);
+                std::size_t w = 0;
+                for (std::size_t i = 0; i < batch.size(); ++i) {
+                    const std::size_t before = seen.size();
+                    seen.insert(batch[i].k, batch[i].level, 0);
+                    if (seen.size() != before) batch[w++] = batch[i];
+                }
+                batch.resize(w);
+            }
             const std::size_t half = batch.size() / 2;
             parallel_for(2, batch.size() > 65536 ? threads_ : 1, [&](std::size_t part) {
                 if (part == 0) std::sort(batch.begin(), batch.begin() + static_cast<std::ptrdiff_t>(half));
@@ -250,7 +281,12 @@ private:
 
     /// Min corner of the first cell of the level-L block (offset(L)) that contains the cell at m.
     GridKey block_first(const GridKey& m, int L) {
-        const int o = offset(L);
+        offset(L);
+        return block_first_decided(m, L);
+    }
+    /// block_first for a level whose offset is decided (read-only: safe in parallel).
+    GridKey block_first_decided(const GridKey& m, int L) const {
+        const int o = offsets_[L];
         GridKey q;
         for (int a = 0; a < 3; ++a) {
             const std::int64_t i = cell_index(m, L, a);
