@@ -155,6 +155,13 @@ public:
     }
     std::size_t size() const { return packed_ ? narrow_.size() : wide_.size(); }
     bool packed() const { return packed_; }
+    /// Hint that (k, level) will be looked up soon (packed maps only; no effect on the contents).
+    void prefetch(const std::array<std::int64_t, 3>& k, int level = 0) const {
+        if (!packed_) return;
+        for (int a = 0; a < 3; ++a)
+            if (k[a] < lo_[a] || k[a] > hi_[a]) return;
+        narrow_.prefetch(pack(k, level));
+    }
 
 private:
     void check(const std::array<std::int64_t, 3>& k) const {

@@ -133,7 +133,7 @@ public:
                 if ((mask[c] >> f) & 1)
                     for (int j = 0; j < 4; ++j) {
                         const auto& cc = hex_topology::corner_coords[hex_topology::faces[f][j]];
-                        nodes_.push_back({GridKey{m[0] + cc[0] * h, m[1] + cc[1] * h, m[2] + cc[2] * h}, lc_.level[c]});
+                        queue_node(GridKey{m[0] + cc[0] * h, m[1] + cc[1] * h, m[2] + cc[2] * h}, lc_.level[c]);
                     }
         }
         // batches of changed nodes, each checked in key order (as one serial pass would): the nodes that are
@@ -144,16 +144,7 @@ public:
         while (!nodes_.empty()) {
             std::vector<NodeRef> batch;
             batch.swap(nodes_);
-            {  // drop repeats first (most nodes are queued by several splits), then sort the distinct ones
-                GridCellMap<> seen(lo_, hi_, batch.size() / 4 + 16);
-                std::size_t w = 0;
-                for (std::size_t i = 0; i < batch.size(); ++i) {
-                    const std::size_t before = seen.size();
-                    seen.insert(batch[i].k, batch[i].level, 0);
-                    if (seen.size() != before) batch[w++] = batch[i];
-                }
-                batch.resize(w);
-            }
+            queued_ = GridCellMap<>(lo_, hi_, 16);
             const std::size_t half = batch.size() / 2;
             parallel_for(2, batch.size() > 65536 ? threads_ : 1, [&](std::size_t part) {
                 if (part == 0) std::sort(batch.begin(), batch.begin() + static_cast<std::ptrdiff_t>(half));
@@ -327,6 +318,8 @@ private:
             cells_.set(q, L + 1, CellStateMap::new_leaf);
         }
         // rule (1): the level-L cells around must exist (children at L+1 see at most level L)
+        for (int d = 0; d < 27; ++d)
+            if (d != 13) cells_.prefetch(GridKey{m[0] + (d % 3 - 1) * h, m[1] + ((d / 3) % 3 - 1) * h, m[2] + (d / 9 - 1) * h}, L);
         for (int d = 0; d < 27; ++d) {
             if (d == 13) continue;
             GridKey n{m[0] + (d % 3 - 1) * h, m[1] + ((d / 3) % 3 - 1) * h, m[2] + (d / 9 - 1) * h};
@@ -337,18 +330,28 @@ private:
         // rule (2)
         request_block(m, L);
         // nodes whose octants changed: the cell's corners (level L) and its children's grid (level L+1)
-        for (int j = 0; j < 8; ++j) nodes_.push_back({GridKey{m[0] + (j & 1) * h, m[1] + ((j >> 1) & 1) * h, m[2] + ((j >> 2) & 1) * h}, L});
+        for (int j = 0; j < 8; ++j) queue_node(GridKey{m[0] + (j & 1) * h, m[1] + ((j >> 1) & 1) * h, m[2] + ((j >> 2) & 1) * h}, L);
         if (L + 1 < M_)
             for (int d = 0; d < 27; ++d) {
                 if (d == 13) continue;
-                nodes_.push_back({GridKey{m[0] + (d % 3) * c, m[1] + ((d / 3) % 3) * c, m[2] + (d / 9) * c}, L + 1});
+                queue_node(GridKey{m[0] + (d % 3) * c, m[1] + ((d / 3) % 3) * c, m[2] + (d / 9) * c}, L + 1);
             }
+    }
+
+    /// Queues a node whose octants changed for the next batch (once: nodes_ holds distinct nodes, so a node
+    /// queued again by a later fix of the same pass is already there, and was already marked for a re-check
+    /// in the current batch if it lies after that earlier fix).
+    void queue_node(const GridKey& k, int L) {
+        const std::size_t before = queued_.size();
+        queued_.insert(k, L, 0);
+        if (queued_.size() != before) nodes_.push_back({k, L});
     }
 
     void drain() {
         while (!stack_.empty()) {
             const Request r = stack_.back();
             stack_.pop_back();
+            if (!stack_.empty()) cells_.prefetch(stack_.back().m, stack_.back().level);
             if (!inside(r.m, size(r.level))) continue;
             const std::int32_t s = cells_.get(r.m, r.level);
             if (s == CellStateMap::internal) continue;
@@ -477,6 +480,7 @@ private:
     std::vector<std::vector<GridKey>> internal_by_level_;
     std::vector<Request> stack_;
     std::vector<NodeRef> nodes_;
+    GridCellMap<> queued_{lo_, hi_, 16};  ///< the nodes in nodes_
     bool deeper_ = false;
 };
 

@@ -110,6 +110,8 @@ public:
         }
     }
     std::size_t size() const { return size_; }
+    /// Hint: the slot of k will be read soon (no effect on the contents).
+    void prefetch(std::uint64_t k) const { __builtin_prefetch(&slots_[u64_mix(k) & mask_]); }
 
 private:
     static constexpr std::uint64_t free_key = ~std::uint64_t{0};
