@@ -242,58 +242,67 @@ inline HexMesh build_two_refinement_mesh(const LeafMesh& lm, const detail::LeafI
     std::vector<std::array<Index, T::num_nodes>> ids(nf);
     std::vector<std::uint32_t> created(nf, 0);
     Index next = nv + ncopy;
-    {
-        std::vector<Index> vertical(static_cast<std::size_t>(ncopy) * 2, invalid_index);
-        detail::FlatKeyMap<detail::SideKey> side(nf * 3);
-        for (std::size_t fi = 0; fi < nf; ++fi) {
-            const Frame& fr = frames[fi];
-            auto& id = ids[fi];
-            std::uint32_t made = 0;
-            for (int i = 0; i < T::num_nodes; ++i) {
-                const TemplateNode& n = T::nodes[i];
-                switch (n.kind) {
-                    case TemplateNodeKind::Fine: id[i] = fr.fine[n.a][n.b]; break;
-                    case TemplateNodeKind::Copy: id[i] = fr.copy[n.a][n.b]; break;
-                    case TemplateNodeKind::Vertical: {
-                        Index& slot = vertical[static_cast<std::size_t>(fr.copy[n.a][n.b] - nv) * 2 + n.slot];
-                        if (slot == invalid_index) {
-                            slot = next++;
-                            made |= 1u << i;
-                        }
-                        id[i] = slot;
-                        break;
-                    }
-                    case TemplateNodeKind::Side: {
-                        const auto& e = edge_ends[n.edge];
-                        Index ca = fr.copy[e[0][0]][e[0][1]], cb = fr.copy[e[1][0]][e[1][1]];
-                        if (ca > cb) std::swap(ca, cb);
-                        const Index got = side.insert(detail::SideKey{ca, cb, n.slot, 0}, next);
-                        if (got == next) {
-                            ++next;
-                            made |= 1u << i;
-                        }
-                        id[i] = got;
-                        break;
-                    }
-                    case TemplateNodeKind::Interior:
-                        id[i] = next++;
-                        made |= 1u << i;
-                        break;
-                }
-            }
-            created[fi] = made;
-        }
-    }
-
-    mesh.points.reserve(static_cast<std::size_t>(next));
-    mesh.points.assign(lm.points.begin(), lm.points.end());
-    mesh.points.insert(mesh.points.end(), P.copy_points.begin(), P.copy_points.end());
-    mesh.points.resize(static_cast<std::size_t>(next));
     const std::size_t nh = static_cast<std::size_t>(nleaf) + nf * T::num_hexes;
-    mesh.hexes = std::move(P.corners);  // its capacity is nh (pillow_coarse_side's reserve_hexes)
-    mesh.hexes.resize(nh);
-    std::vector<std::int32_t> level(nh), transition(nh, 0);
-    std::copy(lm.level.begin(), lm.level.end(), level.begin());
+    std::vector<std::int32_t> level, transition;
+    // pass 2 on one thread while another lays out the output arrays (independent data)
+    parallel_for(2, opt.threads, [&](std::size_t task) {
+        if (task == 1) {
+            // at most 10 new nodes per face (1 interior, 4 vertical, 5 side): reserved, trimmed by resize below
+            mesh.points.reserve(static_cast<std::size_t>(nv + ncopy) + nf * 10);
+            mesh.points.assign(lm.points.begin(), lm.points.end());
+            mesh.points.insert(mesh.points.end(), P.copy_points.begin(), P.copy_points.end());
+            mesh.hexes = std::move(P.corners);  // its capacity is nh (pillow_coarse_side's reserve_hexes)
+            mesh.hexes.resize(nh);
+            level.resize(nh);
+            transition.assign(nh, 0);
+            std::copy(lm.level.begin(), lm.level.end(), level.begin());
+            return;
+        }
+        {
+            std::vector<Index> vertical(static_cast<std::size_t>(ncopy) * 2, invalid_index);
+            detail::FlatKeyMap<detail::SideKey> side(nf * 3);
+            for (std::size_t fi = 0; fi < nf; ++fi) {
+                const Frame& fr = frames[fi];
+                auto& id = ids[fi];
+                std::uint32_t made = 0;
+                for (int i = 0; i < T::num_nodes; ++i) {
+                    const TemplateNode& n = T::nodes[i];
+                    switch (n.kind) {
+                        case TemplateNodeKind::Fine: id[i] = fr.fine[n.a][n.b]; break;
+                        case TemplateNodeKind::Copy: id[i] = fr.copy[n.a][n.b]; break;
+                        case TemplateNodeKind::Vertical: {
+                            Index& slot = vertical[static_cast<std::size_t>(fr.copy[n.a][n.b] - nv) * 2 + n.slot];
+                            if (slot == invalid_index) {
+                                slot = next++;
+                                made |= 1u << i;
+                            }
+                            id[i] = slot;
+                            break;
+                        }
+                        case TemplateNodeKind::Side: {
+                            const auto& e = edge_ends[n.edge];
+                            Index ca = fr.copy[e[0][0]][e[0][1]], cb = fr.copy[e[1][0]][e[1][1]];
+                            if (ca > cb) std::swap(ca, cb);
+                            const Index got = side.insert(detail::SideKey{ca, cb, n.slot, 0}, next);
+                            if (got == next) {
+                                ++next;
+                                made |= 1u << i;
+                            }
+                            id[i] = got;
+                            break;
+                        }
+                        case TemplateNodeKind::Interior:
+                            id[i] = next++;
+                            made |= 1u << i;
+                            break;
+                    }
+                }
+                created[fi] = made;
+            }
+        }
+
+    }, 1);
+    mesh.points.resize(static_cast<std::size_t>(next));
     parallel_for(nf, opt.threads, [&](std::size_t fi) {
         const Frame& fr = frames[fi];
         const auto& id = ids[fi];
