@@ -207,6 +207,22 @@ TEST_CASE_TEMPLATE("tree: leaf mesh keys, parents and to_hex_mesh", P, CubeCell,
     CHECK(hm.cell_attributes.at("level")[0] == lm.level[0]);
 }
 
+TEST_CASE_TEMPLATE("tree: leaf_cells() agrees with the leaf mesh (corner 0 keys, levels, handles, axis cubes)", P, CubeCell, RhombicCell) {
+    Tree<P> tree(make_policy<P>(box_of(-1, 1), 2), TreeOptions{.max_level = 4, .threads = 2});
+    hexgen_test::SphereField sphere{Point::Zero(), 0.5};
+    tree.refine(hexgen::near_surface(sphere, 3));
+    tree.balance();
+    const LeafCells lc = tree.leaf_cells();
+    const LeafCells from_mesh = leaf_cells(tree.leaf_mesh());
+    REQUIRE(lc.num_leaves() == static_cast<Index>(tree.num_leaves()));
+    CHECK(lc.max_level == from_mesh.max_level);
+    CHECK(lc.corner == from_mesh.corner);
+    CHECK(lc.level == from_mesh.level);
+    CHECK(lc.leaf == from_mesh.leaf);
+    CHECK(lc.axis_cubes == from_mesh.axis_cubes);
+    CHECK(lc.axis_cubes == std::is_same_v<P, CubeCell>);
+}
+
 TEST_CASE_TEMPLATE("tree: parent ids of siblings are equal and unique per family", P, CubeCell, RhombicCell) {
     Tree<P> tree(make_policy<P>(box_of(-1, 1), 2), TreeOptions{.max_level = 4});
     tree.refine_uniform(2);
