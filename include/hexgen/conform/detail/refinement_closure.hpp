@@ -7,7 +7,7 @@
 //       offset 0 the blocks are the octree's sibling groups (and 2x2x2 groups of roots), so the transition faces
 //       of every interface come in aligned 2x2 groups, as the block template needs, and
 //   (3) every transition node is pillowable on the coarse side (node_patterns.hpp).
-// Input: a LeafMesh of axis-aligned cube leaves (already strongly balanced: the caller runs tree.balance()),
+// Input: the LeafCells of axis-aligned cube leaves (already strongly balanced: the caller runs tree.balance()),
 // and per level the block offset (-1 = not decided: chosen here, the offset that needs the fewest extra
 // splits for the level's current refined cells; ties -> the lowest code, 0 = octree siblings; with
 // shifted_blocks = false always 0).
@@ -59,26 +59,18 @@ public:
 
     std::int64_t balance_splits = 0, pairing_splits = 0, non_manifold_splits = 0;
 
-    RefinementClosure(const LeafMesh& lm, BlockOffsets& offsets, int threads = 1, bool shifted_blocks = true)
-        : lm_(lm), M_(lm.max_level), lo_(leaf_key_box(lm, true)), hi_(leaf_key_box(lm, false)),
-          cells_(lo_, hi_, lm.hexes.size() + lm.hexes.size() / 2 + 16), offsets_(offsets), threads_(threads) {
+    RefinementClosure(const LeafCells& lc, BlockOffsets& offsets, int threads = 1, bool shifted_blocks = true)
+        : lc_(lc), M_(lc.max_level), lo_(cell_key_box(lc, true)), hi_(cell_key_box(lc, false)),
+          cells_(lo_, hi_, lc.corner.size() + lc.corner.size() / 2 + 16), offsets_(offsets), threads_(threads) {
+        if (!lc.axis_cubes) throw Error("conform: leaves are not axis-aligned cubes of their level's size (octree cells expected)");
         if (static_cast<int>(offsets_.size()) < M_ + 1) offsets_.resize(M_ + 1, -1);
         internal_by_level_.resize(M_ + 1);
-        const Index nc = lm.num_leaves();
-        for (Index c = 0; c < nc; ++c) {
-            const GridKey& m = lm.keys[lm.hexes[c][0]];
-            const GridKey& X = lm.keys[lm.hexes[c][6]];
-            const int L = lm.level[c];
-            const std::int64_t h = size(L);
-            if (X[0] - m[0] != h || X[1] - m[1] != h || X[2] - m[2] != h)
-                throw Error("conform: leaf is not an axis-aligned cube of its level's size (octree cells expected)",
-                            ErrorLocation{{}, -1, -1, c});
-            cells_.set(m, L, static_cast<std::int32_t>(c));
-        }
+        const Index nc = lc.num_leaves();
+        for (Index c = 0; c < nc; ++c) cells_.set(lc.corner[c], lc.level[c], static_cast<std::int32_t>(c));
         // the internal ancestors of the leaves
         for (Index c = 0; c < nc; ++c) {
-            GridKey m = lm.keys[lm.hexes[c][0]];
-            for (int L = lm.level[c] - 1; L >= 0; --L) {
+            GridKey m = lc.corner[c];
+            for (int L = lc.level[c] - 1; L >= 0; --L) {
                 m = align(m, L);
                 if (cells_.set(m, L, CellStateMap::internal) != CellStateMap::empty) break;
                 internal_by_level_[L].push_back(m);
@@ -90,18 +82,39 @@ public:
 
     /// Runs the closure to its fixed point.
     void run() {
-        // rule (2) on the refined cells of the input
-        for (int L = 0; L < M_; ++L)
-            for (const GridKey& m : internal_by_level_[L]) request_block(m, L);
+        // rule (2) on the refined cells of the input: the block-mates of every split cell, in order; mates that
+        // are split already or outside the domain are left out (found in parallel): drain() would skip them,
+        // since cells only ever become split, so the result is that of requesting all of them
+        for (int L = 0; L < M_; ++L) {
+            const auto& cells = internal_by_level_[L];
+            if (cells.empty()) continue;
+            offset(L);  // decided before the parallel pass
+            const std::int64_t h = size(L);
+            const int blocks = std::max(1, std::min(resolve_threads(threads_), static_cast<int>(cells.size() / 8192) + 1));
+            std::vector<std::vector<GridKey>> part(blocks);
+            parallel_blocks(cells.size(), blocks, [&](std::size_t lo, std::size_t hi, int b) {
+                for (std::size_t i = lo; i < hi; ++i) {
+                    const GridKey& m = cells[i];
+                    const GridKey f = block_first_decided(m, L);
+                    for (int j = 0; j < 8; ++j) {
+                        const GridKey q{f[0] + (j & 1) * h, f[1] + ((j >> 1) & 1) * h, f[2] + ((j >> 2) & 1) * h};
+                        if (q == m || !inside(q, h) || cells_.get(q, L) == CellStateMap::internal) continue;
+                        part[b].push_back(q);
+                    }
+                }
+            }, 8192);
+            for (const auto& pv : part)
+                for (const GridKey& q : pv) stack_.push_back({q, L, Reason::pairing});
+        }
         drain();
         // transition nodes of the (partly closed) input: corners of the original leaves' transition faces
-        const Index nc = lm_.num_leaves();
+        const Index nc = lc_.num_leaves();
         std::vector<std::uint8_t> mask(nc, 0);
         parallel_for(static_cast<std::size_t>(nc), threads_, [&](std::size_t ci) {
             const Index c = static_cast<Index>(ci);
-            const int L = lm_.level[c];
+            const int L = lc_.level[c];
             if (L >= M_) return;
-            const GridKey& m = lm_.keys[lm_.hexes[c][0]];
+            const GridKey& m = lc_.corner[c];
             if (cells_.get(m, L) == CellStateMap::internal) return;  // split by the closure: its nodes are queued
             const std::int64_t h = size(L);
             std::uint8_t bits = 0;
@@ -114,9 +127,14 @@ public:
         }, 1024);
         for (Index c = 0; c < nc; ++c) {
             if (!mask[c]) continue;
+            const GridKey& m = lc_.corner[c];
+            const std::int64_t h = size(lc_.level[c]);
             for (int f = 0; f < 6; ++f)
                 if ((mask[c] >> f) & 1)
-                    for (int j = 0; j < 4; ++j) nodes_.push_back({lm_.keys[lm_.hexes[c][hex_topology::faces[f][j]]], lm_.level[c]});
+                    for (int j = 0; j < 4; ++j) {
+                        const auto& cc = hex_topology::corner_coords[hex_topology::faces[f][j]];
+                        queue_node(GridKey{m[0] + cc[0] * h, m[1] + cc[1] * h, m[2] + cc[2] * h}, lc_.level[c]);
+                    }
         }
         // batches of changed nodes, each checked in key order (as one serial pass would): the nodes that are
         // unpillowable at the start of the batch are found in parallel (a pure check); a node is checked again
@@ -126,6 +144,7 @@ public:
         while (!nodes_.empty()) {
             std::vector<NodeRef> batch;
             batch.swap(nodes_);
+            queued_ = GridCellMap<>(lo_, hi_, 16);
             const std::size_t half = batch.size() / 2;
             parallel_for(2, batch.size() > 65536 ? threads_ : 1, [&](std::size_t part) {
                 if (part == 0) std::sort(batch.begin(), batch.begin() + static_cast<std::ptrdiff_t>(half));
@@ -150,11 +169,11 @@ public:
 
     /// True if the level-L cell with min corner m was split (in the input or by the closure).
     bool is_internal(const GridKey& m, int L) const { return cells_.get(m, L) == CellStateMap::internal; }
-    /// Leaf mesh cells (of the input) that the closure split.
+    /// Leaf cells (of the input) that the closure split.
     std::vector<Index> original_splits() const {
         std::vector<Index> out;
-        for (Index c = 0; c < lm_.num_leaves(); ++c)
-            if (cells_.get(lm_.keys[lm_.hexes[c][0]], lm_.level[c]) == CellStateMap::internal) out.push_back(c);
+        for (Index c = 0; c < lc_.num_leaves(); ++c)
+            if (cells_.get(lc_.corner[c], lc_.level[c]) == CellStateMap::internal) out.push_back(c);
         return out;
     }
     /// True if a cell made by the closure was split again (the caller needs another pass on the tree).
@@ -253,7 +272,12 @@ private:
 
     /// Min corner of the first cell of the level-L block (offset(L)) that contains the cell at m.
     GridKey block_first(const GridKey& m, int L) {
-        const int o = offset(L);
+        offset(L);
+        return block_first_decided(m, L);
+    }
+    /// block_first for a level whose offset is decided (read-only: safe in parallel).
+    GridKey block_first_decided(const GridKey& m, int L) const {
+        const int o = offsets_[L];
         GridKey q;
         for (int a = 0; a < 3; ++a) {
             const std::int64_t i = cell_index(m, L, a);
@@ -294,6 +318,8 @@ private:
             cells_.set(q, L + 1, CellStateMap::new_leaf);
         }
         // rule (1): the level-L cells around must exist (children at L+1 see at most level L)
+        for (int d = 0; d < 27; ++d)
+            if (d != 13) cells_.prefetch(GridKey{m[0] + (d % 3 - 1) * h, m[1] + ((d / 3) % 3 - 1) * h, m[2] + (d / 9 - 1) * h}, L);
         for (int d = 0; d < 27; ++d) {
             if (d == 13) continue;
             GridKey n{m[0] + (d % 3 - 1) * h, m[1] + ((d / 3) % 3 - 1) * h, m[2] + (d / 9 - 1) * h};
@@ -304,18 +330,28 @@ private:
         // rule (2)
         request_block(m, L);
         // nodes whose octants changed: the cell's corners (level L) and its children's grid (level L+1)
-        for (int j = 0; j < 8; ++j) nodes_.push_back({GridKey{m[0] + (j & 1) * h, m[1] + ((j >> 1) & 1) * h, m[2] + ((j >> 2) & 1) * h}, L});
+        for (int j = 0; j < 8; ++j) queue_node(GridKey{m[0] + (j & 1) * h, m[1] + ((j >> 1) & 1) * h, m[2] + ((j >> 2) & 1) * h}, L);
         if (L + 1 < M_)
             for (int d = 0; d < 27; ++d) {
                 if (d == 13) continue;
-                nodes_.push_back({GridKey{m[0] + (d % 3) * c, m[1] + ((d / 3) % 3) * c, m[2] + (d / 9) * c}, L + 1});
+                queue_node(GridKey{m[0] + (d % 3) * c, m[1] + ((d / 3) % 3) * c, m[2] + (d / 9) * c}, L + 1);
             }
+    }
+
+    /// Queues a node whose octants changed for the next batch (once: nodes_ holds distinct nodes, so a node
+    /// queued again by a later fix of the same pass is already there, and was already marked for a re-check
+    /// in the current batch if it lies after that earlier fix).
+    void queue_node(const GridKey& k, int L) {
+        const std::size_t before = queued_.size();
+        queued_.insert(k, L, 0);
+        if (queued_.size() != before) nodes_.push_back({k, L});
     }
 
     void drain() {
         while (!stack_.empty()) {
             const Request r = stack_.back();
             stack_.pop_back();
+            if (!stack_.empty()) cells_.prefetch(stack_.back().m, stack_.back().level);
             if (!inside(r.m, size(r.level))) continue;
             const std::int32_t s = cells_.get(r.m, r.level);
             if (s == CellStateMap::internal) continue;
@@ -424,7 +460,18 @@ private:
             if ((best >> o) & 1) stack_.push_back({cell[o], L, Reason::non_manifold});
     }
 
-    const LeafMesh& lm_;
+    /// The key box tiled by the cells: lowest corner (low = true) or highest ({0,0,0} when empty).
+    static GridKey cell_key_box(const LeafCells& lc, bool low) {
+        GridKey b = low ? GridKey{INT64_MAX, INT64_MAX, INT64_MAX} : GridKey{INT64_MIN, INT64_MIN, INT64_MIN};
+        for (Index c = 0; c < lc.num_leaves(); ++c) {
+            const std::int64_t e = low ? 0 : lc.edge(c);
+            for (int a = 0; a < 3; ++a) b[a] = low ? std::min(b[a], lc.corner[c][a]) : std::max(b[a], lc.corner[c][a] + e);
+        }
+        if (lc.corner.empty()) b = GridKey{0, 0, 0};
+        return b;
+    }
+
+    const LeafCells& lc_;
     int M_;
     GridKey lo_{}, hi_{};
     CellStateMap cells_;
@@ -433,6 +480,7 @@ private:
     std::vector<std::vector<GridKey>> internal_by_level_;
     std::vector<Request> stack_;
     std::vector<NodeRef> nodes_;
+    GridCellMap<> queued_{lo_, hi_, 16};  ///< the nodes in nodes_
     bool deeper_ = false;
 };
 
