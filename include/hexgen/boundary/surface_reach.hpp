@@ -76,11 +76,13 @@ inline ReachReport reach_surface_points(HexMesh& mesh, const SurfaceIndex& surfa
     const double abs_min = opt.min_relative_distance * surface.diagonal();
     double floor = opt.min_scaled_jacobian;
     if (opt.keep_mesh_minimum) {
+        std::vector<double> sj(mesh.hexes.size());
+        parallel_for(mesh.hexes.size(), opt.threads, [&](std::size_t h) {
+            const HexJacobian J = hex_jacobian(mesh.corners(static_cast<Index>(h)));
+            sj[h] = J.degenerate ? -1.0 : J.scaled_jacobian;
+        }, 4096);
         double mesh_min = 1;
-        for (Index h = 0; h < mesh.num_hexes(); ++h) {
-            const HexJacobian J = hex_jacobian(mesh.corners(h));
-            mesh_min = std::min(mesh_min, J.degenerate ? -1.0 : J.scaled_jacobian);
-        }
+        for (double x : sj) mesh_min = std::min(mesh_min, x);
         floor = std::max(floor, mesh_min);
     }
     const std::size_t nq = mesh.boundary.size();
@@ -130,8 +132,10 @@ inline ReachReport reach_surface_points(HexMesh& mesh, const SurfaceIndex& surfa
     };
     std::vector<std::pair<double, std::size_t>> far;
     double maxd = 0;
+    bool measured_current = false;  // far / maxd describe the current boundary
     for (int round = 0; round < opt.rounds; ++round) {
         measure(far, maxd);
+        measured_current = true;
         if (round == 0) {
             r.far_before = static_cast<Index>(far.size());
             r.max_distance_before = maxd;
@@ -189,8 +193,10 @@ inline ReachReport reach_surface_points(HexMesh& mesh, const SurfaceIndex& surfa
         }
         r.moves += accepted;
         if (accepted == 0) break;
+        measured_current = false;
     }
-    measure(far, maxd);
+    // the last measurement stands when nothing moved since (no moves in the last round, or nothing far)
+    if (!measured_current) measure(far, maxd);
     r.far_after = static_cast<Index>(far.size());
     r.max_distance_after = maxd;
     return r;

@@ -124,6 +124,7 @@ struct MeshReport {
         std::size_t below_0_2 = 0; ///< hexes below 0.2
         std::size_t below_0_5 = 0; ///< hexes below 0.5
         double seconds = 0.0;      ///< wall time of the step
+        double cpu_seconds = 0.0;  ///< CPU time of the step, all threads of the process (std::clock)
     };
     struct Smoothing {
         std::vector<SmoothingStep> steps;     ///< in order, "before" first
@@ -472,6 +473,7 @@ inline std::string to_json(const MeshReport& r) {
             q.integer("below_0_2", static_cast<long long>(st.below_0_2));
             q.integer("below_0_5", static_cast<long long>(st.below_0_5));
             q.num("seconds", st.seconds);
+            q.num("cpu_seconds", st.cpu_seconds);
             a += (i ? "," : "") + q.s + "}";
         }
         p.raw("steps", a + "]");

@@ -80,8 +80,8 @@ GeometricFlowReport geometric_flow(HexMesh& mesh, const Surface& surface, const 
     std::vector<std::uint8_t> ever(mesh.points.size(), 0), refused(mesh.points.size(), 0);
 
     auto move = [&](Index v) -> bool {
-        thread_local detail::VertexStar star;  // the hexes at v, gathered once per visit
-        star.gather(mesh, t, v);
+        thread_local detail::VertexStar star;  // the hexes at v, gathered once per visit (samples computed only
+        star.gather_points(mesh, t, v);        // when a trial position is evaluated)
         const Point x = mesh.points[v];
         const double L = star.edge_length();
         if (!(L > 0)) return false;
@@ -125,7 +125,10 @@ GeometricFlowReport geometric_flow(HexMesh& mesh, const Surface& surface, const 
             d = c / w - x;
         }
         if (d.norm() < opt.min_move * L) return false;
-        const detail::LocalEval before = star.eval_plain(x);
+        // the hexes' current minima are q (kept up to date below): the same values as star.eval_plain(x)
+        detail::HexMinima cur;
+        for (Index k = t.v2h_offset[v]; k < t.v2h_offset[v + 1]; ++k) cur.add(q[t.v2h[k]]);
+        const detail::LocalEval before = cur.plain(star.items.size());
         const bool check_dev = bnd && opt.max_deviation < std::numeric_limits<double>::infinity();
         double dev_limit = -1.0;  // computed when first needed (closest-point queries)
         auto within_deviation = [&](const Point& y) {
@@ -144,6 +147,9 @@ GeometricFlowReport geometric_flow(HexMesh& mesh, const Surface& surface, const 
             if (e.min >= before.min && e.inverted <= before.inverted && (!opt.require_mean_gain || e.mean >= before.mean) &&
                 (!check_dev || within_deviation(y))) {
                 mesh.points[v] = y;
+                // the hexes at v are shared by no other vertex of this colour, so no one else reads or writes them
+                std::size_t i = 0;
+                for (Index k = t.v2h_offset[v]; k < t.v2h_offset[v + 1]; ++k, ++i) q[t.v2h[k]] = star.items[i].last;
                 return true;
             }
         }

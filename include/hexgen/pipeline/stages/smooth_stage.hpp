@@ -46,7 +46,7 @@ struct SmoothStage {
     /// Copies the per-step quality and the counts of an ImproveReport into the mesh report's block.
     static void fill_report(const ImproveReport& r, MeshReport::Smoothing& out) {
         out = MeshReport::Smoothing{};
-        auto add = [&](const char* name, bool ran, const QualityStats& q, double seconds) {
+        auto add = [&](const char* name, bool ran, const QualityStats& q, double seconds, double cpu_seconds) {
             MeshReport::SmoothingStep st;
             st.name = name;
             st.ran = ran;
@@ -56,18 +56,19 @@ struct SmoothStage {
             st.below_0_2 = static_cast<std::size_t>(q.below_0_2);
             st.below_0_5 = static_cast<std::size_t>(q.below_0_5);
             st.seconds = seconds;
+            st.cpu_seconds = cpu_seconds;
             out.steps.push_back(st);
         };
-        add("before", true, r.before, 0.0);
-        add("pillow", r.pillow.ran, r.pillow.quality, r.pillow.seconds);
-        add("untangle", r.untangle.ran, r.untangle.quality, r.untangle.seconds);
-        add("fit", r.fit.ran, r.fit.quality, r.fit.seconds);
-        add("flow", r.flow.ran, r.flow.quality, r.flow.seconds);
-        add("optimize", r.optimize.ran, r.optimize.quality, r.optimize.seconds);
-        add("max_min", r.max_min.ran, r.max_min.quality, r.max_min.seconds);
-        add("patch", r.patch.ran, r.patch.quality, r.patch.seconds);
-        add("polish", r.polish.ran, r.polish.quality, r.polish.seconds);
-        add("repair", r.final_repair.ran, r.final_repair.quality, r.final_repair.seconds);
+        add("before", true, r.before, 0.0, 0.0);
+        add("pillow", r.pillow.ran, r.pillow.quality, r.pillow.seconds, r.pillow.cpu_seconds);
+        add("untangle", r.untangle.ran, r.untangle.quality, r.untangle.seconds, r.untangle.cpu_seconds);
+        add("fit", r.fit.ran, r.fit.quality, r.fit.seconds, r.fit.cpu_seconds);
+        add("flow", r.flow.ran, r.flow.quality, r.flow.seconds, r.flow.cpu_seconds);
+        add("optimize", r.optimize.ran, r.optimize.quality, r.optimize.seconds, r.optimize.cpu_seconds);
+        add("max_min", r.max_min.ran, r.max_min.quality, r.max_min.seconds, r.max_min.cpu_seconds);
+        add("patch", r.patch.ran, r.patch.quality, r.patch.seconds, r.patch.cpu_seconds);
+        add("polish", r.polish.ran, r.polish.quality, r.polish.seconds, r.polish.cpu_seconds);
+        add("repair", r.final_repair.ran, r.final_repair.quality, r.final_repair.seconds, r.final_repair.cpu_seconds);
         out.vertices_fitted = static_cast<std::size_t>(r.fit_report.off_before - r.fit_report.off_after);
         out.fit_reverted = r.fit_report.reverted;
         out.hexes_pillowed = static_cast<std::size_t>(r.hexes_pillowed);

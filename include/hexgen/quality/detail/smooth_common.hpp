@@ -348,9 +348,11 @@ struct VertexStar {
         int at = 0;                // corner of the vertex in this hex
         double fixed_min = 1.0;    // minimum of the corner samples not involving it
         std::array<double, 8> corner{};  // the corner samples not involving it (the others are filled per trial)
+        double last = 1.0;         // eval_plain: this hex's minimum sample at the last evaluated position
     };
     std::vector<Item> items;
     Index v = -1;
+    bool fixed_ready = false;      // the samples not involving the vertex are computed (gather_points defers them)
 
     static double corner_sample(const std::array<Point, 8>& P, int c) {
         const auto& n = hex_topology::corner_neighbors[c];
@@ -375,7 +377,14 @@ struct VertexStar {
     }
 
     void gather(const HexMesh& m, const SmoothTopology& t, Index vertex) {
+        gather_points(m, t, vertex);
+        compute_fixed();
+    }
+    /// Only the corner points of the hexes at the vertex (for callers that may stop before evaluating, e.g. the
+    /// flow when the Laplacian move is too short); eval_plain / eval_soft compute the fixed samples first.
+    void gather_points(const HexMesh& m, const SmoothTopology& t, Index vertex) {
         v = vertex;
+        fixed_ready = false;
         items.resize(static_cast<std::size_t>(t.valence(v)));
         std::size_t i = 0;
         for (Index k = t.v2h_offset[v]; k < t.v2h_offset[v + 1]; ++k, ++i) {
@@ -385,6 +394,12 @@ struct VertexStar {
                 it.P[c] = m.points[h[c]];
                 if (h[c] == v) it.at = c;
             }
+        }
+    }
+    /// The samples that do not involve the vertex (once per gather).
+    void compute_fixed() {
+        fixed_ready = true;
+        for (Item& it : items) {
             it.fixed_min = 1.0;
             for (int c = 0; c < 8; ++c)
                 if (!near(it.at, c)) {
@@ -405,7 +420,9 @@ struct VertexStar {
         return cnt ? sum / cnt : 0.0;
     }
     /// Min / mean / inverted count with the vertex at x (as LocalContext::eval_plain).
+    /// Each hex's minimum is kept in Item::last (the same value as hex_min_quality of the hex with the vertex at x).
     LocalEval eval_plain(const Point& x) {
+        if (!fixed_ready) compute_fixed();
         HexMinima acc;
         for (Item& it : items) {
             it.P[it.at] = x;
@@ -413,6 +430,7 @@ struct VertexStar {
             hq = std::min(hq, corner_sample(it.P, it.at));
             for (int e : hex_topology::corner_neighbors[it.at]) hq = std::min(hq, corner_sample(it.P, e));
             hq = std::min(hq, centre_sample(it.P));
+            it.last = hq;
             acc.add(hq);
         }
         return acc.plain(items.size());
@@ -420,6 +438,7 @@ struct VertexStar {
     /// With the soft minimum (as LocalContext::eval with jac_scale 0): the samples enter the soft minimum in the
     /// same order (hexes in v2h order, corners 0..7, then the centre), so the result is bit-identical.
     LocalEval eval_soft(const Point& x, double temperature, double clip) {
+        if (!fixed_ready) compute_fixed();
         SoftMin soft{temperature, clip};
         HexMinima acc;
         for (Item& it : items) {
@@ -579,7 +598,16 @@ struct LocalContext {
         if (mode == VertexMode::fixed) return false;
         LocalOptParams p = params;
         const bool check_dev = mode == VertexMode::on_surface && p.max_deviation < std::numeric_limits<double>::infinity();
-        if (check_dev) p.max_deviation = std::max(p.max_deviation, surface_deviation(s, v, m.points[v]));
+        // the bound is raised to the vertex's deviation on entry, computed when a trial first needs it (closest-point
+        // queries; v and its neighbours do not move before then, so it is the value on entry)
+        bool dev_ready = !check_dev;
+        auto dev_limit = [&] {
+            if (!dev_ready) {
+                p.max_deviation = std::max(p.max_deviation, surface_deviation(s, v, m.points[v]));
+                dev_ready = true;
+            }
+            return p.max_deviation;
+        };
         const double L = edge_length(v);
         if (!(L > 0)) return false;
         Point x = m.points[v];
@@ -634,7 +662,7 @@ struct LocalContext {
                                                      (e.min > cur.min + 1e-12 || (e.min >= cur.min && objective(e) > objective(cur) + 1e-12));
                 // the surface-fit bound is checked last (it costs closest-point queries); optimize_vertex raised it
                 // to the vertex's current deviation when that was larger
-                if (better && (!check_dev || surface_deviation(s, v, y) <= p.max_deviation)) {
+                if (better && (!check_dev || surface_deviation(s, v, y) <= dev_limit())) {
                     x = y;
                     cur = e;
                     accepted = true;
