@@ -1,5 +1,7 @@
 // Geometric flow, worst-element optimisation and the improve_quality stage on synthetic core + buffer meshes
 // of analytic surfaces (sphere, ellipsoid, torus).
+#include <hexgen/geometry/surface_index.hpp>
+#include <hexgen/pipeline/builtin_surface.hpp>
 #include <hexgen/pipeline/stages/smooth_stage.hpp>
 #include <hexgen/quality/geometric_flow.hpp>
 #include <hexgen/quality/improve.hpp>
@@ -326,4 +328,68 @@ TEST_CASE("VertexStar evaluates a vertex exactly as LocalContext does") {
             CHECK(d.inverted == e.inverted);
         }
     }
+}
+
+TEST_CASE("VertexStar: deferred samples, per-hex minima and the early stop give the full evaluation's values") {
+    HexMesh m = grid_mesh(4, 4, 4, 0.5);
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> u(-0.2, 0.2);
+    for (auto& p : m.points) p += Vec3(u(rng), u(rng), u(rng));
+    detail::ensure_boundary(m);
+    const detail::SmoothTopology t = detail::build_topology(m);
+    const detail::LocalContext ctx{m, t};
+    detail::VertexStar lazy, full;
+    int stopped = 0;
+    for (Index v = 0; v < m.num_points(); ++v) {
+        lazy.gather_points(m, t, v);
+        full.gather(m, t, v);
+        CHECK(lazy.edge_length() == full.edge_length());
+        for (int trial = 0; trial < 3; ++trial) {
+            const Point y = trial == 0 ? m.points[v] : Point(m.points[v] + Vec3(u(rng), u(rng), u(rng)));
+            const detail::LocalEval a = lazy.eval_plain(y), b = ctx.eval_plain(v, y);
+            CHECK(a.min == b.min);
+            CHECK(a.mean == b.mean);
+            CHECK(a.inverted == b.inverted);
+            // Item::last is each hex's minimum with the vertex at y (the flow's per-hex cache takes it)
+            std::size_t i = 0;
+            for (Index k = t.v2h_offset[v]; k < t.v2h_offset[v + 1]; ++k, ++i) {
+                std::array<Point, 8> P = m.corners(t.v2h[k]);
+                for (int c = 0; c < 8; ++c)
+                    if (m.hexes[t.v2h[k]][c] == v) P[c] = y;
+                CHECK(lazy.items[i].last == detail::hex_min_quality(P));
+            }
+            // stop_below: a stop means some hex is below the bound (the position is rejected either way), no
+            // stop gives the full values
+            const double bound = b.min + 0.05 * (trial - 1);
+            const detail::LocalEval c = full.eval_plain(y, bound);
+            if (c.min < bound) {
+                ++stopped;
+                CHECK(b.min < bound);
+            } else {
+                CHECK(c.min == b.min);
+                CHECK(c.mean == b.mean);
+                CHECK(c.inverted == b.inverted);
+            }
+            const detail::LocalEval d = lazy.eval_soft(y, 40.0, 0.8), e = ctx.eval(v, y, 40.0, 0.8);
+            CHECK(d.soft == e.soft);
+        }
+    }
+    CHECK(stopped > 0);
+}
+
+TEST_CASE("max_surface_deviation is the largest per-vertex surface_deviation (batched and single queries)") {
+    auto check = [](const auto& surface, HexMesh m) {
+        detail::ensure_boundary(m);
+        const detail::SmoothTopology t = detail::build_topology(m);
+        const detail::LocalContext ctx{m, t};
+        double brute = 0.0;
+        for (Index v = 0; v < m.num_points(); ++v)
+            if (t.on_boundary[v]) brute = std::max(brute, ctx.surface_deviation(surface, v, m.points[v]));
+        CHECK(brute > 0.0);
+        for (int threads : {1, 2}) CHECK(detail::max_surface_deviation(ctx, surface, threads) == brute);
+    };
+    const HexMesh sphere_mesh = build_buffer_mesh(SphereSurface{}, 0.25, Point(-1.1, -1.1, -1.1), Point(1.1, 1.1, 1.1), 1);
+    check(SphereSurface{}, sphere_mesh);  // single queries
+    const SurfaceIndex index(detail::icosphere(2000));  // batched closest points
+    check(index, sphere_mesh);
 }

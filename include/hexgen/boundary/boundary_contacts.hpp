@@ -119,10 +119,16 @@ inline SeparateContactsReport separate_boundary_contacts(HexMesh& mesh, const st
     if (mesh.hexes.empty()) return r;
     if (mesh.boundary.empty()) compute_boundary(mesh);
     if (previous && previous->size() != mesh.points.size()) previous = nullptr;
-    const detail::VertexHexes vh = detail::vertex_hexes(mesh);
-    std::vector<std::uint8_t> on_boundary(mesh.points.size(), 0);
-    for (const auto& q : mesh.boundary)
-        for (Index v : q.nodes) on_boundary[v] = 1;
+    // the adjacency is built when the first contact is found (most meshes have none)
+    detail::VertexHexes vh;
+    std::vector<std::uint8_t> on_boundary;
+    auto build_adjacency = [&] {
+        if (!on_boundary.empty()) return;
+        vh = detail::vertex_hexes(mesh);
+        on_boundary.assign(mesh.points.size(), 0);
+        for (const auto& q : mesh.boundary)
+            for (Index v : q.nodes) on_boundary[v] = 1;
+    };
     auto worst_around = [&](Index v) { return detail::worst_scaled_jacobian_around(mesh, vh, v); };
     // where "into its own hexes" is: the mean of the interior edge neighbours, else the mean hex centre
     auto inward_point = [&](Index v) {
@@ -161,6 +167,7 @@ inline SeparateContactsReport separate_boundary_contacts(HexMesh& mesh, const st
         if (round == 0) r.contacts_before = vertices;
         r.contacts_after = vertices;
         if (cs.empty()) break;
+        build_adjacency();
         bool any = false;
         for (std::size_t i = 0; i < cs.size();) {
             const Index v = cs[i].vertex;

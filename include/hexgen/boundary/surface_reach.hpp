@@ -74,33 +74,7 @@ inline ReachReport reach_surface_points(HexMesh& mesh, const SurfaceIndex& surfa
     }
     if (samples.empty()) return r;
     const double abs_min = opt.min_relative_distance * surface.diagonal();
-    double floor = opt.min_scaled_jacobian;
-    if (opt.keep_mesh_minimum) {
-        std::vector<double> sj(mesh.hexes.size());
-        parallel_for(mesh.hexes.size(), opt.threads, [&](std::size_t h) {
-            const HexJacobian J = hex_jacobian(mesh.corners(static_cast<Index>(h)));
-            sj[h] = J.degenerate ? -1.0 : J.scaled_jacobian;
-        }, 4096);
-        double mesh_min = 1;
-        for (double x : sj) mesh_min = std::min(mesh_min, x);
-        floor = std::max(floor, mesh_min);
-    }
     const std::size_t nq = mesh.boundary.size();
-    const detail::VertexHexes vh = detail::vertex_hexes(mesh);
-    std::vector<std::uint8_t> on_boundary(mesh.points.size(), 0);
-    for (const auto& q : mesh.boundary)
-        for (Index v : q.nodes) on_boundary[v] = 1;
-    // boundary vertex -> boundary quads
-    std::vector<Index> qoff(mesh.points.size() + 1, 0), qadj(4 * nq);
-    for (const auto& q : mesh.boundary)
-        for (Index v : q.nodes) ++qoff[v + 1];
-    for (std::size_t i = 1; i < qoff.size(); ++i) qoff[i] += qoff[i - 1];
-    {
-        std::vector<Index> fill(qoff.begin(), qoff.end() - 1);
-        for (std::size_t qi = 0; qi < nq; ++qi)
-            for (Index v : mesh.boundary[qi].nodes) qadj[fill[v]++] = static_cast<Index>(qi);
-    }
-    auto worst_around = [&](Index v) { return detail::worst_scaled_jacobian_around(mesh, vh, v); };
     auto mean_edge = [&](const Quad& q) {
         double e = 0;
         for (int j = 0; j < 4; ++j) e += (mesh.points[q[j]] - mesh.points[q[(j + 1) % 4]]).norm();
@@ -132,13 +106,45 @@ inline ReachReport reach_surface_points(HexMesh& mesh, const SurfaceIndex& surfa
     };
     std::vector<std::pair<double, std::size_t>> far;
     double maxd = 0;
-    bool measured_current = false;  // far / maxd describe the current boundary
+    // the first measurement decides whether anything is to be done (the adjacency and the mesh minimum only then)
+    measure(far, maxd);
+    r.far_before = static_cast<Index>(far.size());
+    r.max_distance_before = maxd;
+    if (far.empty()) {
+        r.max_distance_after = maxd;
+        return r;
+    }
+    double floor = opt.min_scaled_jacobian;
+    if (opt.keep_mesh_minimum) {
+        std::vector<double> sj(mesh.hexes.size());
+        parallel_for(mesh.hexes.size(), opt.threads, [&](std::size_t h) {
+            const HexJacobian J = hex_jacobian(mesh.corners(static_cast<Index>(h)));
+            sj[h] = J.degenerate ? -1.0 : J.scaled_jacobian;
+        }, 4096);
+        double mesh_min = 1;
+        for (double x : sj) mesh_min = std::min(mesh_min, x);
+        floor = std::max(floor, mesh_min);
+    }
+    const detail::VertexHexes vh = detail::vertex_hexes(mesh);
+    std::vector<std::uint8_t> on_boundary(mesh.points.size(), 0);
+    for (const auto& q : mesh.boundary)
+        for (Index v : q.nodes) on_boundary[v] = 1;
+    // boundary vertex -> boundary quads
+    std::vector<Index> qoff(mesh.points.size() + 1, 0), qadj(4 * nq);
+    for (const auto& q : mesh.boundary)
+        for (Index v : q.nodes) ++qoff[v + 1];
+    for (std::size_t i = 1; i < qoff.size(); ++i) qoff[i] += qoff[i - 1];
+    {
+        std::vector<Index> fill(qoff.begin(), qoff.end() - 1);
+        for (std::size_t qi = 0; qi < nq; ++qi)
+            for (Index v : mesh.boundary[qi].nodes) qadj[fill[v]++] = static_cast<Index>(qi);
+    }
+    auto worst_around = [&](Index v) { return detail::worst_scaled_jacobian_around(mesh, vh, v); };
+    bool measured_current = true;  // far / maxd describe the current boundary
     for (int round = 0; round < opt.rounds; ++round) {
-        measure(far, maxd);
-        measured_current = true;
-        if (round == 0) {
-            r.far_before = static_cast<Index>(far.size());
-            r.max_distance_before = maxd;
+        if (!measured_current) {
+            measure(far, maxd);
+            measured_current = true;
         }
         if (far.empty()) break;
         std::fill(quad_done.begin(), quad_done.end(), 0);

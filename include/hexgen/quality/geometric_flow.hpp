@@ -130,10 +130,13 @@ GeometricFlowReport geometric_flow(HexMesh& mesh, const Surface& surface, const 
         for (Index k = t.v2h_offset[v]; k < t.v2h_offset[v + 1]; ++k) cur.add(q[t.v2h[k]]);
         const detail::LocalEval before = cur.plain(star.items.size());
         const bool check_dev = bnd && opt.max_deviation < std::numeric_limits<double>::infinity();
-        double dev_limit = -1.0;  // computed when first needed (closest-point queries)
+        // deviation(y) <= max(bound, deviation(x)); deviation(x) (closest-point queries) only when y exceeds the bound
+        double dev_x = -1.0;
         auto within_deviation = [&](const Point& y) {
-            if (dev_limit < 0) dev_limit = std::max(opt.max_deviation, ctx.surface_deviation(surface, v, x));
-            return ctx.surface_deviation(surface, v, y) <= dev_limit;
+            const double d = ctx.surface_deviation(surface, v, y);
+            if (d <= opt.max_deviation) return true;
+            if (dev_x < 0) dev_x = ctx.surface_deviation(surface, v, x);
+            return d <= dev_x;
         };
         double lam = opt.relaxation;
         for (int k = 0; k < 3; ++k, lam *= 0.5) {
@@ -143,7 +146,7 @@ GeometricFlowReport geometric_flow(HexMesh& mesh, const Surface& surface, const 
                 if ((p - y).norm() > 0.5 * L) continue;
                 y = p;
             }
-            const detail::LocalEval e = star.eval_plain(y);
+            const detail::LocalEval e = star.eval_plain(y, before.min);  // stops once a hex falls below before.min
             if (e.min >= before.min && e.inverted <= before.inverted && (!opt.require_mean_gain || e.mean >= before.mean) &&
                 (!check_dev || within_deviation(y))) {
                 mesh.points[v] = y;

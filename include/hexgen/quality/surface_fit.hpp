@@ -76,15 +76,26 @@ SurfaceFitReport fit_boundary_to_surface(HexMesh& mesh, const Surface& surface, 
     for (std::size_t h = 0; h < q.size(); ++h) was_inverted[h] = q[h] <= 0.0;
     auto is_locked = [&](Index v) { return v < static_cast<Index>(opt.locked.size()) && opt.locked[v]; };
     std::vector<Index> off;
+    std::vector<Point> off_target;  // their closest surface points
     {
-        std::vector<std::uint8_t> flag(mesh.points.size(), 0);
-        parallel_for_dynamic(mesh.points.size(), opt.threads, [&](std::size_t i) {
-            const Index v = static_cast<Index>(i);
-            if (t.on_boundary[v] && t.valence(v) > 0 && !is_locked(v))
-                flag[v] = detail::is_off_surface(ctx, surface, v, opt.tolerance);
-        }, 256);
+        // the candidates' closest points in one batch (the same points as is_off_surface's single queries)
+        std::vector<Index> cand;
+        std::vector<Point> at, on;
         for (Index v = 0; v < mesh.num_points(); ++v)
-            if (flag[v]) off.push_back(v);
+            if (t.on_boundary[v] && t.valence(v) > 0 && !is_locked(v)) {
+                cand.push_back(v);
+                at.push_back(mesh.points[v]);
+            }
+        detail::surface_points(surface, at, on, opt.threads);
+        std::vector<std::uint8_t> flag(cand.size(), 0);
+        parallel_for(cand.size(), opt.threads, [&](std::size_t i) {
+            flag[i] = (on[i] - at[i]).norm() > opt.tolerance * ctx.edge_length(cand[i]);
+        }, 1024);
+        for (std::size_t i = 0; i < cand.size(); ++i)
+            if (flag[i]) {
+                off.push_back(cand[i]);
+                off_target.push_back(on[i]);
+            }
     }
     r.off_before = static_cast<Index>(off.size());
     if (off.empty()) {
@@ -92,7 +103,7 @@ SurfaceFitReport fit_boundary_to_surface(HexMesh& mesh, const Surface& surface, 
         return r;
     }
     const std::vector<Point> saved = mesh.points;
-    parallel_for_dynamic(off.size(), opt.threads, [&](std::size_t i) { mesh.points[off[i]] = detail::surface_point(surface, saved[off[i]]); }, 64);
+    for (std::size_t i = 0; i < off.size(); ++i) mesh.points[off[i]] = off_target[i];
     r.inverted_after_projection = detail::count_inverted(mesh, q, opt.threads);
     Index inv = r.inverted_after_projection;
     if (inv > 0) {

@@ -19,6 +19,8 @@
 #include <cstdint>
 #include <limits>
 #include <optional>
+#include <span>
+#include <utility>
 #include <vector>
 
 #include "../../core/error.hpp"
@@ -208,6 +210,21 @@ inline void ensure_boundary(HexMesh& m) {
 template <class Surface>
 inline Point surface_point(const Surface& s, const Point& p) {
     return Point(s.closest_point(p).point);
+}
+
+/// surface_point of every listed point, in parallel: one batch of closest points when the projector offers
+/// closest_points (SurfaceIndex: Morton-ordered and seeded, the same points as one query each).
+template <class Surface>
+inline void surface_points(const Surface& s, const std::vector<Point>& pts, std::vector<Point>& out, int threads) {
+    out.resize(pts.size());
+    using Hit = decltype(s.closest_point(std::declval<const Point&>()));
+    if constexpr (requires(std::span<const Point> in, std::span<Hit> hits) { s.closest_points(in, hits, threads); }) {
+        std::vector<Hit> cp(pts.size());
+        s.closest_points(std::span<const Point>(pts), std::span<Hit>(cp), threads);
+        for (std::size_t i = 0; i < pts.size(); ++i) out[i] = Point(cp[i].point);
+    } else {
+        parallel_for(pts.size(), threads, [&](std::size_t i) { out[i] = surface_point(s, pts[i]); }, 256);
+    }
 }
 
 /// Normal of the surface near p when the projector offers triangle_normal(triangle), else zero.
@@ -421,7 +438,9 @@ struct VertexStar {
     }
     /// Min / mean / inverted count with the vertex at x (as LocalContext::eval_plain).
     /// Each hex's minimum is kept in Item::last (the same value as hex_min_quality of the hex with the vertex at x).
-    LocalEval eval_plain(const Point& x) {
+    /// With stop_below: returns as soon as a hex's minimum is below it (then only .min, that hex's value, is
+    /// meaningful, and Item::last only up to it), for callers that reject such a position anyway.
+    LocalEval eval_plain(const Point& x, double stop_below = -std::numeric_limits<double>::infinity()) {
         if (!fixed_ready) compute_fixed();
         HexMinima acc;
         for (Item& it : items) {
@@ -431,6 +450,11 @@ struct VertexStar {
             for (int e : hex_topology::corner_neighbors[it.at]) hq = std::min(hq, corner_sample(it.P, e));
             hq = std::min(hq, centre_sample(it.P));
             it.last = hq;
+            if (hq < stop_below) {
+                LocalEval early;
+                early.min = hq;
+                return early;
+            }
             acc.add(hq);
         }
         return acc.plain(items.size());
@@ -461,16 +485,27 @@ struct VertexStar {
 };
 
 /// Largest surface_deviation over all boundary vertices (the one-sided Hausdorff estimate of the mesh).
+/// The same samples, each measured once: every boundary quad's centre and, per corner, the midpoint of the
+/// edge leaving it (the corner's last position in the quad, as surface_deviation finds it); in one batch of
+/// closest points when the projector offers closest_points (SurfaceIndex: Morton-ordered, same results).
 template <class Surface, class Ctx>
 inline double max_surface_deviation(const Ctx& ctx, const Surface& s, int threads) {
-    const Index n = ctx.m.num_points();
-    std::vector<double> d(n, 0.0);
-    parallel_for(static_cast<std::size_t>(n), threads, [&](std::size_t i) {
-        const Index v = static_cast<Index>(i);
-        if (ctx.t.on_boundary[v]) d[v] = ctx.surface_deviation(s, v, ctx.m.points[v]);
-    }, 256);
+    const HexMesh& m = ctx.m;
+    std::vector<Point> pts;
+    pts.reserve(5 * m.boundary.size());
+    for (const BoundaryQuad& bq : m.boundary) {
+        const Quad& q = bq.nodes;
+        pts.push_back(0.25 * (m.points[q[0]] + m.points[q[1]] + m.points[q[2]] + m.points[q[3]]));
+        for (int i = 0; i < 4; ++i) {
+            bool last = true;
+            for (int k = i + 1; k < 4; ++k) last = last && q[k] != q[i];
+            if (last) pts.push_back(0.5 * (m.points[q[i]] + m.points[q[(i + 1) % 4]]));
+        }
+    }
+    std::vector<Point> on;
+    surface_points(s, pts, on, threads);
     double mx = 0.0;
-    for (double x : d) mx = std::max(mx, x);
+    for (std::size_t i = 0; i < pts.size(); ++i) mx = std::max(mx, (on[i] - pts[i]).norm());
     return mx;
 }
 
@@ -598,15 +633,15 @@ struct LocalContext {
         if (mode == VertexMode::fixed) return false;
         LocalOptParams p = params;
         const bool check_dev = mode == VertexMode::on_surface && p.max_deviation < std::numeric_limits<double>::infinity();
-        // the bound is raised to the vertex's deviation on entry, computed when a trial first needs it (closest-point
-        // queries; v and its neighbours do not move before then, so it is the value on entry)
-        bool dev_ready = !check_dev;
-        auto dev_limit = [&] {
-            if (!dev_ready) {
-                p.max_deviation = std::max(p.max_deviation, surface_deviation(s, v, m.points[v]));
-                dev_ready = true;
-            }
-            return p.max_deviation;
+        // a trial y passes when deviation(y) <= max(bound, deviation on entry): the deviation on entry (closest-point
+        // queries) is computed only when deviation(y) exceeds the bound, once (v and its neighbours do not move
+        // during the visit, so it is the value on entry)
+        double dev_entry = -1.0;
+        auto within_deviation = [&](const Point& y) {
+            const double d = surface_deviation(s, v, y);
+            if (d <= p.max_deviation) return true;
+            if (dev_entry < 0) dev_entry = surface_deviation(s, v, m.points[v]);
+            return d <= dev_entry;
         };
         const double L = edge_length(v);
         if (!(L > 0)) return false;
@@ -662,7 +697,7 @@ struct LocalContext {
                                                      (e.min > cur.min + 1e-12 || (e.min >= cur.min && objective(e) > objective(cur) + 1e-12));
                 // the surface-fit bound is checked last (it costs closest-point queries); optimize_vertex raised it
                 // to the vertex's current deviation when that was larger
-                if (better && (!check_dev || surface_deviation(s, v, y) <= dev_limit())) {
+                if (better && (!check_dev || within_deviation(y))) {
                     x = y;
                     cur = e;
                     accepted = true;
@@ -804,16 +839,49 @@ inline std::vector<std::uint8_t> sharp_boundary_vertices_on(const HexMesh& m, co
         std::vector<std::uint8_t> sharp(m.points.size(), 0);
         if (angle_deg >= 180.0) return sharp;
         const double cosmax = std::cos(angle_deg * 3.14159265358979323846 / 180.0);
-        std::vector<Vec3> qn(m.boundary.size());
-        parallel_for(m.boundary.size(), threads, [&](std::size_t k) {
-            const Quad& q = m.boundary[k].nodes;
-            qn[k] = surface_normal(s, Point(0.25 * (m.points[q[0]] + m.points[q[1]] + m.points[q[2]] + m.points[q[3]])));
-        }, 256);
+        // surface normals (as surface_normal) at the quad centres, then at the boundary vertices; one batch of
+        // closest points each when the projector offers closest_points
+        using Hit = decltype(s.closest_point(std::declval<const Point&>()));
+        auto normals_at = [&](const std::vector<Point>& pts, std::vector<Vec3>& out) {
+            out.assign(pts.size(), Vec3::Zero());
+            auto normal_of = [&](const Hit& cp) {
+                if (cp.triangle < 0) return Vec3(Vec3::Zero());
+                Vec3 n = s.triangle_normal(cp.triangle);
+                const double l = n.norm();
+                return l > 0 ? Vec3(n / l) : Vec3(Vec3::Zero());
+            };
+            if constexpr (requires(std::span<const Point> in, std::span<Hit> hits) { s.closest_points(in, hits, threads); }) {
+                std::vector<Hit> cp(pts.size());
+                s.closest_points(std::span<const Point>(pts), std::span<Hit>(cp), threads);
+                parallel_for(pts.size(), threads, [&](std::size_t i) { out[i] = normal_of(cp[i]); }, 1024);
+            } else {
+                parallel_for(pts.size(), threads, [&](std::size_t i) { out[i] = surface_normal(s, pts[i]); }, 256);
+            }
+        };
+        std::vector<Vec3> qn, vn_list;
+        {
+            std::vector<Point> centres(m.boundary.size());
+            for (std::size_t k = 0; k < m.boundary.size(); ++k) {
+                const Quad& q = m.boundary[k].nodes;
+                centres[k] = Point(0.25 * (m.points[q[0]] + m.points[q[1]] + m.points[q[2]] + m.points[q[3]]));
+            }
+            normals_at(centres, qn);
+        }
+        std::vector<Index> vn_index(m.points.size(), -1);
+        {
+            std::vector<Point> at;
+            for (Index v = 0; v < m.num_points(); ++v)
+                if (t.on_boundary[v]) {
+                    vn_index[v] = static_cast<Index>(at.size());
+                    at.push_back(m.points[v]);
+                }
+            normals_at(at, vn_list);
+        }
         parallel_for(m.points.size(), threads, [&](std::size_t i) {
             const Index v = static_cast<Index>(i);
             if (!t.on_boundary[v]) return;
             std::vector<Vec3> ns;
-            ns.push_back(surface_normal(s, m.points[v]));
+            ns.push_back(vn_list[vn_index[v]]);
             for (Index k = t.v2q_offset[v]; k < t.v2q_offset[v + 1]; ++k) ns.push_back(qn[t.v2q[k]]);
             for (std::size_t a = 0; a < ns.size() && !sharp[v]; ++a)
                 for (std::size_t b = a + 1; b < ns.size(); ++b)
