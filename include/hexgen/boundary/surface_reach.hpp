@@ -84,13 +84,25 @@ inline ReachReport reach_surface_points(HexMesh& mesh, const SurfaceIndex& surfa
     std::vector<std::uint8_t> quad_done(nq, 0);
     std::vector<Index> inner;
     std::vector<Point> saved;
+    // the boundary's vertices, numbered in index order (the index is built over them only: the same triangles, in
+    // the same order, so the same closest points as over all mesh points)
+    std::vector<Index> bnd_vertices, local(mesh.points.size(), invalid_index);
+    for (const auto& q : mesh.boundary)
+        for (Index v : q.nodes) local[v] = 0;
+    for (Index v = 0; v < mesh.num_points(); ++v)
+        if (local[v] == 0) {
+            local[v] = static_cast<Index>(bnd_vertices.size());
+            bnd_vertices.push_back(v);
+        }
     auto measure = [&](std::vector<std::pair<double, std::size_t>>& far, double& maxd) {
         SurfaceMesh bs;
-        bs.points = mesh.points;
+        bs.points.resize(bnd_vertices.size());
+        for (std::size_t i = 0; i < bnd_vertices.size(); ++i) bs.points[i] = mesh.points[bnd_vertices[i]];
         bs.triangles.reserve(2 * nq);
-        for (const auto& q : mesh.boundary) {
-            bs.triangles.push_back({q.nodes[0], q.nodes[1], q.nodes[2]});
-            bs.triangles.push_back({q.nodes[0], q.nodes[2], q.nodes[3]});
+        for (const auto& bq : mesh.boundary) {
+            const Quad& q = bq.nodes;
+            bs.triangles.push_back({local[q[0]], local[q[1]], local[q[2]]});
+            bs.triangles.push_back({local[q[0]], local[q[2]], local[q[3]]});
         }
         const SurfaceIndex bidx(bs, {.repair_orientation = false, .threads = opt.threads});
         bidx.closest_points(samples, cp, opt.threads);

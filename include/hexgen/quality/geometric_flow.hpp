@@ -80,14 +80,17 @@ GeometricFlowReport geometric_flow(HexMesh& mesh, const Surface& surface, const 
     std::vector<std::uint8_t> ever(mesh.points.size(), 0), refused(mesh.points.size(), 0);
 
     auto move = [&](Index v) -> bool {
-        thread_local detail::VertexStar star;  // the hexes at v, gathered once per visit (samples computed only
-        star.gather_points(mesh, t, v);        // when a trial position is evaluated)
+        // the hexes at v, gathered once per visit (their samples computed only when a trial position is evaluated);
+        // a boundary vertex's move comes from its boundary quads, so its hexes are gathered only when it moves far
+        // enough (ctx.edge_length is star.edge_length: the same sums in the same order)
+        thread_local detail::VertexStar star;
+        const bool bnd = mode[v] == detail::VertexMode::on_surface;
+        if (!bnd) star.gather_points(mesh, t, v);
         const Point x = mesh.points[v];
-        const double L = star.edge_length();
+        const double L = bnd ? ctx.edge_length(v) : star.edge_length();
         if (!(L > 0)) return false;
         Vec3 d;
         Vec3 n = Vec3::Zero();
-        const bool bnd = mode[v] == detail::VertexMode::on_surface;
         if (bnd) {
             Point c = Point::Zero();
             double w = 0.0;
@@ -125,6 +128,7 @@ GeometricFlowReport geometric_flow(HexMesh& mesh, const Surface& surface, const 
             d = c / w - x;
         }
         if (d.norm() < opt.min_move * L) return false;
+        if (bnd) star.gather_points(mesh, t, v);
         // the hexes' current minima are q (kept up to date below): the same values as star.eval_plain(x)
         detail::HexMinima cur;
         for (Index k = t.v2h_offset[v]; k < t.v2h_offset[v + 1]; ++k) cur.add(q[t.v2h[k]]);
