@@ -74,31 +74,7 @@ inline ReachReport reach_surface_points(HexMesh& mesh, const SurfaceIndex& surfa
     }
     if (samples.empty()) return r;
     const double abs_min = opt.min_relative_distance * surface.diagonal();
-    double floor = opt.min_scaled_jacobian;
-    if (opt.keep_mesh_minimum) {
-        double mesh_min = 1;
-        for (Index h = 0; h < mesh.num_hexes(); ++h) {
-            const HexJacobian J = hex_jacobian(mesh.corners(h));
-            mesh_min = std::min(mesh_min, J.degenerate ? -1.0 : J.scaled_jacobian);
-        }
-        floor = std::max(floor, mesh_min);
-    }
     const std::size_t nq = mesh.boundary.size();
-    const detail::VertexHexes vh = detail::vertex_hexes(mesh);
-    std::vector<std::uint8_t> on_boundary(mesh.points.size(), 0);
-    for (const auto& q : mesh.boundary)
-        for (Index v : q.nodes) on_boundary[v] = 1;
-    // boundary vertex -> boundary quads
-    std::vector<Index> qoff(mesh.points.size() + 1, 0), qadj(4 * nq);
-    for (const auto& q : mesh.boundary)
-        for (Index v : q.nodes) ++qoff[v + 1];
-    for (std::size_t i = 1; i < qoff.size(); ++i) qoff[i] += qoff[i - 1];
-    {
-        std::vector<Index> fill(qoff.begin(), qoff.end() - 1);
-        for (std::size_t qi = 0; qi < nq; ++qi)
-            for (Index v : mesh.boundary[qi].nodes) qadj[fill[v]++] = static_cast<Index>(qi);
-    }
-    auto worst_around = [&](Index v) { return detail::worst_scaled_jacobian_around(mesh, vh, v); };
     auto mean_edge = [&](const Quad& q) {
         double e = 0;
         for (int j = 0; j < 4; ++j) e += (mesh.points[q[j]] - mesh.points[q[(j + 1) % 4]]).norm();
@@ -108,13 +84,25 @@ inline ReachReport reach_surface_points(HexMesh& mesh, const SurfaceIndex& surfa
     std::vector<std::uint8_t> quad_done(nq, 0);
     std::vector<Index> inner;
     std::vector<Point> saved;
+    // the boundary's vertices, numbered in index order (the index is built over them only: the same triangles, in
+    // the same order, so the same closest points as over all mesh points)
+    std::vector<Index> bnd_vertices, local(mesh.points.size(), invalid_index);
+    for (const auto& q : mesh.boundary)
+        for (Index v : q.nodes) local[v] = 0;
+    for (Index v = 0; v < mesh.num_points(); ++v)
+        if (local[v] == 0) {
+            local[v] = static_cast<Index>(bnd_vertices.size());
+            bnd_vertices.push_back(v);
+        }
     auto measure = [&](std::vector<std::pair<double, std::size_t>>& far, double& maxd) {
         SurfaceMesh bs;
-        bs.points = mesh.points;
+        bs.points.resize(bnd_vertices.size());
+        for (std::size_t i = 0; i < bnd_vertices.size(); ++i) bs.points[i] = mesh.points[bnd_vertices[i]];
         bs.triangles.reserve(2 * nq);
-        for (const auto& q : mesh.boundary) {
-            bs.triangles.push_back({q.nodes[0], q.nodes[1], q.nodes[2]});
-            bs.triangles.push_back({q.nodes[0], q.nodes[2], q.nodes[3]});
+        for (const auto& bq : mesh.boundary) {
+            const Quad& q = bq.nodes;
+            bs.triangles.push_back({local[q[0]], local[q[1]], local[q[2]]});
+            bs.triangles.push_back({local[q[0]], local[q[2]], local[q[3]]});
         }
         const SurfaceIndex bidx(bs, {.repair_orientation = false, .threads = opt.threads});
         bidx.closest_points(samples, cp, opt.threads);
@@ -130,11 +118,45 @@ inline ReachReport reach_surface_points(HexMesh& mesh, const SurfaceIndex& surfa
     };
     std::vector<std::pair<double, std::size_t>> far;
     double maxd = 0;
+    // the first measurement decides whether anything is to be done (the adjacency and the mesh minimum only then)
+    measure(far, maxd);
+    r.far_before = static_cast<Index>(far.size());
+    r.max_distance_before = maxd;
+    if (far.empty()) {
+        r.max_distance_after = maxd;
+        return r;
+    }
+    double floor = opt.min_scaled_jacobian;
+    if (opt.keep_mesh_minimum) {
+        std::vector<double> sj(mesh.hexes.size());
+        parallel_for(mesh.hexes.size(), opt.threads, [&](std::size_t h) {
+            const HexJacobian J = hex_jacobian(mesh.corners(static_cast<Index>(h)));
+            sj[h] = J.degenerate ? -1.0 : J.scaled_jacobian;
+        }, 4096);
+        double mesh_min = 1;
+        for (double x : sj) mesh_min = std::min(mesh_min, x);
+        floor = std::max(floor, mesh_min);
+    }
+    const detail::VertexHexes vh = detail::vertex_hexes(mesh);
+    std::vector<std::uint8_t> on_boundary(mesh.points.size(), 0);
+    for (const auto& q : mesh.boundary)
+        for (Index v : q.nodes) on_boundary[v] = 1;
+    // boundary vertex -> boundary quads
+    std::vector<Index> qoff(mesh.points.size() + 1, 0), qadj(4 * nq);
+    for (const auto& q : mesh.boundary)
+        for (Index v : q.nodes) ++qoff[v + 1];
+    for (std::size_t i = 1; i < qoff.size(); ++i) qoff[i] += qoff[i - 1];
+    {
+        std::vector<Index> fill(qoff.begin(), qoff.end() - 1);
+        for (std::size_t qi = 0; qi < nq; ++qi)
+            for (Index v : mesh.boundary[qi].nodes) qadj[fill[v]++] = static_cast<Index>(qi);
+    }
+    auto worst_around = [&](Index v) { return detail::worst_scaled_jacobian_around(mesh, vh, v); };
+    bool measured_current = true;  // far / maxd describe the current boundary
     for (int round = 0; round < opt.rounds; ++round) {
-        measure(far, maxd);
-        if (round == 0) {
-            r.far_before = static_cast<Index>(far.size());
-            r.max_distance_before = maxd;
+        if (!measured_current) {
+            measure(far, maxd);
+            measured_current = true;
         }
         if (far.empty()) break;
         std::fill(quad_done.begin(), quad_done.end(), 0);
@@ -189,8 +211,10 @@ inline ReachReport reach_surface_points(HexMesh& mesh, const SurfaceIndex& surfa
         }
         r.moves += accepted;
         if (accepted == 0) break;
+        measured_current = false;
     }
-    measure(far, maxd);
+    // the last measurement stands when nothing moved since (no moves in the last round, or nothing far)
+    if (!measured_current) measure(far, maxd);
     r.far_after = static_cast<Index>(far.size());
     r.max_distance_after = maxd;
     return r;

@@ -80,14 +80,17 @@ GeometricFlowReport geometric_flow(HexMesh& mesh, const Surface& surface, const 
     std::vector<std::uint8_t> ever(mesh.points.size(), 0), refused(mesh.points.size(), 0);
 
     auto move = [&](Index v) -> bool {
-        thread_local detail::VertexStar star;  // the hexes at v, gathered once per visit
-        star.gather(mesh, t, v);
+        // the hexes at v, gathered once per visit (their samples computed only when a trial position is evaluated);
+        // a boundary vertex's move comes from its boundary quads, so its hexes are gathered only when it moves far
+        // enough (ctx.edge_length is star.edge_length: the same sums in the same order)
+        thread_local detail::VertexStar star;
+        const bool bnd = mode[v] == detail::VertexMode::on_surface;
+        if (!bnd) star.gather_points(mesh, t, v);
         const Point x = mesh.points[v];
-        const double L = star.edge_length();
+        const double L = bnd ? ctx.edge_length(v) : star.edge_length();
         if (!(L > 0)) return false;
         Vec3 d;
         Vec3 n = Vec3::Zero();
-        const bool bnd = mode[v] == detail::VertexMode::on_surface;
         if (bnd) {
             Point c = Point::Zero();
             double w = 0.0;
@@ -125,12 +128,19 @@ GeometricFlowReport geometric_flow(HexMesh& mesh, const Surface& surface, const 
             d = c / w - x;
         }
         if (d.norm() < opt.min_move * L) return false;
-        const detail::LocalEval before = star.eval_plain(x);
+        if (bnd) star.gather_points(mesh, t, v);
+        // the hexes' current minima are q (kept up to date below): the same values as star.eval_plain(x)
+        detail::HexMinima cur;
+        for (Index k = t.v2h_offset[v]; k < t.v2h_offset[v + 1]; ++k) cur.add(q[t.v2h[k]]);
+        const detail::LocalEval before = cur.plain(star.items.size());
         const bool check_dev = bnd && opt.max_deviation < std::numeric_limits<double>::infinity();
-        double dev_limit = -1.0;  // computed when first needed (closest-point queries)
+        // deviation(y) <= max(bound, deviation(x)); deviation(x) (closest-point queries) only when y exceeds the bound
+        double dev_x = -1.0;
         auto within_deviation = [&](const Point& y) {
-            if (dev_limit < 0) dev_limit = std::max(opt.max_deviation, ctx.surface_deviation(surface, v, x));
-            return ctx.surface_deviation(surface, v, y) <= dev_limit;
+            const double d = ctx.surface_deviation(surface, v, y);
+            if (d <= opt.max_deviation) return true;
+            if (dev_x < 0) dev_x = ctx.surface_deviation(surface, v, x);
+            return d <= dev_x;
         };
         double lam = opt.relaxation;
         for (int k = 0; k < 3; ++k, lam *= 0.5) {
@@ -140,10 +150,13 @@ GeometricFlowReport geometric_flow(HexMesh& mesh, const Surface& surface, const 
                 if ((p - y).norm() > 0.5 * L) continue;
                 y = p;
             }
-            const detail::LocalEval e = star.eval_plain(y);
+            const detail::LocalEval e = star.eval_plain(y, before.min);  // stops once a hex falls below before.min
             if (e.min >= before.min && e.inverted <= before.inverted && (!opt.require_mean_gain || e.mean >= before.mean) &&
                 (!check_dev || within_deviation(y))) {
                 mesh.points[v] = y;
+                // the hexes at v are shared by no other vertex of this colour, so no one else reads or writes them
+                std::size_t i = 0;
+                for (Index k = t.v2h_offset[v]; k < t.v2h_offset[v + 1]; ++k, ++i) q[t.v2h[k]] = star.items[i].last;
                 return true;
             }
         }
