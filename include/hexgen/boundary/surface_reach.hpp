@@ -13,7 +13,16 @@
 // neighbours dragged along by drag_fraction of the move (the buffer hex under it keeps its height); a move
 // is accepted when it brings the corner closer to s and every hex touched keeps a scaled Jacobian above
 // min(its worst before, max(min_scaled_jacobian, the mesh's minimum on entry)) and stays non-degenerate. Moved boundary vertices end on the
-// surface (s, or a closest point). Rounds repeat until nothing moves or `rounds` is reached. The caller
+// surface (s, or a closest point). When neither the plain nor the dragged move passes, the interior edge
+// neighbours are relaxed (relax_sweeps of a pattern search maximising the worst hex around them and the
+// corner) and the move is taken when that lifts the worst hex above the same bound. Rounds repeat until
+// nothing moves or `rounds` is reached.
+//
+// Before that (settle_rounds), boundary vertices left farther than min_relative_distance x the diagonal off
+// the surface (the guarded snap keeps the ones whose hexes would fold; measured: on fandisk, fertility,
+// part, joint, igea, pinion, anchor_dense and spot such vertices, not unreached input points, decide the
+// Hausdorff distance) get the same moves towards their closest point (all of the way, then half of it),
+// farthest first, one per boundary neighbourhood per round. The caller
 // should separate boundary contacts afterwards (boundary_contacts.hpp): a pulled vertex may land on
 // another sheet of a thin part.
 #pragma once
@@ -46,6 +55,16 @@ struct ReachOptions {
     /// Interior edge neighbours follow a dragged move by this fraction. Default 0.5; 0: never drag.
     double drag_fraction = 0.5;
     int threads = 1;  ///< threads for the index and the closest points. Default 1.
+    /// Sweeps of the pattern search that relaxes the interior edge neighbours of a moved corner when the
+    /// plain and dragged moves fail (steps 1/4, 1/8, ... of the move's length along the axes, each kept
+    /// when it raises the worst hex around them). Default 4; 0: no relaxation.
+    int relax_sweeps = 4;
+    /// The relaxation also moves the boundary edge neighbours of the corner, along the surface (each
+    /// step followed by a closest-point projection). Default true.
+    bool relax_boundary = true;
+    /// Rounds moving boundary vertices left off the surface onto it (see the header comment). Default 6;
+    /// 0: off.
+    int settle_rounds = 6;
 };
 
 struct ReachReport {
@@ -55,6 +74,12 @@ struct ReachReport {
     Index far_after = 0;   ///< input vertices still not reached
     double max_distance_before = 0;  ///< farthest input vertex from the boundary, on entry (world units)
     double max_distance_after = 0;   ///< ... on exit
+    Index relaxed = 0;               ///< accepted moves (reach and settle) that needed the relaxation
+    Index off_before = 0;            ///< boundary vertices off the surface (settle_rounds), on entry
+    Index settled = 0;               ///< settle moves accepted
+    Index off_after = 0;             ///< boundary vertices still off the surface
+    double off_distance_before = 0;  ///< farthest boundary vertex from the surface, on entry (world units)
+    double off_distance_after = 0;   ///< ... on exit
 };
 
 /// Pulls boundary vertices onto the input points they do not reach (see the header comment).
@@ -128,6 +153,157 @@ inline ReachReport reach_surface_points(HexMesh& mesh, const SurfaceIndex& surfa
         }
         std::sort(far.begin(), far.end(), [](const auto& a, const auto& b) { return a.first > b.first || (a.first == b.first && a.second < b.second); });
     };
+    // the hexes around v and its interior edge neighbours, for the relaxation
+    std::vector<Index> hset, bnb;
+    std::vector<std::uint32_t> hmark(mesh.hexes.size(), 0);
+    std::uint32_t stamp = 0;
+    auto worst_of = [&](const std::vector<Index>& hs) {
+        double w = 1;
+        for (Index h : hs) {
+            const HexJacobian J = hex_jacobian(mesh.corners(h));
+            w = std::min(w, J.degenerate ? -1.0 : J.scaled_jacobian);
+            if (w < -0.5) break;
+        }
+        return w;
+    };
+    // Pattern search over the vertices `inner` (v's interior edge neighbours, then its boundary edge
+    // neighbours, which stay on the surface; v stays where it is): raises the worst hex of hset; stops as
+    // soon as it exceeds `need`. Returns that worst value.
+    auto relax = [&](double step, double need) {
+        double best = worst_of(hset);
+        for (int sweep = 0; sweep < opt.relax_sweeps && !(best > need); ++sweep, step *= 0.5)
+            for (Index w : inner) {
+                for (int axis = 0; axis < 3 && !(best > need); ++axis)
+                    for (double sgn : {1.0, -1.0}) {
+                        const Point keep = mesh.points[w];
+                        mesh.points[w][axis] += sgn * step;
+                        if (on_boundary[w]) mesh.points[w] = surface.closest_point(mesh.points[w]).point;
+                        const double val = worst_of(hset);
+                        if (val > best) {
+                            best = val;
+                            break;
+                        }
+                        mesh.points[w] = keep;
+                    }
+                if (best > need) break;
+            }
+        return best;
+    };
+    // Moves boundary vertex v to x: alone, with its interior edge neighbours dragged, or with them relaxed;
+    // every hex touched stays above min(its worst before, floor). Restores everything on failure.
+    auto try_move = [&](Index v, const Point& x) {
+        const Point old = mesh.points[v];
+        const double need = std::min(worst_around(v), floor);
+        detail::interior_edge_neighbours(mesh, vh, on_boundary, v, inner);
+        double need_all = need;
+        for (Index w : inner) need_all = std::min(need_all, std::min(worst_around(w), floor));
+        saved.clear();
+        for (Index w : inner) saved.push_back(mesh.points[w]);
+        // the boundary edge neighbours of v (relaxed along the surface) and the worst hex around them
+        bnb.clear();
+        if (opt.relax_sweeps > 0 && opt.relax_boundary)
+            for (Index j = qoff[v]; j < qoff[v + 1]; ++j) {
+                const Quad& q = mesh.boundary[qadj[j]].nodes;
+                const int k = static_cast<int>(std::find(q.begin(), q.end(), v) - q.begin());
+                for (int e : {1, 3}) bnb.push_back(q[(k + e) % 4]);
+            }
+        std::sort(bnb.begin(), bnb.end());
+        bnb.erase(std::unique(bnb.begin(), bnb.end()), bnb.end());
+        double need_relax = need_all;
+        for (Index w : bnb) need_relax = std::min(need_relax, std::min(worst_around(w), floor));
+        mesh.points[v] = x;
+        if (worst_around(v) > need) return true;
+        if (opt.drag_fraction > 0 && !inner.empty()) {
+            const Vec3 dv = x - old;
+            for (Index w : inner) mesh.points[w] += opt.drag_fraction * dv;
+            double after = worst_around(v);
+            for (Index w : inner) after = std::min(after, worst_around(w));
+            if (after > need_all) {
+                ++r.dragged;
+                return true;
+            }
+            if (opt.relax_sweeps > 0) {
+                // the boundary edge neighbours of v relax too (along the surface)
+                const std::size_t ni = inner.size();
+                for (Index w : bnb) {
+                    inner.push_back(w);
+                    saved.push_back(mesh.points[w]);
+                }
+                ++stamp;
+                hset.clear();
+                for (Index u : inner)
+                    for (Index h : vh.of(u))
+                        if (hmark[h] != stamp) {
+                            hmark[h] = stamp;
+                            hset.push_back(h);
+                        }
+                for (Index h : vh.of(v))
+                    if (hmark[h] != stamp) {
+                        hmark[h] = stamp;
+                        hset.push_back(h);
+                    }
+                if (relax(0.25 * (x - old).norm(), need_relax) > need_relax) {
+                    ++r.relaxed;
+                    return true;
+                }
+                for (std::size_t i = ni; i < inner.size(); ++i) mesh.points[inner[i]] = saved[i];
+                inner.resize(ni);
+                saved.resize(ni);
+            }
+            for (std::size_t i = 0; i < inner.size(); ++i) mesh.points[inner[i]] = saved[i];
+        }
+        mesh.points[v] = old;
+        return false;
+    };
+    // settle: boundary vertices left off the surface, towards their closest points
+    if (opt.settle_rounds > 0) {
+        std::vector<Index> bverts;
+        for (std::size_t v = 0; v < on_boundary.size(); ++v)
+            if (on_boundary[v]) bverts.push_back(static_cast<Index>(v));
+        std::vector<Point> bp(bverts.size());
+        std::vector<ClosestPoint> bcp(bverts.size());
+        std::vector<std::pair<double, std::size_t>> off;
+        auto measure_off = [&](double& worst) {
+            for (std::size_t i = 0; i < bverts.size(); ++i) bp[i] = mesh.points[bverts[i]];
+            surface.closest_points(bp, bcp, opt.threads);
+            off.clear();
+            worst = 0;
+            for (std::size_t i = 0; i < bverts.size(); ++i) {
+                worst = std::max(worst, bcp[i].distance);
+                if (bcp[i].distance > abs_min) off.emplace_back(bcp[i].distance, i);
+            }
+            std::sort(off.begin(), off.end(), [](const auto& a, const auto& b) { return a.first > b.first || (a.first == b.first && a.second < b.second); });
+        };
+        double worst = 0;
+        for (int round = 0; round < opt.settle_rounds; ++round) {
+            measure_off(worst);
+            if (round == 0) {
+                r.off_before = static_cast<Index>(off.size());
+                r.off_distance_before = worst;
+            }
+            if (off.empty()) break;
+            std::fill(quad_done.begin(), quad_done.end(), 0);
+            Index accepted = 0;
+            for (const auto& [d, i] : off) {
+                const Index v = bverts[i];
+                bool busy = false;
+                for (Index j = qoff[v]; j < qoff[v + 1]; ++j) busy = busy || quad_done[qadj[j]];
+                if (busy) continue;
+                const Point old = mesh.points[v];
+                for (double f : {1.0, 0.5})
+                    if (try_move(v, f == 1.0 ? bcp[i].point : Point(old + f * (bcp[i].point - old)))) {
+                        ++accepted;
+                        for (Index j = qoff[v]; j < qoff[v + 1]; ++j) quad_done[qadj[j]] = 1;
+                        break;
+                    }
+            }
+            r.settled += accepted;
+            if (accepted == 0) break;
+        }
+        measure_off(worst);
+        r.off_after = static_cast<Index>(off.size());
+        r.off_distance_after = worst;
+    }
     std::vector<std::pair<double, std::size_t>> far;
     double maxd = 0;
     for (int round = 0; round < opt.rounds; ++round) {
@@ -151,34 +327,13 @@ inline ReachReport reach_surface_points(HexMesh& mesh, const SurfaceIndex& surfa
             bool moved = false;
             for (const auto& [dd, v] : cand) {
                 const Point old = mesh.points[v];
-                const double need = std::min(worst_around(v), floor);
-                // interior edge neighbours (for the dragged move) and the worst hex around them
-                detail::interior_edge_neighbours(mesh, vh, on_boundary, v, inner);
-                double need_all = need;
-                for (Index w : inner) need_all = std::min(need_all, std::min(worst_around(w), floor));
-                saved.clear();
-                for (Index w : inner) saved.push_back(mesh.points[w]);
                 for (double f : {1.0, 0.5, 0.25}) {
                     const Point x = f == 1.0 ? s : surface.closest_point(Point(old + f * (s - old))).point;
                     if (!((x - s).norm() < dd)) continue;
-                    mesh.points[v] = x;
-                    if (worst_around(v) > need) {
+                    if (try_move(v, x)) {
                         moved = true;
                         break;
                     }
-                    if (opt.drag_fraction > 0 && !inner.empty()) {
-                        const Vec3 dv = x - old;
-                        for (Index w : inner) mesh.points[w] += opt.drag_fraction * dv;
-                        double after = worst_around(v);
-                        for (Index w : inner) after = std::min(after, worst_around(w));
-                        if (after > need_all) {
-                            moved = true;
-                            ++r.dragged;
-                            break;
-                        }
-                        for (std::size_t i = 0; i < inner.size(); ++i) mesh.points[inner[i]] = saved[i];
-                    }
-                    mesh.points[v] = old;
                 }
                 if (moved) {
                     for (Index j = qoff[v]; j < qoff[v + 1]; ++j) quad_done[qadj[j]] = 1;

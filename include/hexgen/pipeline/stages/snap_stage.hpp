@@ -23,8 +23,9 @@ struct SnapStage {
     /// thin-part band, which sent both back to the coarse mesh). Default on.
     bool separate_contacts = true;
     SeparateContactsOptions contacts{};  ///< threads are taken from MeshOptions
-    /// After the snap, pull boundary vertices onto input vertices the boundary does not reach (convex
-    /// corners, tips of thin parts; boundary/surface_reach.hpp), keeping every touched hex above
+    /// After the snap, move boundary vertices still off the surface onto it and pull boundary vertices onto
+    /// input vertices the boundary does not reach (convex corners, tips of thin parts;
+    /// boundary/surface_reach.hpp, with neighbours relaxed where a move alone fails), keeping every touched hex above
     /// min(its value, reach.min_scaled_jacobian). Not with sharp features (their vertices are placed by the
     /// feature stages). Default on.
     bool reach_corners = true;
@@ -106,6 +107,11 @@ struct SnapStage {
         ReachOptions ro = reach;
         ro.threads = s.options.threads;
         const ReachReport r = reach_surface_points(s.mesh, *s.index, ro);
+        if (r.off_before > 0)
+            st.message += "; settle: " + std::to_string(r.off_before) + " boundary vertices off the surface, " +
+                          std::to_string(r.settled) + " moves, " + std::to_string(r.off_after) + " left, farthest " +
+                          detail::general_number(r.off_distance_before, 4) + " -> " + detail::general_number(r.off_distance_after, 4);
+        if (r.relaxed > 0) st.message += "; " + std::to_string(r.relaxed) + " moves with relaxed neighbours";
         if (r.far_before == 0) return;
         st.message += "; reach: " + std::to_string(r.far_before) + " input vertices not reached, " + std::to_string(r.moves) +
                       " moves (" + std::to_string(r.dragged) + " dragged), " + std::to_string(r.far_after) + " left, farthest " +
