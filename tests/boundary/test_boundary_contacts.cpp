@@ -96,3 +96,85 @@ TEST_CASE("reach: a corner of the box the boundary does not reach gets a vertex,
     CHECK(again.far_before == 0);
     CHECK(again.moves == 0);
 }
+
+TEST_CASE("reach: settle moves boundary vertices left inside the surface back onto it, without lowering any hex") {
+    const SurfaceMesh box = box_surface(Point(0, 0, 0), Point(1, 1, 1), 3);
+    const SurfaceIndex idx(box, {.threads = 1});
+    HexMesh m;
+    add_grid(m, Point(0, 0, 0), Point(1, 1, 1), 4);
+    compute_boundary(m);
+    // two dents in the top face (z = 1): a vertex 0.15 below it, and one whose interior neighbour was
+    // pushed down with it (as left by a guarded snap that kept them off the surface)
+    auto id = [](int i, int j, int k) { return static_cast<Index>((k * 5 + j) * 5 + i); };
+    m.points[id(1, 1, 4)].z() = 0.85;
+    m.points[id(3, 2, 4)].z() = 0.8;
+    m.points[id(3, 2, 3)].z() = 0.6;
+    const double sj_before = min_sj(m);
+    REQUIRE(sj_before > 0);
+    ReachOptions o;
+    o.threads = 2;
+    o.min_scaled_jacobian = 0.3;
+    const ReachReport r = reach_surface_points(m, idx, o);
+    CHECK(r.off_before == 2);
+    CHECK(r.settled >= 2);
+    CHECK(r.off_after == 0);
+    CHECK(r.off_distance_before == doctest::Approx(0.2));
+    CHECK(r.off_distance_after < 1e-9);
+    CHECK(m.points[id(1, 1, 4)].z() == doctest::Approx(1.0));
+    CHECK(m.points[id(3, 2, 4)].z() == doctest::Approx(1.0));
+    CHECK(min_sj(m) >= std::min(sj_before, 0.3));
+    ValidateOptions vo;
+    vo.threads = 1;
+    CHECK(validate_mesh(m, vo).inverted_hexes == 0);
+    // off: nothing moves
+    HexMesh m2;
+    add_grid(m2, Point(0, 0, 0), Point(1, 1, 1), 4);
+    compute_boundary(m2);
+    m2.points[id(1, 1, 4)].z() = 0.85;
+    o.settle_rounds = 0;
+    const ReachReport r2 = reach_surface_points(m2, idx, o);
+    CHECK(r2.off_before == 0);
+    CHECK(r2.settled == 0);
+    CHECK(m2.points[id(1, 1, 4)].z() == doctest::Approx(0.85));
+}
+
+TEST_CASE("reach: settle with and without the relaxation never takes the mesh minimum below the bound") {
+    const SurfaceMesh box = box_surface(Point(0, 0, 0), Point(1, 1, 1), 3);
+    const SurfaceIndex idx(box, {.threads = 1});
+    auto id = [](int i, int j, int k) { return static_cast<Index>((k * 5 + j) * 5 + i); };
+    int cases = 0;
+    for (double sh : {0.0, 0.05, 0.1})
+        for (double dz : {0.2, 0.3, 0.4})
+            for (double iz : {0.1, 0.2}) {
+                // a dent in the top face, sheared sideways, its interior neighbour pushed down too
+                auto make = [&] {
+                    HexMesh m;
+                    add_grid(m, Point(0, 0, 0), Point(1, 1, 1), 4);
+                    compute_boundary(m);
+                    m.points[id(2, 2, 4)] = Point(0.5 + sh, 0.5 + sh, 1 - dz);
+                    m.points[id(2, 2, 3)] = Point(0.5 + 0.5 * sh, 0.5 + 0.5 * sh, 0.75 - iz);
+                    return m;
+                };
+                HexMesh plain = make(), relaxed = make();
+                const double sj0 = min_sj(plain);
+                if (!(sj0 > 0)) continue;  // only meshes a snap could have left
+                ++cases;
+                ReachOptions o;
+                o.threads = 1;
+                o.rounds = 0;
+                o.settle_rounds = 2;
+                o.relax_sweeps = 0;
+                const ReachReport a = reach_surface_points(plain, idx, o);
+                o.relax_sweeps = 4;
+                const ReachReport b = reach_surface_points(relaxed, idx, o);
+                CAPTURE(sh);
+                CAPTURE(dz);
+                CAPTURE(iz);
+                CHECK(a.off_before == 1);
+                CHECK(b.off_distance_after <= a.off_distance_after + 1e-12);
+                CHECK(min_sj(plain) >= std::min(sj0, 0.3) - 1e-12);
+                CHECK(min_sj(relaxed) >= std::min(sj0, 0.3) - 1e-12);
+                CHECK(min_sj(relaxed) > 0);
+            }
+    CHECK(cases >= 6);
+}

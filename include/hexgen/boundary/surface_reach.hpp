@@ -15,7 +15,8 @@
 // min(its worst before, max(min_scaled_jacobian, the mesh's minimum on entry)) and stays non-degenerate. Moved boundary vertices end on the
 // surface (s, or a closest point). When neither the plain nor the dragged move passes, the interior edge
 // neighbours are relaxed (relax_sweeps of a pattern search maximising the worst hex around them and the
-// corner) and the move is taken when that lifts the worst hex above the same bound. Rounds repeat until
+// corner) and the move is taken when that lifts the worst hex of the neighbourhood above the same bound
+// (the mesh minimum never drops). Rounds repeat until
 // nothing moves or `rounds` is reached.
 //
 // Before that (settle_rounds), boundary vertices left farther than min_relative_distance x the diagonal off
@@ -62,6 +63,10 @@ struct ReachOptions {
     /// The relaxation also moves the boundary edge neighbours of the corner, along the surface (each
     /// step followed by a closest-point projection). Default true.
     bool relax_boundary = true;
+    /// Rings of interior vertices around the corner the relaxation moves (1: its interior edge
+    /// neighbours; measured 1 -> 2 on the final meshes: bunny 4.38% -> 3.69%, igea 1.58% -> 1.28% of the
+    /// diagonal, same minima, 0-60% more time in this step). Default 2.
+    int relax_rings = 2;
     /// Rounds moving boundary vertices left off the surface onto it (see the header comment). Default 6;
     /// 0: off.
     int settle_rounds = 6;
@@ -85,7 +90,7 @@ struct ReachReport {
 /// Pulls boundary vertices onto the input points they do not reach (see the header comment).
 inline ReachReport reach_surface_points(HexMesh& mesh, const SurfaceIndex& surface, const ReachOptions& opt = {}) {
     ReachReport r;
-    if (mesh.hexes.empty() || opt.rounds <= 0) return r;
+    if (mesh.hexes.empty() || (opt.rounds <= 0 && opt.settle_rounds <= 0)) return r;
     if (mesh.boundary.empty()) compute_boundary(mesh);
     const SurfaceMesh& S = surface.surface();
     std::vector<Point> samples;
@@ -154,7 +159,7 @@ inline ReachReport reach_surface_points(HexMesh& mesh, const SurfaceIndex& surfa
         std::sort(far.begin(), far.end(), [](const auto& a, const auto& b) { return a.first > b.first || (a.first == b.first && a.second < b.second); });
     };
     // the hexes around v and its interior edge neighbours, for the relaxation
-    std::vector<Index> hset, bnb;
+    std::vector<Index> hset, bnb, ring_nb, outer;
     std::vector<std::uint32_t> hmark(mesh.hexes.size(), 0);
     std::uint32_t stamp = 0;
     auto worst_of = [&](const std::vector<Index>& hs) {
@@ -211,6 +216,25 @@ inline ReachReport reach_surface_points(HexMesh& mesh, const SurfaceIndex& surfa
         bnb.erase(std::unique(bnb.begin(), bnb.end()), bnb.end());
         double need_relax = need_all;
         for (Index w : bnb) need_relax = std::min(need_relax, std::min(worst_around(w), floor));
+        // further rings of interior vertices (relax_rings), and the worst hex around them
+        outer.clear();
+        if (opt.relax_sweeps > 0 && opt.relax_rings > 1) {
+            std::size_t from = 0;
+            std::vector<Index> front(inner.begin(), inner.end());
+            for (int ring = 1; ring < opt.relax_rings; ++ring) {
+                const std::size_t n0 = front.size();
+                for (std::size_t i = from; i < n0; ++i) {
+                    detail::interior_edge_neighbours(mesh, vh, on_boundary, front[i], ring_nb);
+                    for (Index u : ring_nb)
+                        if (std::find(front.begin(), front.end(), u) == front.end()) {
+                            front.push_back(u);
+                            outer.push_back(u);
+                            need_relax = std::min(need_relax, std::min(worst_around(u), floor));
+                        }
+                }
+                from = n0;
+            }
+        }
         mesh.points[v] = x;
         if (worst_around(v) > need) return true;
         if (opt.drag_fraction > 0 && !inner.empty()) {
@@ -226,6 +250,10 @@ inline ReachReport reach_surface_points(HexMesh& mesh, const SurfaceIndex& surfa
                 // the boundary edge neighbours of v relax too (along the surface)
                 const std::size_t ni = inner.size();
                 for (Index w : bnb) {
+                    inner.push_back(w);
+                    saved.push_back(mesh.points[w]);
+                }
+                for (Index w : outer) {
                     inner.push_back(w);
                     saved.push_back(mesh.points[w]);
                 }
