@@ -64,9 +64,10 @@ struct ReachOptions {
     /// step followed by a closest-point projection). Default true.
     bool relax_boundary = true;
     /// Rings of interior vertices around the corner the relaxation moves (1: its interior edge
-    /// neighbours; measured 1 -> 2 on the final meshes: bunny 4.38% -> 3.69%, igea 1.58% -> 1.28% of the
-    /// diagonal, same minima, 0-60% more time in this step). Default 2.
-    int relax_rings = 2;
+    /// neighbours). Default 1 (measured with 2 in the pipeline: bunny 4.36% -> 4.01%, armadillo 4.65% ->
+    /// 3.82% of the diagonal, but hook.stl's thin-part mesh got 2 coincident vertices and part.off's
+    /// minimum fell 0.137 -> 0.099 after the contact separation).
+    int relax_rings = 1;
     /// Rounds moving boundary vertices left off the surface onto it (see the header comment). Default 6;
     /// 0: off.
     int settle_rounds = 6;
@@ -182,7 +183,17 @@ inline ReachReport reach_surface_points(HexMesh& mesh, const SurfaceIndex& surfa
                     for (double sgn : {1.0, -1.0}) {
                         const Point keep = mesh.points[w];
                         mesh.points[w][axis] += sgn * step;
-                        if (on_boundary[w]) mesh.points[w] = surface.closest_point(mesh.points[w]).point;
+                        if (on_boundary[w]) {
+                            // along the surface, never across a crease or onto another sheet
+                            const ClosestPoint c = surface.closest_point(mesh.points[w]);
+                            const ClosestPoint c0 = surface.closest_point(keep);
+                            if (c.triangle == invalid_index || c0.triangle == invalid_index ||
+                                !(surface.triangle_normal(c.triangle).dot(surface.triangle_normal(c0.triangle)) > 0.5)) {
+                                mesh.points[w] = keep;
+                                continue;
+                            }
+                            mesh.points[w] = c.point;
+                        }
                         const double val = worst_of(hset);
                         if (val > best) {
                             best = val;
