@@ -147,6 +147,43 @@ inline ReachReport reach_surface_points(HexMesh& mesh, const SurfaceIndex& surfa
         }
         std::sort(far.begin(), far.end(), [](const auto& a, const auto& b) { return a.first > b.first || (a.first == b.first && a.second < b.second); });
     };
+    // the quality floor (the mesh minimum), vertex -> hexes, boundary flags and boundary vertex -> quads: built
+    // once, before the first move (a mesh with nothing to settle or reach never pays for them)
+    double floor = opt.min_scaled_jacobian;
+    detail::VertexHexes vh;
+    std::vector<std::uint8_t> on_boundary;
+    std::vector<Index> qoff, qadj;
+    bool prepared = false;
+    auto prepare = [&] {
+        if (prepared) return;
+        prepared = true;
+        if (opt.keep_mesh_minimum) {
+            std::vector<double> sj(mesh.hexes.size());
+            parallel_for(mesh.hexes.size(), opt.threads, [&](std::size_t h) {
+                const HexJacobian J = hex_jacobian(mesh.corners(static_cast<Index>(h)));
+                sj[h] = J.degenerate ? -1.0 : J.scaled_jacobian;
+            }, 4096);
+            double mesh_min = 1;
+            for (double x : sj) mesh_min = std::min(mesh_min, x);
+            floor = std::max(floor, mesh_min);
+        }
+        vh = detail::vertex_hexes(mesh);
+        on_boundary.assign(mesh.points.size(), 0);
+        for (const auto& q : mesh.boundary)
+            for (Index v : q.nodes) on_boundary[v] = 1;
+        // boundary vertex -> boundary quads
+        qoff.assign(mesh.points.size() + 1, 0);
+        qadj.assign(4 * nq, 0);
+        for (const auto& q : mesh.boundary)
+            for (Index v : q.nodes) ++qoff[v + 1];
+        for (std::size_t i = 1; i < qoff.size(); ++i) qoff[i] += qoff[i - 1];
+        {
+            std::vector<Index> fill(qoff.begin(), qoff.end() - 1);
+            for (std::size_t qi = 0; qi < nq; ++qi)
+                for (Index v : mesh.boundary[qi].nodes) qadj[fill[v]++] = static_cast<Index>(qi);
+        }
+    };
+    auto worst_around = [&](Index v) { return detail::worst_scaled_jacobian_around(mesh, vh, v); };
     // the hexes around v and its interior edge neighbours, for the relaxation
     std::vector<Index> hset, bnb, ring_nb, outer;
     std::vector<std::uint32_t> hmark(mesh.hexes.size(), 0);
@@ -284,9 +321,7 @@ inline ReachReport reach_surface_points(HexMesh& mesh, const SurfaceIndex& surfa
     };
     // settle: boundary vertices left off the surface, towards their closest points
     if (opt.settle_rounds > 0) {
-        std::vector<Index> bverts;
-        for (std::size_t v = 0; v < on_boundary.size(); ++v)
-            if (on_boundary[v]) bverts.push_back(static_cast<Index>(v));
+        const std::vector<Index>& bverts = bnd_vertices;  // ascending, as the boundary flags list them
         std::vector<Point> bp(bverts.size());
         std::vector<ClosestPoint> bcp(bverts.size());
         std::vector<std::pair<double, std::size_t>> off;
@@ -309,6 +344,7 @@ inline ReachReport reach_surface_points(HexMesh& mesh, const SurfaceIndex& surfa
                 r.off_distance_before = worst;
             }
             if (off.empty()) break;
+            prepare();
             std::fill(quad_done.begin(), quad_done.end(), 0);
             Index accepted = 0;
             for (const auto& [d, i] : off) {
@@ -341,32 +377,7 @@ inline ReachReport reach_surface_points(HexMesh& mesh, const SurfaceIndex& surfa
         r.max_distance_after = maxd;
         return r;
     }
-    double floor = opt.min_scaled_jacobian;
-    if (opt.keep_mesh_minimum) {
-        std::vector<double> sj(mesh.hexes.size());
-        parallel_for(mesh.hexes.size(), opt.threads, [&](std::size_t h) {
-            const HexJacobian J = hex_jacobian(mesh.corners(static_cast<Index>(h)));
-            sj[h] = J.degenerate ? -1.0 : J.scaled_jacobian;
-        }, 4096);
-        double mesh_min = 1;
-        for (double x : sj) mesh_min = std::min(mesh_min, x);
-        floor = std::max(floor, mesh_min);
-    }
-    const detail::VertexHexes vh = detail::vertex_hexes(mesh);
-    std::vector<std::uint8_t> on_boundary(mesh.points.size(), 0);
-    for (const auto& q : mesh.boundary)
-        for (Index v : q.nodes) on_boundary[v] = 1;
-    // boundary vertex -> boundary quads
-    std::vector<Index> qoff(mesh.points.size() + 1, 0), qadj(4 * nq);
-    for (const auto& q : mesh.boundary)
-        for (Index v : q.nodes) ++qoff[v + 1];
-    for (std::size_t i = 1; i < qoff.size(); ++i) qoff[i] += qoff[i - 1];
-    {
-        std::vector<Index> fill(qoff.begin(), qoff.end() - 1);
-        for (std::size_t qi = 0; qi < nq; ++qi)
-            for (Index v : mesh.boundary[qi].nodes) qadj[fill[v]++] = static_cast<Index>(qi);
-    }
-    auto worst_around = [&](Index v) { return detail::worst_scaled_jacobian_around(mesh, vh, v); };
+    prepare();
     bool measured_current = true;  // far / maxd describe the current boundary
     for (int round = 0; round < opt.rounds; ++round) {
         if (!measured_current) {
