@@ -1,7 +1,7 @@
 // hexgen/quality/improve.hpp
 // The quality-improvement stage: pillow (when needed) -> untangle -> surface fit (optional) -> geometric flow
 // -> optimisation of the worst hexes -> max-min sweep (optional) -> joint patch optimisation (optional)
-// -> polishing flow -> re-project / untangle
+// -> polishing flow -> mean ascent (optional) -> re-project / untangle
 // again if needed, with a report per step.
 //
 //   template <class Surface>
@@ -33,6 +33,7 @@
 #include "../core/progress.hpp"
 #include "boundary_pillow.hpp"
 #include "geometric_flow.hpp"
+#include "mean_ascent.hpp"
 #include "optimize.hpp"
 #include "patch_optimize.hpp"
 #include "surface_fit.hpp"
@@ -83,6 +84,9 @@ struct ImproveOptions {
                                                    ///< (quad centres, edge midpoints) <= (1 + this) x its value on
                                                    ///< entry to the stage (< 0: no bound)
     int polish_iterations = 3;                     ///< geometric-flow sweeps after the optimisation (mean gain only)
+    bool run_mean = false;                         ///< after the polish, mean ascent of the hexes below
+                                                   ///< mean.threshold (mean_ascent.hpp); the pipeline turns it on
+    MeanAscentOptions mean{};                      ///< its budgets
     std::vector<std::uint8_t> locked;              ///< per input vertex, 1 = never move
     int threads = 0;                               ///< worker threads (<= 0: all hardware threads)
     double max_seconds = 120.0;                    ///< safety-net budget for the whole stage (<= 0: none)
@@ -115,7 +119,7 @@ struct ImproveStep {
 struct ImproveReport {
     ImproveStatus status = ImproveStatus::ok;
     QualityStats before{};        ///< on entry
-    ImproveStep fit{}, pillow{}, untangle{}, flow{}, optimize{}, max_min{}, patch{}, polish{}, final_repair{};
+    ImproveStep fit{}, pillow{}, untangle{}, flow{}, optimize{}, max_min{}, patch{}, polish{}, mean{}, final_repair{};
     SurfaceFitReport fit_report{};
     QualityStats after{};         ///< on exit
     PillowReport pillow_report{};
@@ -127,6 +131,7 @@ struct ImproveReport {
     OptimizeReport optimize_report{};
     OptimizeReport max_min_report{};
     PatchOptimizeReport patch_report{};
+    MeanAscentReport mean_report{};
     UntangleReport repair_report{};  ///< second untangle after optimisation (only if needed)
     Index hexes_pillowed = 0;        ///< hexes added by pillowing
     Index hexes_untangled = 0;       ///< inverted hexes fixed (all untangle runs)
@@ -295,6 +300,11 @@ ImproveReport improve_quality(HexMesh& mesh, const Surface& surface, const Impro
     } else {
         r.polish.quality = r.patch.quality;
     }
+    // 4d. mean ascent of the middling hexes (hexes may fall to max(mean.floor, the minimum so far), no lower)
+    if (opt.run_mean)
+        r.mean_report = run_step(r.mean, opt.mean, 1.0, [&](const MeanAscentOptions& o) { return raise_mean(mesh, surface, o, &topo); });
+    else
+        r.mean.quality = r.polish.quality;
     opt.progress.report("improve", 0.9);
 
     // 5. repair: vertices left off the surface go back where possible, then untangle what is still inverted
@@ -302,7 +312,7 @@ ImproveReport improve_quality(HexMesh& mesh, const Surface& surface, const Impro
         const auto t0 = clock::now();
         const double c0 = cpu_now();
         // floor: the re-projection may not take a hex below the minimum reached so far (nor below 0.2)
-        const double floor = std::max(0.2, r.polish.quality.min);
+        const double floor = std::max(0.2, r.mean.quality.min);
         r.off_surface_vertices = reproject_boundary(mesh, surface, opt.threads, locked, floor, &topo);
         const QualityStats s = detail::stats_of(mesh, opt.threads);
         if (s.inverted > 0) {

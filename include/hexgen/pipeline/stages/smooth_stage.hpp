@@ -19,7 +19,10 @@ struct SmoothStage {
     /// the worst hexes' corners (quality/patch_optimize.hpp: hexes below 0.6, 6 passes of at most 400 hexes;
     /// boundary corners, sharp-turn ones included, may leave the surface by 0.15 edge lengths, never farther
     /// than the stage's deviation bound; measured: bunny 0.153 -> 0.20, fandisk 0.088 -> 0.110, fertility
-    /// 0.136 -> 0.155, where the one-vertex optimiser had stopped). No wall-clock budget: the
+    /// 0.136 -> 0.155, where the one-vertex optimiser had stopped), then the mean ascent of the hexes below 0.7
+    /// (quality/mean_ascent.hpp: hexes may fall to 0.5 or the minimum so far, never lower; 2 passes) in place of
+    /// the polishing flow (measured, bunny: mean 0.857 -> 0.870, hexes below 0.5 9,341 -> 5,408, for about the
+    /// CPU time of the polish plus a third; the flow polish after it added little). No wall-clock budget: the
     /// iteration budgets bound the work, and a time limit would make the mesh depend on the machine's load
     /// (measured: validity of ~80k-hex meshes changed with the load under the old 30 s limit).
     /// Sharp-turn vertices (the 60 degree test of improve_quality, on the projected boundary) are held by the
@@ -39,6 +42,8 @@ struct SmoothStage {
         o.patch.max_offset = 0.15;
         o.patch_moves_sharp = true;
         o.smooth_moves_sharp = true;
+        o.run_mean = true;
+        o.polish_iterations = 0;
         o.max_seconds = 0;
         o.fit.max_seconds = 0;
         return o;
@@ -67,6 +72,7 @@ struct SmoothStage {
         add("max_min", r.max_min.ran, r.max_min.quality, r.max_min.seconds);
         add("patch", r.patch.ran, r.patch.quality, r.patch.seconds);
         add("polish", r.polish.ran, r.polish.quality, r.polish.seconds);
+        add("mean", r.mean.ran, r.mean.quality, r.mean.seconds);
         add("repair", r.final_repair.ran, r.final_repair.quality, r.final_repair.seconds);
         out.vertices_fitted = static_cast<std::size_t>(r.fit_report.off_before - r.fit_report.off_after);
         out.fit_reverted = r.fit_report.reverted;
@@ -136,7 +142,8 @@ struct SmoothStage {
                      ", flow " + detail::general_number(r.flow.seconds, 3) +
                      " s, optimize " + detail::general_number(r.optimize.seconds, 3) + " s, max-min " +
                      detail::general_number(r.max_min.seconds, 3) + " s, patch " + detail::general_number(r.patch.seconds, 3) +
-                     " s, polish " + detail::general_number(r.polish.seconds, 3) + " s, repair " +
+                      " s, polish " + detail::general_number(r.polish.seconds, 3) + " s, mean " +
+                     detail::general_number(r.mean.seconds, 3) + " s, repair " +
                      detail::general_number(r.final_repair.seconds, 3) + " s, " + detail::general_number(r.cpu_seconds, 3) +
                      " CPU-s in all; min SJ " +
                      detail::general_number(r.before.min, 3) + " -> " + detail::general_number(r.after.min, 3) + "; " +
