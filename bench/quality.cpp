@@ -2,7 +2,7 @@
 //   BM_improve_sphere/threads   improve_quality (untangle + flow + optimisation + polish), target < 2 s on 2 threads
 //   BM_untangle_sphere/threads  untangle after a random perturbation that inverts a few hundred hexes
 //   BM_improve_bunny/threads    the pipeline's smoothing (SmoothStage settings: untangle, surface fit, flow,
-//                               optimisation, max-min sweep, patch optimisation, polish, repair) on the bunny's
+//                               optimisation, max-min sweep, patch optimisation, polish, mean ascent, repair) on the bunny's
 //                               96k-hex mesh before smoothing (pipeline up to the buffer layer, default options);
 //                               target < 2 s on 2 threads. Counters: cpu_s (CPU seconds, all threads: the machine
 //                               is shared, so wall time alone misleads) and per-step CPU seconds (c_<step>).
@@ -143,7 +143,8 @@ void BM_improve_bunny(benchmark::State& state) {
     state.counters["inverted_after"] = r.inverted_remaining;
     const std::pair<const char*, const ImproveStep*> steps[] = {
         {"c_untangle", &r.untangle}, {"c_fit", &r.fit}, {"c_flow", &r.flow}, {"c_optimize", &r.optimize},
-        {"c_max_min", &r.max_min}, {"c_patch", &r.patch}, {"c_polish", &r.polish}, {"c_repair", &r.final_repair}};
+        {"c_max_min", &r.max_min}, {"c_patch", &r.patch}, {"c_polish", &r.polish}, {"c_mean", &r.mean},
+        {"c_repair", &r.final_repair}};
     for (const auto& [name, st] : steps) state.counters[name] = st->cpu_seconds;
     state.counters["flow_active"] = r.flow_report.active_vertices;
     state.counters["flow_moves"] = r.flow_report.moves;

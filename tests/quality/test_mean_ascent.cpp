@@ -116,3 +116,31 @@ TEST_CASE("improve_quality: the mean step raises the mean on a sphere, keeps the
         for (Index v : q.nodes) worst = std::max(worst, std::abs(sphere.signed_distance(with.points[v])));
     CHECK(worst <= 1e-9);  // boundary vertices moved in the tangent plane and re-projected
 }
+
+TEST_CASE("raise_mean: vertices near hexes below keep_clear_below stay") {
+    HexMesh m = shaken_grid(5, 0.25);
+    const std::vector<double> q = hex_quality(m);
+    const double worst = *std::min_element(q.begin(), q.end());
+    detail::NoSurface none;
+    MeanAscentOptions o;
+    o.threads = 1;
+    o.threshold = 0.95;
+    o.keep_clear_below = worst + 1e-9;  // the worst hex only: its vertices and their neighbours stay
+    const std::vector<Point> before = m.points;
+    detail::ensure_boundary(m);
+    const detail::SmoothTopology t = detail::build_topology(m);
+    std::vector<Index> held;
+    for (Index h = 0; h < m.num_hexes(); ++h)
+        if (q[h] < o.keep_clear_below) held.push_back(h);
+    REQUIRE(held.size() == 1);
+    std::vector<std::uint8_t> mark;
+    const std::vector<Index> ring = detail::dilate(m, t, detail::vertices_of_hexes(m, held, mark));
+    const MeanAscentReport r = raise_mean(m, none, o);
+    CHECK(r.vertices_moved > 0);
+    for (Index v : ring) CHECK(m.points[v] == before[v]);
+    o.keep_clear_below = 1.1;  // every vertex held
+    HexMesh m2 = shaken_grid(5, 0.25);
+    const std::vector<Point> before2 = m2.points;
+    CHECK(raise_mean(m2, none, o).vertices_moved == 0);
+    CHECK(m2.points == before2);
+}

@@ -36,6 +36,11 @@ HEXGEN_NAMESPACE_BEGIN
 struct MeanAscentOptions {
     double threshold = 0.7;           ///< vertices of hexes below this are optimised
     double floor = 0.5;               ///< hexes may fall to max(floor, entry minimum), never lower (see above)
+    double keep_clear_below = 0.3;    ///< vertices of hexes below this and their neighbours (one ring) do not
+                                      ///< move: the re-projection, untangling and the pipeline's snap (which may
+                                      ///< change hexes below 0.3) work there. Measured without it: the final
+                                      ///< minimum moved on the CAD models (hook 0.075 -> 0.002, pinion 0.118 ->
+                                      ///< 0.087, anchor 0.121 -> 0.116), where the snap raises the worst hexes
     int max_passes = 2;               ///< worklist passes (iteration budget)
     int steps_per_visit = 3;          ///< ascent steps per vertex visit
     double temperature = 30.0;        ///< per-hex soft-min sharpness (samples lie in [-1, 1]; clamped to 1..100)
@@ -205,14 +210,19 @@ MeanAscentReport raise_mean(HexMesh& mesh, const Surface& surface, const MeanAsc
         return cur.mean > start_mean + opt.min_gain;
     };
 
-    std::vector<Index> bad;
-    for (Index h = 0; h < mesh.num_hexes(); ++h)
+    std::vector<Index> bad, poor;
+    for (Index h = 0; h < mesh.num_hexes(); ++h) {
         if (q[h] < opt.threshold) bad.push_back(h);
+        if (q[h] < opt.keep_clear_below) poor.push_back(h);
+    }
     std::vector<std::uint8_t> mark, ever(mesh.points.size(), 0), hmark(mesh.hexes.size(), 0);
+    std::vector<std::uint8_t> clear(mesh.points.size(), 0);  // 1: near a hex below keep_clear_below, held
+    if (!poor.empty())
+        for (Index v : detail::dilate(mesh, t, detail::vertices_of_hexes(mesh, poor, mark))) clear[v] = 1;
     auto movable = [&](const std::vector<Index>& vs) {
         std::vector<Index> keep;
         for (Index v : vs)
-            if (mode[v] != detail::VertexMode::fixed) keep.push_back(v);
+            if (mode[v] != detail::VertexMode::fixed && !clear[v]) keep.push_back(v);
         return keep;
     };
     std::vector<Index> work = movable(detail::vertices_of_hexes(mesh, bad, mark));

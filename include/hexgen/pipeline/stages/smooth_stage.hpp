@@ -19,10 +19,10 @@ struct SmoothStage {
     /// the worst hexes' corners (quality/patch_optimize.hpp: hexes below 0.6, 6 passes of at most 400 hexes;
     /// boundary corners, sharp-turn ones included, may leave the surface by 0.15 edge lengths, never farther
     /// than the stage's deviation bound; measured: bunny 0.153 -> 0.20, fandisk 0.088 -> 0.110, fertility
-    /// 0.136 -> 0.155, where the one-vertex optimiser had stopped), then the mean ascent of the hexes below 0.7
-    /// (quality/mean_ascent.hpp: hexes may fall to 0.5 or the minimum so far, never lower; 2 passes) in place of
-    /// the polishing flow (measured, bunny: mean 0.857 -> 0.870, hexes below 0.5 9,341 -> 5,408, for about the
-    /// CPU time of the polish plus a third; the flow polish after it added little). No wall-clock budget: the
+    /// 0.136 -> 0.155, where the one-vertex optimiser had stopped), the polishing flow, then the mean ascent of
+    /// the hexes below 0.7 (quality/mean_ascent.hpp, 2 passes, interior vertices only, nothing within one ring
+    /// of a hex below 0.3; hexes may fall to 0.5 or the minimum so far, never lower; measured: bunny mean
+    /// 0.857 -> 0.866, see the report of the quality2 branch for the sweep). No wall-clock budget: the
     /// iteration budgets bound the work, and a time limit would make the mesh depend on the machine's load
     /// (measured: validity of ~80k-hex meshes changed with the load under the old 30 s limit).
     /// Sharp-turn vertices (the 60 degree test of improve_quality, on the projected boundary) are held by the
@@ -43,7 +43,7 @@ struct SmoothStage {
         o.patch_moves_sharp = true;
         o.smooth_moves_sharp = true;
         o.run_mean = true;
-        o.polish_iterations = 0;
+        o.mean.move_boundary = false;
         o.max_seconds = 0;
         o.fit.max_seconds = 0;
         return o;
