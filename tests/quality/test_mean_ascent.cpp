@@ -144,3 +144,23 @@ TEST_CASE("raise_mean: vertices near hexes below keep_clear_below stay") {
     CHECK(raise_mean(m2, none, o).vertices_moved == 0);
     CHECK(m2.points == before2);
 }
+
+TEST_CASE("raise_mean: hold_boundary_hexes keeps every vertex of a hex with a boundary vertex") {
+    HexMesh m = shaken_grid(5, 0.25);
+    const std::vector<Point> before = m.points;
+    detail::NoSurface none;
+    MeanAscentOptions o;
+    o.threads = 1;
+    o.threshold = 0.95;
+    o.hold_boundary_hexes = true;
+    const MeanAscentReport r = raise_mean(m, none, o);
+    CHECK(r.vertices_moved > 0);  // the 6x6x6 grid has interior vertices two rings from the boundary
+    detail::ensure_boundary(m);
+    const detail::SmoothTopology t = detail::build_topology(m);
+    for (Index h = 0; h < m.num_hexes(); ++h) {
+        bool touches = false;
+        for (Index v : m.hexes[h]) touches |= t.on_boundary[v] != 0;
+        if (touches)
+            for (Index v : m.hexes[h]) CHECK(m.points[v] == before[v]);
+    }
+}

@@ -49,6 +49,10 @@ struct MeanAscentOptions {
     double min_gain = 1e-4;           ///< a visit raising the local mean by less is not reported as a move
     double max_projection_jump = 0.5; ///< boundary vertex: reject when re-projection moves it more (x edge length)
     bool move_boundary = true;        ///< false: boundary vertices stay where they are
+    bool hold_boundary_hexes = false; ///< true: the vertices of hexes with a boundary vertex stay too (the
+                                      ///< pipeline's snap after the smoothing then sees the boundary hexes as
+                                      ///< the max-min steps left them; measured without it: armadillo
+                                      ///< Hausdorff 6.32% -> 6.99%)
     double max_deviation = std::numeric_limits<double>::infinity();  ///< boundary moves may not take the local
                                       ///< surface deviation (quad centres / edge midpoints to surface) above this
     int threads = 0;                  ///< worker threads (<= 0: all hardware threads); results do not depend on it
@@ -219,6 +223,12 @@ MeanAscentReport raise_mean(HexMesh& mesh, const Surface& surface, const MeanAsc
     std::vector<std::uint8_t> clear(mesh.points.size(), 0);  // 1: near a hex below keep_clear_below, held
     if (!poor.empty())
         for (Index v : detail::dilate(mesh, t, detail::vertices_of_hexes(mesh, poor, mark))) clear[v] = 1;
+    if (opt.hold_boundary_hexes) {
+        std::vector<Index> bv;
+        for (Index v = 0; v < mesh.num_points(); ++v)
+            if (t.on_boundary[v]) bv.push_back(v);
+        for (Index v : detail::dilate(mesh, t, bv)) clear[v] = 1;
+    }
     auto movable = [&](const std::vector<Index>& vs) {
         std::vector<Index> keep;
         for (Index v : vs)

@@ -20,8 +20,8 @@ struct SmoothStage {
     /// boundary corners, sharp-turn ones included, may leave the surface by 0.15 edge lengths, never farther
     /// than the stage's deviation bound; measured: bunny 0.153 -> 0.20, fandisk 0.088 -> 0.110, fertility
     /// 0.136 -> 0.155, where the one-vertex optimiser had stopped), the polishing flow, then the mean ascent of
-    /// the hexes below 0.7 (quality/mean_ascent.hpp, 2 passes, interior vertices only, nothing within one ring
-    /// of a hex below 0.3; hexes may fall to 0.5 or the minimum so far, never lower; measured: bunny mean
+    /// the hexes below 0.7 (quality/mean_ascent.hpp, 2 passes, interior vertices of hexes without a boundary vertex
+    /// only, nothing within one ring of a hex below 0.3; hexes may fall to 0.5 or the minimum so far, never lower; measured: bunny mean
     /// 0.857 -> 0.866, see the report of the quality2 branch for the sweep). No wall-clock budget: the
     /// iteration budgets bound the work, and a time limit would make the mesh depend on the machine's load
     /// (measured: validity of ~80k-hex meshes changed with the load under the old 30 s limit).
@@ -44,6 +44,7 @@ struct SmoothStage {
         o.smooth_moves_sharp = true;
         o.run_mean = true;
         o.mean.move_boundary = false;
+        o.mean.hold_boundary_hexes = true;
         o.max_seconds = 0;
         o.fit.max_seconds = 0;
         return o;
