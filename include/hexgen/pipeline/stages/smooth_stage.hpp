@@ -22,7 +22,7 @@ struct SmoothStage {
     /// 0.136 -> 0.155, where the one-vertex optimiser had stopped), the polishing flow, then the mean ascent of
     /// the hexes below 0.7 (quality/mean_ascent.hpp, 2 passes, interior vertices of hexes without a boundary vertex
     /// only, nothing within one ring of a hex below 0.3; hexes may fall to 0.5 or the minimum so far, never lower; measured: bunny mean
-    /// 0.857 -> 0.866, see the report of the quality2 branch for the sweep). No wall-clock budget: the
+    /// 0.857 -> 0.864, sphere 0.843 -> 0.857, every closed model min SJ and Hausdorff unchanged). No wall-clock budget: the
     /// iteration budgets bound the work, and a time limit would make the mesh depend on the machine's load
     /// (measured: validity of ~80k-hex meshes changed with the load under the old 30 s limit).
     /// Sharp-turn vertices (the 60 degree test of improve_quality, on the projected boundary) are held by the
