@@ -13,6 +13,16 @@
 using namespace hexgen;
 
 namespace {
+/// The quad v0 v1 v2 v3 as two triangles, counter-clockwise seen from outside when `outward`, reversed otherwise.
+void add_quad(SurfaceMesh& s, Index v0, Index v1, Index v2, Index v3, bool outward) {
+    if (outward) {
+        s.triangles.push_back({v0, v1, v2});
+        s.triangles.push_back({v0, v2, v3});
+    } else {
+        s.triangles.push_back({v0, v2, v1});
+        s.triangles.push_back({v0, v3, v2});
+    }
+}
 double signed_volume(const SurfaceMesh& s) {
     double v = 0;
     for (const Tri& t : s.triangles) v += s.points[t[0]].dot(s.points[t[1]].cross(s.points[t[2]])) / 6.0;
@@ -133,13 +143,7 @@ SurfaceMesh slab_surface(Point lo, Point hi, int k) {
             for (int j = 0; j < k; ++j)
                 for (int i = 0; i < k; ++i) {
                     const Index v0 = P(i, j), v1 = P(i + 1, j), v2 = P(i + 1, j + 1), v3 = P(i, j + 1);
-                    if (side) {
-                        s.triangles.push_back({v0, v1, v2});
-                        s.triangles.push_back({v0, v2, v3});
-                    } else {
-                        s.triangles.push_back({v0, v2, v1});
-                        s.triangles.push_back({v0, v3, v2});
-                    }
+                    add_quad(s, v0, v1, v2, v3, side != 0);
                 }
         }
     return s;
@@ -230,13 +234,7 @@ SurfaceMesh voxel_surface(const std::array<std::vector<double>, 3>& breaks, Fill
                         for (int v = 0; v < m; ++v)
                             for (int u = 0; u < m; ++u) {
                                 const Index v0 = P(u, v), v1 = P(u + 1, v), v2 = P(u + 1, v + 1), v3 = P(u, v + 1);
-                                if (side) {
-                                    s.triangles.push_back({v0, v1, v2});
-                                    s.triangles.push_back({v0, v2, v3});
-                                } else {
-                                    s.triangles.push_back({v0, v2, v1});
-                                    s.triangles.push_back({v0, v3, v2});
-                                }
+                                add_quad(s, v0, v1, v2, v3, side != 0);
                             }
                     }
             }
