@@ -204,14 +204,16 @@ inline ReachReport reach_surface_points(HexMesh& mesh, const SurfaceIndex& surfa
         double best = worst_of(hset);
         for (int sweep = 0; sweep < opt.relax_sweeps && !(best > need); ++sweep, step *= 0.5)
             for (Index w : inner) {
+                const bool slide = on_boundary[w] != 0;
+                // the closest surface point of w where it stands: the sheet its trial steps must stay on
+                ClosestPoint c0 = slide ? surface.closest_point(mesh.points[w]) : ClosestPoint{};
                 for (int axis = 0; axis < 3 && !(best > need); ++axis)
                     for (double sgn : {1.0, -1.0}) {
                         const Point keep = mesh.points[w];
                         mesh.points[w][axis] += sgn * step;
-                        if (on_boundary[w]) {
+                        if (slide) {
                             // along the surface, never across a crease or onto another sheet
                             const ClosestPoint c = surface.closest_point(mesh.points[w]);
-                            const ClosestPoint c0 = surface.closest_point(keep);
                             if (c.triangle == invalid_index || c0.triangle == invalid_index ||
                                 !(surface.triangle_normal(c.triangle).dot(surface.triangle_normal(c0.triangle)) > 0.5)) {
                                 mesh.points[w] = keep;
@@ -222,6 +224,7 @@ inline ReachReport reach_surface_points(HexMesh& mesh, const SurfaceIndex& surfa
                         const double val = worst_of(hset);
                         if (val > best) {
                             best = val;
+                            if (slide) c0 = surface.closest_point(mesh.points[w]);
                             break;
                         }
                         mesh.points[w] = keep;
