@@ -43,8 +43,11 @@ const char* const usage_text =
     "  --thin-levels N        extra levels for cells where the surface folds back (thin parts) (default 0)\n"
     "  --no-thin-parts        no thin-part sizing (local thickness refinement)\n"
     "  --thin-max-levels N    extra levels below the finest for thin parts, 0..6 (default 1)\n"
-    "  --topology-levels N    when the core's boundary topology differs from the input's, build it again with\n"
-    "                         the surface band up to N levels finer, 0..6 (0: off; default 1)\n"
+    "  --topology-levels N    when the core's boundary topology differs from the input's, build it again right\n"
+    "                         after the core stage: refined up to N levels only where the core missed the\n"
+    "                         input, then the whole surface band up to N levels finer, 0..6 (0: off; default 1)\n"
+    "  --topology-miss-reach X  an input point with no core within X finest edges is a miss (default 2.5; 0: no\n"
+    "                         local attempts)\n"
     "  --thin-local           refine only near thin parts (fewer hexes; transitions reach the surface)\n"
     "  --thin-cells-across X  cells wanted across a thin part (default 4)\n"
     "  --thin-halo X          thin-part refinement reach beyond the thin part, in finest edges (default 4)\n"
@@ -202,6 +205,9 @@ int main(int argc, char** argv) {
             } else if (a == "--topology-levels") {
                 opt.topology_levels = parse_number<int>(a, value());
                 if (opt.topology_levels < 0 || opt.topology_levels > 6) throw UsageError{"--topology-levels must be 0..6"};
+            } else if (a == "--topology-miss-reach") {
+                opt.topology_miss_reach = parse_number<double>(a, value());
+                if (!(opt.topology_miss_reach >= 0 && opt.topology_miss_reach <= 100)) throw UsageError{"--topology-miss-reach must be 0..100"};
             } else if (a == "--thin-max-levels") {
                 opt.thin_max_levels = parse_number<int>(a, value());
                 if (opt.thin_max_levels < 0 || opt.thin_max_levels > 6) throw UsageError{"--thin-max-levels must be 0..6"};

@@ -242,11 +242,11 @@ SurfaceMesh voxel_surface(const std::array<std::vector<double>, 3>& breaks, Fill
 }
 }  // namespace
 
-TEST_CASE("topology retry: a hole behind a thin wall stays a hole (the core is built again one level finer)") {
+TEST_CASE("topology retry: a hole behind a thin wall stays a hole (the core is built again, refined where it missed)") {
     // a 1 x 1 x 0.3 plate with a square hole; the wall between the hole and the plate's edge is 0.07 thick:
     // 1.3 finest cells at size 0.08 with the one thin-part level the default allows, so its core is cleared
-    // away and the hole opens to the outside (core chi 2 against the input's 0); one level finer (2.7 cells)
-    // keeps it (measured: 1,608 hexes -> 14,700)
+    // away and the hole opens to the outside (core chi 2 against the input's 0); refined around the wall's
+    // surface (the samples the core missed) or one level finer everywhere (2.7 cells) keeps it
     const double wall = 0.07;
     const SurfaceMesh s = voxel_surface({std::vector<double>{0, 0.3, 0.7, 1}, std::vector<double>{0, wall, 0.6, 1},
                                          std::vector<double>{0, 0.3}},
@@ -264,24 +264,49 @@ TEST_CASE("topology retry: a hole behind a thin wall stays a hole (the core is b
     CHECK(off.report.thin_extra_levels == 1);
     CHECK(off.report.core_topology.euler_total() != 0);
     CHECK_FALSE(off.report.topology_matches);
+    CHECK(off.report.topology_attempts.empty());
     o.topology_levels = 1;
     const MeshResult r = try_mesh(s, o);
     INFO(summary_text(r.report));
     REQUIRE(r.report.ok);
-    CHECK(r.report.topology_extra_levels == 1);
-    CHECK(r.report.thin_extra_levels == 2);
     CHECK(r.report.core_topology.euler_total() == 0);
     CHECK(r.report.topology_matches);
     CHECK(r.report.valid);
     CHECK(r.report.quality.below_0 == 0);
     CHECK(!r.report.warnings.empty());
-    // a budget the retry's tree exceeds: the first mesh is kept
+    // the attempts: the first core mismatched and was not meshed on, the local attempt came first
+    REQUIRE(r.report.topology_attempts.size() >= 2);
+    CHECK(r.report.topology_attempts.front().kind == "first");
+    CHECK(r.report.topology_attempts.front().outcome == "core mismatch");
+    CHECK_FALSE(r.report.topology_attempts.front().meshed);
+    CHECK(r.report.topology_attempts[1].kind == "local");
+    CHECK(r.report.topology_attempts[1].refine_points > 0);
+    CHECK(r.report.topology_attempts.back().outcome == "kept");
+    CHECK(r.report.topology_attempts.back().core_matches);
+    CHECK(r.report.topology_local_levels + r.report.topology_extra_levels == 1);
+    // the smoothing is not run on the first mesh (only the kept one has a smooth stage)
+    // local refinement keeps the mesh smaller than the whole band one level finer
+    MeshOptions ob = o;
+    ob.topology_miss_reach = 0;  // no local attempts: the band
+    const MeshResult band = try_mesh(s, ob);
+    INFO(summary_text(band.report));
+    CHECK(band.report.topology_extra_levels == 1);
+    CHECK(band.report.thin_extra_levels == 2);
+    CHECK(band.report.topology_matches);
+    if (r.report.topology_local_levels == 1) CHECK(r.mesh.num_hexes() < band.mesh.num_hexes());
+    // a budget every attempt's tree exceeds: the first mesh is kept, meshed on from its core
     o.topology_max_cells = 2000;
     const MeshResult b = try_mesh(s, o);
     CHECK(b.report.ok);
     CHECK(b.report.topology_extra_levels == 0);
+    CHECK(b.report.topology_local_levels == 0);
     CHECK(b.report.thin_extra_levels == 1);
     CHECK(b.mesh.num_hexes() == off.mesh.num_hexes());
+    REQUIRE(b.report.topology_attempts.size() == 3);
+    CHECK(b.report.topology_attempts[0].outcome == "kept (no attempt matched)");
+    CHECK(b.report.topology_attempts[0].meshed);
+    for (std::size_t i = 1; i < b.report.topology_attempts.size(); ++i)
+        CHECK(b.report.topology_attempts[i].outcome.rfind("over budget", 0) == 0);
 }
 
 TEST_CASE("thin_min_levels: the whole band that many levels finer, with or without thin parts") {

@@ -30,6 +30,11 @@
 //   // or with stage settings: Pipeline<...> p{IndexStage{.self_intersections = false}, TreeStage{}, ...};
 //   MeshResult r = p.run(surface, options);             // r.report.ok, r.report.stages[i].seconds ...
 #pragma once
+#include <cmath>
+#include <cstdlib>
+#include <optional>
+
+#include "../boundary/core_misses.hpp"
 #include "../core/error.hpp"
 #include "pipeline.hpp"
 #include "stages/buffer_stage.hpp"
@@ -48,17 +53,194 @@ HEXGEN_NAMESPACE_BEGIN
 
 namespace detail {
 template <class Policy, class Conform>
-MeshResult run_default_pipeline(const SurfaceMesh& surface, const MeshOptions& options) {
-    Pipeline<Policy, IndexStage, TreeStage, ConformStage<Conform>, CoreStage, BufferStage, FeatureLockStage, SmoothStage, SnapStage,
-             FeatureStage> p;
-    return p.run(surface, options);
+using DefaultPipeline = Pipeline<Policy, IndexStage, TreeStage, ConformStage<Conform>, CoreStage, BufferStage, FeatureLockStage,
+                                 SmoothStage, SnapStage, FeatureStage>;
+
+inline bool core_topology_matches(const MeshReport& rep) {
+    return rep.core_topology.components == rep.input_topology.components && rep.core_topology.euler == rep.input_topology.euler;
 }
-template <class Policy>
-MeshResult run_with_conform(const SurfaceMesh& surface, const MeshOptions& options) {
-    if (options.conform == ConformKind::two) {
-        return run_default_pipeline<Policy, TwoRefinement>(surface, options);
+
+/// The default pipeline with the topology retry. The run stops after the core stage and checks the core's
+/// boundary topology against a closed 2-manifold input's; when they differ (and `retry`), attempts build
+/// other cores, reusing the surface index: first the tree refined only around the input-surface samples the
+/// core missed (MeshOptions::topology_miss_reach, refine_points; one more level per attempt, up to
+/// topology_levels, the misses of every earlier core together), then the whole surface band finer
+/// (thin_min_levels, one more level per attempt, up to topology_levels). Every attempt's tree is bounded by
+/// topology_max_cells; a band attempt over it ends the retry. The first attempt whose core matches is meshed
+/// to the end and kept when it is valid and its final boundary matches too; otherwise the first run is
+/// meshed to the end from its core. At most 2 x topology_levels (<= 12) attempts; report.topology_attempts
+/// lists them all (kind, levels, cells, core chi, final chi, time, outcome).
+template <class Policy, class Conform>
+MeshResult run_checked(const SurfaceMesh& surface, const MeshOptions& options, bool retry) {
+    using P = DefaultPipeline<Policy, Conform>;
+    const P p;
+    auto first = p.start(surface, options);
+    const bool may_retry = retry && options.topology_levels > 0 &&
+                           (options.stop_after == MeshStage::final || options.stop_after == MeshStage::core);
+    if (!may_retry) return p.finish(std::move(first));
+    p.advance(first, MeshStage::core);
+    const MeshReport& r0 = first.report;
+    const bool differs = r0.ok && r0.input_topology.closed && r0.input_topology.manifold && r0.core_topology.components > 0 &&
+                         !core_topology_matches(r0);
+    if (!differs) return p.finish(std::move(first));
+
+    const auto t0 = first.started;
+    const std::clock_t c0 = first.cpu_started;
+    auto stage_of = [](const MeshReport& rep, const char* name) -> const StageReport* {
+        for (const auto& st : rep.stages)
+            if (st.name == name) return &st;
+        return nullptr;
+    };
+    auto describe = [&](TopologyAttempt& a, const MeshReport& rep) {
+        if (const StageReport* t = stage_of(rep, "tree")) a.cells = t->cells;
+        a.core_components = rep.core_topology.components;
+        a.core_euler = rep.core_topology.euler_total();
+        a.core_matches = rep.ok && core_topology_matches(rep);
+    };
+    std::vector<TopologyAttempt> attempts;
+    {
+        TopologyAttempt a;
+        a.kind = "first";
+        describe(a, r0);
+        a.core_hexes = first.mesh.hexes.size();
+        a.seconds = pipeline_seconds(t0);
+        a.outcome = "core mismatch";
+        attempts.push_back(a);
     }
-    return run_default_pipeline<Policy, ThreeRefinement>(surface, options);
+    const int levels = std::clamp(options.topology_levels, 0, 6);
+    const double h = r0.finest_size;
+    // the misses of every core built so far (the first one's, then each local attempt's)
+    std::vector<Point> misses;
+    double miss_distance = 0;
+    std::size_t misses_far = 0;  // samples beyond reach, before the cap
+    bool misses_capped = false;  // more than CoreMissOptions::max_points: the core misses everywhere, not locally
+    auto add_misses = [&](const HexMesh& core) {
+        if (!(options.topology_miss_reach > 0) || !(h > 0)) return;
+        CoreMissOptions mo;
+        mo.reach = options.topology_miss_reach * h;
+        mo.spacing = 0.5 * h;
+        mo.threads = options.threads;
+        CoreMisses m = find_core_misses(core, surface, mo);
+        miss_distance = std::max(miss_distance, m.max_distance);
+        misses_far += m.far;
+        misses_capped = misses_capped || m.far > m.points.size();
+        misses.insert(misses.end(), m.points.begin(), m.points.end());
+    };
+    add_misses(first.mesh);
+    const std::string chi0 = std::to_string(r0.core_topology.euler_total()), chi_in = std::to_string(r0.input_topology.euler_total());
+    // one attempt: to the core; when it matches, to the end; returns the kept result or nothing
+    auto attempt = [&](MeshOptions o2, TopologyAttempt a, bool& over_budget) -> std::optional<MeshResult> {
+        const auto ta = std::chrono::steady_clock::now();
+        o2.max_cells = std::min(options.max_cells, options.topology_max_cells);
+        auto s = p.start(surface, o2);
+        s.index = first.index;  // the same surface: its index and diagnostics are reused
+        s.report.input = r0.input;
+        s.report.input_topology = r0.input_topology;
+        s.report.repairs = r0.repairs;
+        p.advance(s, MeshStage::core);
+        describe(a, s.report);
+        a.core_hexes = s.report.ok ? s.mesh.hexes.size() : 0;
+        over_budget = false;
+        std::optional<MeshResult> kept;
+        if (!s.report.ok) {
+            over_budget = s.report.message.find("cell budget") != std::string::npos;
+            a.outcome = over_budget ? "over budget" : "failed: " + s.report.message;
+        } else if (!a.core_matches) {
+            a.outcome = "core mismatch";
+            if (a.kind == "local") add_misses(s.mesh);
+        } else if (options.stop_after == MeshStage::core) {
+            a.outcome = "kept";
+            kept = p.finish(std::move(s));
+        } else {
+            MeshResult f = p.finish(std::move(s));
+            a.meshed = true;
+            a.final_euler = f.report.output_topology.euler_total();
+            if (!f.report.ok) a.outcome = "failed: " + f.report.message;
+            else if (f.report.mesh_invalid()) a.outcome = "final invalid";
+            else if (!f.report.topology_matches) a.outcome = "final mismatch";
+            else {
+                a.outcome = "kept";
+                kept = std::move(f);
+            }
+        }
+        a.seconds = pipeline_seconds(ta);
+        attempts.push_back(a);
+        return kept;
+    };
+    auto keep = [&](MeshResult f, const std::string& how) {
+        f.report.topology_attempts = attempts;
+        f.report.warnings.push_back("the core's boundary topology (chi " + chi0 + ") differed from the input's (chi " + chi_in +
+                                    "): meshed again with " + how);
+        f.report.seconds = pipeline_seconds(t0);
+        f.report.cpu_seconds = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
+        return f;
+    };
+    bool over = false;
+    if (misses_capped) {  // measured on cheese.off: 1e5+ samples missed, the local tree over the budget
+        TopologyAttempt a;
+        a.kind = "local";
+        a.refine_points = misses_far;
+        a.miss_distance = miss_distance;
+        a.outcome = "skipped: the core misses the input in too many places (" + std::to_string(misses_far) + " samples)";
+        attempts.push_back(a);
+    }
+    for (int k = 1; k <= levels && !misses.empty() && !misses_capped; ++k) {  // local attempts
+        MeshOptions o2 = options;
+        o2.refine_points = misses;
+        o2.refine_levels = k;
+        if (const char* e = std::getenv("HEXGEN_T3_RADIUS")) o2.refine_radius = std::atof(e);  // EXPERIMENT
+        TopologyAttempt a;
+        a.kind = "local";
+        a.levels = k;
+        a.refine_points = misses.size();
+        a.miss_distance = miss_distance;
+        if (auto f = attempt(o2, a, over)) {
+            f->report.topology_local_levels = k;
+            return keep(std::move(*f), "the tree " + std::to_string(k) + " level(s) finer around " +
+                                           std::to_string(a.refine_points) + " surface points the core missed");
+        }
+    }
+    // a local attempt whose core has more handles than the input (lower chi, same components): refining where
+    // the core missed made handles of its own, and refining the whole band as well would too (measured on
+    // hook.stl: local +1 and band +1 both chi -30 against the input's -28): the band attempts are skipped
+    const std::int64_t chi_input = r0.input_topology.euler_total();
+    const bool overshoot = std::any_of(attempts.begin(), attempts.end(), [&](const TopologyAttempt& a) {
+        return a.kind == "local" && a.core_hexes > 0 && a.core_components == r0.input_topology.components && a.core_euler < chi_input;
+    });
+    for (int k = 1; k <= levels && (!overshoot || std::getenv("HEXGEN_T3_NOOVER")); ++k) {  // the whole band finer
+        MeshOptions o2 = options;
+        o2.thin_local = false;
+        o2.thin_min_levels = r0.thin_extra_levels + k;
+        TopologyAttempt a;
+        a.kind = "band";
+        a.levels = k;
+        // the band's cells grow about 4x per level (measured 5.4x on hook, 5.9x on lever): a tree predicted
+        // over the budget at 3x per level is not built (measured on cheese: 389,514 leaves, the budget 1e6)
+        const double predicted = static_cast<double>(attempts.front().cells) * std::pow(3.0, k);
+        if (predicted > static_cast<double>(std::min(options.max_cells, options.topology_max_cells))) {
+            a.outcome = "over budget (predicted " + std::to_string(static_cast<long long>(predicted)) + " cells)";
+            attempts.push_back(a);
+            break;
+        }
+        if (auto f = attempt(o2, a, over)) {
+            f->report.topology_extra_levels = k;
+            return keep(std::move(*f), "the surface band " + std::to_string(k) + " level(s) finer");
+        }
+        if (over || attempts.back().outcome.rfind("failed", 0) == 0) break;  // finer is no option
+    }
+    // no attempt matched: the first run goes on from its core
+    MeshResult r = p.finish(std::move(first));
+    attempts.front().outcome = "kept (no attempt matched)";
+    attempts.front().meshed = true;
+    attempts.front().final_euler = r.report.output_topology.euler_total();
+    r.report.topology_attempts = attempts;
+    return r;
+}
+
+template <class Policy>
+MeshResult run_with_conform(const SurfaceMesh& surface, const MeshOptions& options, bool retry) {
+    if (options.conform == ConformKind::two) return run_checked<Policy, TwoRefinement>(surface, options, retry);
+    return run_checked<Policy, ThreeRefinement>(surface, options, retry);
 }
 }  // namespace detail
 
@@ -67,16 +249,17 @@ MeshResult run_with_conform(const SurfaceMesh& surface, const MeshOptions& optio
 /// or failed, the surface is meshed again without it and the better result is returned (with a warning).
 /// With features locked for the smoothing (MeshOptions::features.lock) and an invalid result, each of those
 /// runs is repeated with the lock off first (the better result is kept, with a warning).
-/// When the core's boundary topology differs from a closed manifold input's, the core is built again with a
-/// finer surface band (MeshOptions::topology_levels, topology_max_cells) and, when it then matches, that
-/// band is meshed to the end (with a warning; report.topology_extra_levels).
+/// When the core's boundary topology differs from a closed manifold input's, other cores are built right
+/// after the core stage, first refined locally where the core missed the input, then with the whole band
+/// finer (detail::run_checked; MeshOptions::topology_levels, topology_miss_reach, topology_max_cells;
+/// report.topology_attempts).
 inline MeshResult try_mesh(const SurfaceMesh& surface, const MeshOptions& options = {}) {
     if (options.buffer_layers != 1 && options.buffer_layers != 2) throw Error("mesh: buffer_layers must be 1 or 2");
     if (options.min_level < 0) throw Error("mesh: min_level must be >= 0");
     if (options.max_level > 20) throw Error("mesh: max_level must be <= 20");
-    auto run_once = [&](const MeshOptions& o) {
-        if (o.tree == TreeKind::octree) return detail::run_with_conform<CubeCell>(surface, o);
-        return detail::run_with_conform<RhombicCell>(surface, o);
+    auto run_once = [&](const MeshOptions& o, bool retry) {
+        if (o.tree == TreeKind::octree) return detail::run_with_conform<CubeCell>(surface, o, retry);
+        return detail::run_with_conform<RhombicCell>(surface, o, retry);
     };
     auto is_bad = [&](const MeshResult& m) {
         return !m.report.ok || (options.stop_after == MeshStage::final && m.report.mesh_invalid());
@@ -93,12 +276,12 @@ inline MeshResult try_mesh(const SurfaceMesh& surface, const MeshOptions& option
     // features fallback: when the features locked for the smoothing (FeatureLockStage) end in an invalid mesh
     // (measured on part: locked chains where the mesh cannot follow the curve fold the boundary onto itself in
     // the smoothing), mesh again with only the final feature stage, whose moves are guarded, and keep the better
-    auto run = [&](const MeshOptions& o) {
-        MeshResult m = run_once(o);
+    auto run = [&](const MeshOptions& o, bool retry) {
+        MeshResult m = run_once(o, retry);
         if (o.features.mode == MeshOptions::Features::Mode::none || !o.features.lock || !o.smoothing || !is_bad(m)) return m;
         MeshOptions o2 = o;
         o2.features.lock = false;
-        MeshResult m2 = run_once(o2);
+        MeshResult m2 = run_once(o2, retry);
         if (!is_better(m2, m)) return m;
         m2.report.warnings.push_back(std::string("features locked for the smoothing gave ") +
                                      describe_problem(m.report) +
@@ -106,14 +289,15 @@ inline MeshResult try_mesh(const SurfaceMesh& surface, const MeshOptions& option
         m2.report.seconds += m.report.seconds;
         return m2;
     };
-    MeshResult r = run(options);
+    // the topology retry (detail::run_checked) runs inside the first run, right after its core stage
+    MeshResult r = run(options, true);
     // thin-part fallback: when the finer band the thin parts asked for ends with inverted hexes (or fails),
-    // mesh again without it and keep that result if it is better (valid / fewer inverted hexes)
+    // mesh again without it (no topology retry) and keep that result if it is better (valid / fewer inverted hexes)
     const bool thin_used = r.report.finest_level > 0 && r.report.thin_extra_levels > 0;
     if (thin_used && is_bad(r)) {
         MeshOptions o2 = options;
         o2.thin_parts = false;
-        MeshResult r2 = run(o2);
+        MeshResult r2 = run(o2, false);
         if (is_better(r2, r)) {
             r2.report.warnings.push_back("thin-part sizing (" + std::to_string(r.report.thin_extra_levels) +
                                          " extra level(s)) gave " +
@@ -124,42 +308,6 @@ inline MeshResult try_mesh(const SurfaceMesh& surface, const MeshOptions& option
             r2.report.seconds += r.report.seconds;
             return r2;
         }
-    }
-    // topology retry: the core (before any projection) has another boundary topology than a closed manifold
-    // input: build the core again with the whole band finer, and mesh to the end with the first level whose
-    // core matches (a retry whose tree exceeds topology_max_cells, or whose final mesh is invalid or no longer
-    // matches, is given up and the first result kept)
-    const auto core_matches = [&](const MeshReport& rep) {
-        return rep.core_topology.components == rep.input_topology.components && rep.core_topology.euler == rep.input_topology.euler;
-    };
-    const bool retry = options.topology_levels > 0 && r.report.ok && r.report.input_topology.closed &&
-                       r.report.input_topology.manifold && r.report.core_topology.components > 0 &&
-                       !core_matches(r.report) &&
-                       (options.stop_after == MeshStage::final || options.stop_after == MeshStage::core);
-    if (retry) {
-        double spent = r.report.seconds;
-        for (int k = 1; k <= std::min(options.topology_levels, 6); ++k) {
-            MeshOptions o2 = options;
-            o2.thin_local = false;
-            o2.thin_min_levels = r.report.thin_extra_levels + k;
-            o2.max_cells = std::min(options.max_cells, options.topology_max_cells);
-            o2.stop_after = MeshStage::core;
-            MeshResult c = run_once(o2);
-            spent += c.report.seconds;
-            if (!c.report.ok) break;  // over the budget (or failed): finer is no option
-            if (!core_matches(c.report)) continue;
-            o2.stop_after = options.stop_after;
-            MeshResult f = options.stop_after == MeshStage::core ? std::move(c) : run(o2);
-            if (options.stop_after == MeshStage::final) spent += f.report.seconds;
-            if (is_bad(f) || (options.stop_after == MeshStage::final && !f.report.topology_matches)) break;
-            f.report.topology_extra_levels = k;
-            f.report.warnings.push_back("the core's boundary topology (chi " + std::to_string(r.report.core_topology.euler_total()) +
-                                        ") differed from the input's (chi " + std::to_string(r.report.input_topology.euler_total()) +
-                                        "): meshed again with the surface band " + std::to_string(k) + " level(s) finer");
-            f.report.seconds = spent;
-            return f;
-        }
-        r.report.seconds = spent;
     }
     return r;
 }

@@ -9,8 +9,10 @@
 #pragma once
 #include <cstddef>
 #include <string>
+#include <vector>
 
 #include "../core/progress.hpp"
+#include "../core/types.hpp"
 
 HEXGEN_NAMESPACE_BEGIN
 
@@ -74,6 +76,18 @@ struct MeshOptions {
     int topology_levels = 1;
     /// Cell budget of a topology retry's tree (more: that retry is given up, the first mesh kept). Default 1e6.
     std::size_t topology_max_cells = 1'000'000;
+    /// Topology retry, local first: the input-surface samples with no core boundary within
+    /// topology_miss_reach finest edges (boundary/core_misses.hpp) get the tree refined around them only
+    /// (refine_points), one more level per attempt, up to topology_levels; only when that does not match,
+    /// the whole band one level finer. Default 2.5 finest edges (measured on the matching models: the core
+    /// boundary lies within about 1.7 finest edges of every sample away from sharp corners). <= 0: no local attempts.
+    double topology_miss_reach = 2.5;
+    /// Local refinement: cells a ball of refine_radius finest edges around any of these points meets are
+    /// refined refine_levels levels below the finest level (tree stage, tree/point_halo.hpp). The topology
+    /// retry sets them. Default none.
+    std::vector<Point> refine_points;
+    int refine_levels = 0;       ///< levels below the finest level near refine_points (0..6). Default 0.
+    double refine_radius = 4.0;  ///< ball radius around refine_points, in finest edges. Default 4.
     int buffer_layers = 1;    ///< 1 or 2 hex layers between the core and the surface. Default 1.
     bool smoothing = true;    ///< run the quality stage (untangle, geometric flow, optimisation). Default on.
     bool fidelity = true;     ///< measure Hausdorff distance and volume difference for the report. Default on.

@@ -24,24 +24,56 @@ public:
     Pipeline() = default;
     explicit Pipeline(Stages... stages) : stages_(std::move(stages)...) {}
 
+    using State = PipelineState<CellPolicyT>;
+
     /// Runs the stages on surface; never throws for a failed stage (report.ok = false, report.message).
     MeshResult run(const SurfaceMesh& surface, const MeshOptions& options) const {
-        const auto t0 = std::chrono::steady_clock::now();
-        const std::clock_t c0 = std::clock();
-        PipelineState<CellPolicyT> s;
+        State s = start(surface, options);
+        advance(s, MeshStage::final);
+        return finish(std::move(s));
+    }
+
+    /// A run in steps: start() prepares the state (no stage runs), advance(s, until) runs the stages not run
+    /// yet up to the one that completes `until` (or to options.stop_after, or the first failure), finish()
+    /// fills the report (quality, topology, validity, fidelity) and returns the result. try_mesh checks the
+    /// core's topology between two advance() calls. A state may be given an index before the first advance
+    /// (PipelineState::index).
+    State start(const SurfaceMesh& surface, const MeshOptions& options) const {
+        State s;
         s.surface = &surface;
         s.options = options;
         s.report.options = options;
         s.report.ok = true;
-        bool stop = false;
-        std::apply([&](const auto&... st) { (run_one(st, s, stop), ...); }, stages_);
-        finish(s);
-        s.report.seconds = detail::pipeline_seconds(t0);
-        s.report.cpu_seconds = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
+        s.started = std::chrono::steady_clock::now();
+        s.cpu_started = std::clock();
+        return s;
+    }
+    void advance(State& s, MeshStage until) const { advance_impl(s, until, std::index_sequence_for<Stages...>{}); }
+    /// All stages have run (or the run stopped).
+    bool done(const State& s) const { return s.stopped || s.next_stage >= sizeof...(Stages); }
+    MeshResult finish(State&& s) const {
+        if (!done(s)) advance(s, MeshStage::final);
+        finish_report(s);
+        s.report.seconds = detail::pipeline_seconds(s.started);
+        s.report.cpu_seconds = static_cast<double>(std::clock() - s.cpu_started) / CLOCKS_PER_SEC;
         return {std::move(s.mesh), std::move(s.report)};
     }
 
 private:
+    template <std::size_t... I>
+    void advance_impl(State& s, MeshStage until, std::index_sequence<I...>) const {
+        bool pause = false;
+        (advance_one<I>(s, until, pause), ...);
+    }
+    template <std::size_t I>
+    void advance_one(State& s, MeshStage until, bool& pause) const {
+        using Stage = std::tuple_element_t<I, std::tuple<Stages...>>;
+        if (pause || s.stopped || I < s.next_stage) return;
+        run_one(std::get<I>(stages_), s, s.stopped);
+        s.next_stage = I + 1;
+        if (!Stage::is_prefix() && Stage::completes() == until && until != MeshStage::final) pause = true;
+    }
+
     template <class Stage>
     static void run_one(const Stage& stage, PipelineState<CellPolicyT>& s, bool& stop) {
         if (stop) return;
@@ -76,7 +108,7 @@ private:
             stop = true;
     }
 
-    static void finish(PipelineState<CellPolicyT>& s) {
+    static void finish_report(PipelineState<CellPolicyT>& s) {
         auto& r = s.report;
         r.hexes = s.mesh.hexes.size();
         r.points = s.mesh.points.size();

@@ -4,6 +4,7 @@
 #pragma once
 #include <chrono>
 #include <cstdint>
+#include <ctime>
 #include <memory>
 #include <vector>
 
@@ -28,7 +29,8 @@ struct PipelineState {
     using policy_type = CellPolicyT;
     const SurfaceMesh* surface = nullptr;
     MeshOptions options;
-    std::unique_ptr<SurfaceIndex> index;
+    std::shared_ptr<SurfaceIndex> index;  ///< set by IndexStage; one given before the run is reused (its diagnostics
+                                          ///< must then be in report.input / input_topology / repairs)
     std::unique_ptr<Tree<CellPolicyT>> tree;
     HexMesh mesh;
     MeshReport report;
@@ -36,6 +38,11 @@ struct PipelineState {
                                        ///< put there by FeatureLockStage); empty = none
     FeatureChains feature_chains;      ///< the chains FeatureLockStage placed (mesh vertex ids), which the final
                                        ///< FeatureStage keeps; empty = none
+    // progress of a run in steps (Pipeline::start / advance / finish)
+    std::size_t next_stage = 0;  ///< index of the next stage to run
+    bool stopped = false;        ///< a stage failed or options.stop_after was reached
+    std::chrono::steady_clock::time_point started{};
+    std::clock_t cpu_started = 0;
 };
 
 namespace detail {

@@ -37,6 +37,24 @@ struct StageReport {
     std::string message;      ///< why it failed, or a note
 };
 
+/// One attempt of the topology retry (try_mesh): the first run, a local refinement around the input samples
+/// the core missed, or the whole surface band finer.
+struct TopologyAttempt {
+    std::string kind;              ///< "first", "local" (refine_points) or "band" (thin_min_levels)
+    int levels = 0;                ///< levels added (locally or to the whole band)
+    std::size_t refine_points = 0; ///< local: input-surface samples refined around (before thinning)
+    double miss_distance = 0.0;    ///< local: farthest sample from the core boundary it was built from (world)
+    std::size_t cells = 0;         ///< tree leaves
+    std::size_t core_hexes = 0;    ///< hexes of the core (0: the run failed before it)
+    Index core_components = 0;     ///< of the core boundary
+    std::int64_t core_euler = 0;   ///< total Euler characteristic of the core boundary
+    bool core_matches = false;     ///< the core's boundary topology equals the input's
+    bool meshed = false;           ///< meshed to the end (final_euler is meaningful)
+    std::int64_t final_euler = 0;  ///< of the final mesh boundary (when meshed)
+    double seconds = 0.0;          ///< wall time of the attempt (to the core, plus the rest when meshed on)
+    std::string outcome;           ///< "kept", "core mismatch", "over budget", "failed: ...", "final invalid", ...
+};
+
 struct FidelityReport {
     bool computed = false;
     double hausdorff = 0.0;                 ///< max of the two one-sided distances (world units)
@@ -73,6 +91,8 @@ struct MeshReport {
     SurfaceTopology input_topology;     ///< components / Euler characteristics of the input
     SurfaceTopology core_topology;      ///< of the core boundary after buffer-zone clearance (core stage)
     int topology_extra_levels = 0;      ///< band levels added by the topology retry (MeshOptions::topology_levels)
+    int topology_local_levels = 0;      ///< levels the kept topology retry added locally (around refine points)
+    std::vector<TopologyAttempt> topology_attempts;  ///< every attempt of the topology retry (empty: no retry)
     std::vector<StageReport> stages;
     BufferZoneReport buffer_zone;
     BufferLayerReport buffer_layer;
@@ -355,6 +375,30 @@ inline std::string to_json(const MeshReport& r) {
     }
     o.raw("input_topology", detail::topology_json(r.input_topology));
     o.raw("core_topology", detail::topology_json(r.core_topology));
+    o.integer("topology_local_levels", r.topology_local_levels);
+    {
+        std::string a = "[";
+        for (std::size_t i = 0; i < r.topology_attempts.size(); ++i) {
+            const TopologyAttempt& t = r.topology_attempts[i];
+            JsonOut p;
+            p.s = "{";
+            p.str("kind", t.kind);
+            p.integer("levels", t.levels);
+            p.integer("refine_points", static_cast<long long>(t.refine_points));
+            p.num("miss_distance", t.miss_distance);
+            p.integer("cells", static_cast<long long>(t.cells));
+            p.integer("core_hexes", static_cast<long long>(t.core_hexes));
+            p.integer("core_components", t.core_components);
+            p.integer("core_euler", t.core_euler);
+            p.boolean("core_matches", t.core_matches);
+            p.boolean("meshed", t.meshed);
+            p.integer("final_euler", t.final_euler);
+            p.num("seconds", t.seconds);
+            p.str("outcome", t.outcome);
+            a += (i ? "," : "") + p.s + "}";
+        }
+        o.raw("topology_attempts", a + "]");
+    }
     {
         std::string st = "[";
         for (std::size_t i = 0; i < r.stages.size(); ++i) {
@@ -522,6 +566,12 @@ inline std::string summary_text(const MeshReport& r) {
         s += "  boundary: " + std::to_string(r.output_topology.components) + " components, chi " +
              std::to_string(r.output_topology.euler_total()) + " (input " + std::to_string(r.input_topology.components) +
              ", chi " + std::to_string(r.input_topology.euler_total()) + ")" + (r.topology_matches ? "" : " MISMATCH") + "\n";
+    for (const auto& t : r.topology_attempts)
+        s += "  topology attempt " + t.kind + (t.levels ? " +" + std::to_string(t.levels) : std::string()) +
+             (t.kind == "local" ? " (" + std::to_string(t.refine_points) + " points)" : std::string()) + ": " +
+             std::to_string(t.cells) + " cells, core chi " + std::to_string(t.core_euler) +
+             (t.meshed ? ", final chi " + std::to_string(t.final_euler) : std::string()) + ", " + fmt(t.seconds, 3) +
+             " s, " + t.outcome + "\n";
     if (r.features.ran)
         s += "  features: " + std::to_string(r.features.curves_preserved) + " of " + std::to_string(r.features.curves_found) +
              " curves preserved (" + std::to_string(r.features.curves_within_tolerance) + " within " +

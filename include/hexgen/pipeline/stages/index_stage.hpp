@@ -19,14 +19,18 @@ struct IndexStage {
     template <class State>
     void run(State& s, StageReport& st) const {
         auto& r = s.report;
-        SurfaceDiagnosticsOptions dopt;
-        dopt.self_intersections = self_intersections;
-        dopt.threads = s.options.threads;
-        dopt.max_intersection_work = 20'000'000;
-        r.input = diagnose_surface(*s.surface, dopt);
-        r.input_topology = surface_topology(*s.surface);
-        s.index = std::make_unique<SurfaceIndex>(*s.surface, SurfaceIndexOptions{.threads = s.options.threads});
-        r.repairs = s.index->report();
+        if (s.index) {  // given by the caller (try_mesh's topology retry): diagnostics already in the report
+            st.message = "index reused";
+        } else {
+            SurfaceDiagnosticsOptions dopt;
+            dopt.self_intersections = self_intersections;
+            dopt.threads = s.options.threads;
+            dopt.max_intersection_work = 20'000'000;
+            r.input = diagnose_surface(*s.surface, dopt);
+            r.input_topology = surface_topology(*s.surface);
+            s.index = std::make_shared<SurfaceIndex>(*s.surface, SurfaceIndexOptions{.threads = s.options.threads});
+            r.repairs = s.index->report();
+        }
         if (!r.input.closed)
             r.warnings.push_back("input is not closed (" + std::to_string(r.input.num_boundary_edges) + " boundary edges, " +
                                  std::to_string(r.input.num_nonmanifold_edges) +

@@ -13,6 +13,7 @@
 #include "../../boundary/local_thickness.hpp"
 #include "../../core/error.hpp"
 #include "../../tree/criteria.hpp"
+#include "../../tree/point_halo.hpp"
 #include "../../tree/cube_cell.hpp"
 #include "../../tree/rhombic_cell.hpp"
 #include "../../tree/tree.hpp"
@@ -181,8 +182,11 @@ struct TreeStage {
         s.report.thin_extra_levels = extra;
         const int thin_level = std::min(20, level + std::max(0, s.options.thin_levels));
         const int part_level = s.options.thin_local ? std::min(20, level + max_extra) : level;
+        // local refinement around MeshOptions::refine_points (the topology retry): that many levels finer
+        const int point_level = s.options.refine_points.empty() ? level
+                                                                : std::min(20, level + std::clamp(s.options.refine_levels, 0, 6));
         TreeOptions to;
-        to.max_level = std::max(thin_level, part_level);
+        to.max_level = std::max({thin_level, part_level, point_level});
         to.max_cells = s.options.max_cells;
         to.progress = s.options.progress;
         to.threads = s.options.threads;
@@ -222,16 +226,24 @@ struct TreeStage {
         const auto tf = thin_feature(idx, thin_level, 4);
         const auto ef = error_function(idx, eo);
         const MinLevel ml{min_level};
+        PointGrid point_grid;
+        PointHalo ph;
+        if (point_level > level) {
+            const double radius = std::max(0.0, s.options.refine_radius) * s.report.finest_size;
+            const double bucket = std::max(radius, s.report.finest_size);
+            point_grid = PointGrid(thin_points(s.options.refine_points, 0.25 * bucket), bucket);
+            ph = PointHalo{&point_grid, point_level, radius};
+        }
         if (parts && folds)
-            err ? tree.refine(any_of(ml, band, ef, tp, tf)) : tree.refine(any_of(ml, band, tp, tf));
+            err ? tree.refine(any_of(ml, band, ef, tp, tf, ph)) : tree.refine(any_of(ml, band, tp, tf, ph));
         else if (parts)
-            err ? tree.refine(any_of(ml, band, ef, tp)) : tree.refine(any_of(ml, band, tp));
+            err ? tree.refine(any_of(ml, band, ef, tp, ph)) : tree.refine(any_of(ml, band, tp, ph));
         else if (folds)
-            tree.refine(any_of(ml, band, ef, tf));
+            tree.refine(any_of(ml, band, ef, tf, ph));
         else if (err)
-            tree.refine(any_of(ml, band, ef));
+            tree.refine(any_of(ml, band, ef, ph));
         else
-            tree.refine(any_of(ml, band));
+            tree.refine(any_of(ml, band, ph));
         tree.balance(Connect::Vertex);
         st.cells = tree.num_leaves();
         if (s.options.stop_after == MeshStage::tree) {
