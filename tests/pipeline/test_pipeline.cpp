@@ -269,31 +269,40 @@ TEST_CASE("topology retry: a hole behind a thin wall stays a hole (the core is b
     const MeshResult r = try_mesh(s, o);
     INFO(summary_text(r.report));
     REQUIRE(r.report.ok);
+    CHECK(r.report.topology_extra_levels == 1);
+    CHECK(r.report.thin_extra_levels == 2);
     CHECK(r.report.core_topology.euler_total() == 0);
     CHECK(r.report.topology_matches);
     CHECK(r.report.valid);
     CHECK(r.report.quality.below_0 == 0);
     CHECK(!r.report.warnings.empty());
-    // the attempts: the first core mismatched and was not meshed on, the local attempt came first
-    REQUIRE(r.report.topology_attempts.size() >= 2);
-    CHECK(r.report.topology_attempts.front().kind == "first");
-    CHECK(r.report.topology_attempts.front().outcome == "core mismatch");
-    CHECK_FALSE(r.report.topology_attempts.front().meshed);
-    CHECK(r.report.topology_attempts[1].kind == "local");
-    CHECK(r.report.topology_attempts[1].refine_points > 0);
-    CHECK(r.report.topology_attempts.back().outcome == "kept");
-    CHECK(r.report.topology_attempts.back().core_matches);
-    CHECK(r.report.topology_local_levels + r.report.topology_extra_levels == 1);
-    // the smoothing is not run on the first mesh (only the kept one has a smooth stage)
-    // local refinement keeps the mesh smaller than the whole band one level finer
-    MeshOptions ob = o;
-    ob.topology_miss_reach = 0;  // no local attempts: the band
-    const MeshResult band = try_mesh(s, ob);
-    INFO(summary_text(band.report));
-    CHECK(band.report.topology_extra_levels == 1);
-    CHECK(band.report.thin_extra_levels == 2);
-    CHECK(band.report.topology_matches);
-    if (r.report.topology_local_levels == 1) CHECK(r.mesh.num_hexes() < band.mesh.num_hexes());
+    // the attempts: the first core mismatched and was not meshed on (no buffer, no smoothing), the band kept
+    REQUIRE(r.report.topology_attempts.size() == 2);
+    CHECK(r.report.topology_attempts[0].kind == "first");
+    CHECK(r.report.topology_attempts[0].outcome == "core mismatch");
+    CHECK_FALSE(r.report.topology_attempts[0].meshed);
+    CHECK(r.report.topology_attempts[0].core_euler == off.report.core_topology.euler_total());
+    CHECK(r.report.topology_attempts[1].kind == "band");
+    CHECK(r.report.topology_attempts[1].outcome == "kept");
+    CHECK(r.report.topology_attempts[1].core_matches);
+    CHECK(r.report.topology_attempts[1].meshed);
+    CHECK(r.report.topology_attempts[1].final_euler == 0);
+    CHECK(r.report.topology_attempts[1].cells > r.report.topology_attempts[0].cells);
+    // local attempts first: the tree refined around the samples the core missed (the thin wall)
+    MeshOptions ol = o;
+    ol.topology_miss_reach = 2.5;
+    const MeshResult l = try_mesh(s, ol);
+    INFO(summary_text(l.report));
+    REQUIRE(l.report.ok);
+    CHECK(l.report.topology_matches);
+    CHECK(l.report.valid);
+    REQUIRE(l.report.topology_attempts.size() >= 2);
+    CHECK(l.report.topology_attempts[1].kind == "local");
+    CHECK(l.report.topology_attempts[1].refine_points > 0);
+    CHECK(l.report.topology_attempts[1].miss_distance > 2.5 * off.report.finest_size);
+    CHECK(l.report.topology_attempts.back().outcome == "kept");
+    CHECK(l.report.topology_local_levels + l.report.topology_extra_levels == 1);
+    if (l.report.topology_local_levels == 1) CHECK(l.mesh.num_hexes() < r.mesh.num_hexes());
     // a budget every attempt's tree exceeds: the first mesh is kept, meshed on from its core
     o.topology_max_cells = 2000;
     const MeshResult b = try_mesh(s, o);
@@ -302,11 +311,10 @@ TEST_CASE("topology retry: a hole behind a thin wall stays a hole (the core is b
     CHECK(b.report.topology_local_levels == 0);
     CHECK(b.report.thin_extra_levels == 1);
     CHECK(b.mesh.num_hexes() == off.mesh.num_hexes());
-    REQUIRE(b.report.topology_attempts.size() == 3);
+    REQUIRE(b.report.topology_attempts.size() == 2);
     CHECK(b.report.topology_attempts[0].outcome == "kept (no attempt matched)");
     CHECK(b.report.topology_attempts[0].meshed);
-    for (std::size_t i = 1; i < b.report.topology_attempts.size(); ++i)
-        CHECK(b.report.topology_attempts[i].outcome.rfind("over budget", 0) == 0);
+    CHECK(b.report.topology_attempts[1].outcome.rfind("over budget", 0) == 0);
 }
 
 TEST_CASE("thin_min_levels: the whole band that many levels finer, with or without thin parts") {

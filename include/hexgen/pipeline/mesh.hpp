@@ -31,7 +31,6 @@
 //   MeshResult r = p.run(surface, options);             // r.report.ok, r.report.stages[i].seconds ...
 #pragma once
 #include <cmath>
-#include <cstdlib>
 #include <optional>
 
 #include "../boundary/core_misses.hpp"
@@ -62,11 +61,12 @@ inline bool core_topology_matches(const MeshReport& rep) {
 
 /// The default pipeline with the topology retry. The run stops after the core stage and checks the core's
 /// boundary topology against a closed 2-manifold input's; when they differ (and `retry`), attempts build
-/// other cores, reusing the surface index: first the tree refined only around the input-surface samples the
-/// core missed (MeshOptions::topology_miss_reach, refine_points; one more level per attempt, up to
-/// topology_levels, the misses of every earlier core together), then the whole surface band finer
-/// (thin_min_levels, one more level per attempt, up to topology_levels). Every attempt's tree is bounded by
-/// topology_max_cells; a band attempt over it ends the retry. The first attempt whose core matches is meshed
+/// other cores, reusing the surface index: when MeshOptions::topology_miss_reach > 0 (default off), first
+/// the tree refined only around the input-surface samples the core missed (refine_points; one more level
+/// per attempt, up to topology_levels, the misses of every earlier core together; skipped when the misses
+/// exceed CoreMissOptions::max_points), then the whole surface band finer (thin_min_levels, one more level
+/// per attempt, up to topology_levels). Every attempt's tree is bounded by topology_max_cells; a band
+/// attempt over it, or predicted over it (3x the first tree's cells per level), ends the retry. The first attempt whose core matches is meshed
 /// to the end and kept when it is valid and its final boundary matches too; otherwise the first run is
 /// meshed to the end from its core. At most 2 x topology_levels (<= 12) attempts; report.topology_attempts
 /// lists them all (kind, levels, cells, core chi, final chi, time, outcome).
@@ -188,7 +188,6 @@ MeshResult run_checked(const SurfaceMesh& surface, const MeshOptions& options, b
         MeshOptions o2 = options;
         o2.refine_points = misses;
         o2.refine_levels = k;
-        if (const char* e = std::getenv("HEXGEN_T3_RADIUS")) o2.refine_radius = std::atof(e);  // EXPERIMENT
         TopologyAttempt a;
         a.kind = "local";
         a.levels = k;
@@ -200,14 +199,7 @@ MeshResult run_checked(const SurfaceMesh& surface, const MeshOptions& options, b
                                            std::to_string(a.refine_points) + " surface points the core missed");
         }
     }
-    // a local attempt whose core has more handles than the input (lower chi, same components): refining where
-    // the core missed made handles of its own, and refining the whole band as well would too (measured on
-    // hook.stl: local +1 and band +1 both chi -30 against the input's -28): the band attempts are skipped
-    const std::int64_t chi_input = r0.input_topology.euler_total();
-    const bool overshoot = std::any_of(attempts.begin(), attempts.end(), [&](const TopologyAttempt& a) {
-        return a.kind == "local" && a.core_hexes > 0 && a.core_components == r0.input_topology.components && a.core_euler < chi_input;
-    });
-    for (int k = 1; k <= levels && (!overshoot || std::getenv("HEXGEN_T3_NOOVER")); ++k) {  // the whole band finer
+    for (int k = 1; k <= levels; ++k) {  // the whole band finer
         MeshOptions o2 = options;
         o2.thin_local = false;
         o2.thin_min_levels = r0.thin_extra_levels + k;

@@ -76,12 +76,15 @@ struct MeshOptions {
     int topology_levels = 1;
     /// Cell budget of a topology retry's tree (more: that retry is given up, the first mesh kept). Default 1e6.
     std::size_t topology_max_cells = 1'000'000;
-    /// Topology retry, local first: the input-surface samples with no core boundary within
+    /// Topology retry, local attempts first (when > 0): the input-surface samples with no core boundary within
     /// topology_miss_reach finest edges (boundary/core_misses.hpp) get the tree refined around them only
-    /// (refine_points), one more level per attempt, up to topology_levels; only when that does not match,
-    /// the whole band one level finer. Default 2.5 finest edges (measured on the matching models: the core
-    /// boundary lies within about 1.7 finest edges of every sample away from sharp corners). <= 0: no local attempts.
-    double topology_miss_reach = 2.5;
+    /// (refine_points, refine_radius), one more level per attempt, up to topology_levels; then the whole band
+    /// finer. Default 0 (off: measured at 2.5 with radius 4 / 8 finest edges, no real model matched: hook chi
+    /// -30 / -26 against -28, lever -14 / -8 against -10 (the band one level finer matches), cheese's misses
+    /// (1e5+ samples) are not local; the level changes the local refinement brings to the surface open or close
+    /// handles of their own). On the core boundary of the matching models the samples lie within about 2 finest
+    /// edges (99%; up to 4 at sharp corners).
+    double topology_miss_reach = 0.0;
     /// Local refinement: cells a ball of refine_radius finest edges around any of these points meets are
     /// refined refine_levels levels below the finest level (tree stage, tree/point_halo.hpp). The topology
     /// retry sets them. Default none.
