@@ -66,9 +66,9 @@ inline bool core_topology_matches(const MeshReport& rep) {
 /// per attempt, up to topology_levels, the misses of every earlier core together; skipped when the misses
 /// exceed CoreMissOptions::max_points), then the whole surface band finer (thin_min_levels, one more level
 /// per attempt, up to topology_levels). Every attempt's tree is bounded by topology_max_cells; a band
-/// attempt over it, or predicted over it (3x the first tree's cells per level), ends the retry. The first attempt whose core matches is meshed
-/// to the end and kept when it is valid and its final boundary matches too; otherwise the first run is
-/// meshed to the end from its core. At most 2 x topology_levels (<= 12) attempts; report.topology_attempts
+/// attempt over it, or predicted over it (3x the first tree's cells per level), ends the retry. The first
+/// attempt whose core matches is meshed to the end and kept when it is valid and its final boundary matches
+/// too; otherwise the first run is meshed to the end from its core. At most 2 x topology_levels (<= 12) attempts; report.topology_attempts
 /// lists them all (kind, levels, cells, core chi, final chi, time, outcome).
 template <class Policy, class Conform>
 MeshResult run_checked(const SurfaceMesh& surface, const MeshOptions& options, bool retry) {
