@@ -288,7 +288,9 @@ TEST_CASE("topology retry: a hole behind a thin wall stays a hole (the core is b
     CHECK(r.report.topology_attempts[1].meshed);
     CHECK(r.report.topology_attempts[1].final_euler == 0);
     CHECK(r.report.topology_attempts[1].cells > r.report.topology_attempts[0].cells);
-    // local attempts first: the tree refined around the samples the core missed (the thin wall)
+    // local attempts first: the tree refined around the samples the core missed (the thin wall). Measured: the
+    // local core keeps chi 2 (16,314 leaves): the wall's ends lie within reach of the plate's core and are not
+    // refined, so the wall's core does not join the plate's; the band attempt after it is kept
     MeshOptions ol = o;
     ol.topology_miss_reach = 2.5;
     const MeshResult l = try_mesh(s, ol);
