@@ -242,4 +242,41 @@ TEST_CASE("SurfaceIndex closest point with a maximum distance, on given triangle
     std::vector<ClosestPoint> out(2);
     std::vector<Point> in(3, p);
     CHECK_THROWS_AS(idx.closest_points(in, out), Error);
+    // batch with a bound per point (a Morton-ordered batch past 4096 points): the distance within it, +inf beyond
+    std::vector<Point> q;
+    std::vector<double> bound;
+    for (int i = 0; i < 5000; ++i) {
+        const double t = 0.37 * i, r = 0.2 + 2.0 * (i % 97) / 97.0;
+        q.push_back(Point(r * std::cos(t) * std::sin(0.11 * i), r * std::sin(t) * std::sin(0.11 * i), r * std::cos(0.11 * i)));
+        bound.push_back(i % 3 == 0 ? 0.0 : 0.05 + 0.5 * (i % 7) / 7.0);
+    }
+    std::vector<double> d(q.size());
+    idx.distances_within(q, bound, d, 2);
+    std::size_t found = 0;
+    for (std::size_t i = 0; i < q.size(); ++i) {
+        const ClosestPoint e = idx.closest_point(q[i]);
+        if (e.distance < bound[i]) {
+            CHECK(d[i] == e.distance);
+            ++found;
+        } else {
+            CHECK(d[i] == std::numeric_limits<double>::infinity());
+        }
+    }
+    CHECK(found > 500);
+    CHECK(found < q.size() / 2);
+    std::vector<double> two(2, 1.0), three(3);
+    CHECK_THROWS_AS(idx.distances_within(in, two, three), Error);
+    // closest_only: the same closest points as the full index without repair, and no winding numbers
+    const SurfaceIndex full(hexgen_test::load_model(path.string()), {.repair_orientation = false, .threads = 2});
+    const SurfaceIndex light(hexgen_test::load_model(path.string()), {.repair_orientation = false, .threads = 2, .closest_only = true});
+    std::vector<ClosestPoint> cf(q.size()), cl(q.size());
+    full.closest_points(q, cf, 2);
+    light.closest_points(q, cl, 2);
+    for (std::size_t i = 0; i < q.size(); ++i) {
+        CHECK(cf[i].triangle == cl[i].triangle);
+        CHECK(cf[i].point == cl[i].point);
+        CHECK(cf[i].distance == cl[i].distance);
+    }
+    CHECK_THROWS_AS(light.winding_number(p), Error);
+    CHECK_THROWS_AS(light.signed_distance(p), Error);
 }

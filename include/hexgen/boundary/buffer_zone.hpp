@@ -57,6 +57,7 @@
 #include "../core/hex_mesh.hpp"
 #include "../core/parallel.hpp"
 #include "../core/progress.hpp"
+#include "detail/band_signed_distance.hpp"
 #include "detail/hex_adjacency.hpp"
 
 HEXGEN_NAMESPACE_BEGIN
@@ -215,9 +216,19 @@ BufferZoneResult clear_buffer_zone(const HexMesh& mesh, const Surface& surface, 
     std::vector<double> size(nh);
     parallel_for(nh, opt.threads, [&](std::size_t h) { size[h] = hex_size(mesh, static_cast<Index>(h)); });
 
-    // rule 1: distances of the vertices
+    // rule 1: distances of the vertices; the rules compare them with eps_s(v) and the distances to the
+    // centroids of v's hexes and use only the sign beyond those: exact within a band over both, the sign
+    // beyond it (detail/band_signed_distance.hpp)
     std::vector<double> dist(np);
-    signed_distances(surface, std::span<const Point>(mesh.points), std::span<double>(dist), opt.threads);
+    {
+        std::vector<double> min_band(np);
+        parallel_for(np, opt.threads, [&](std::size_t v) {
+            double s = 0;
+            for (Index h : vh.of(static_cast<Index>(v))) s = std::max(s, size[h]);
+            min_band[v] = 2.0 * opt.eps_factor * s;
+        }, 4096);
+        band_signed_distances(mesh, surface, vh, std::span<const double>(min_band), std::span<double>(dist), opt.threads);
+    }
     opt.progress.report("buffer_zone", 0.5);
     std::vector<std::uint8_t> near(np, 0);
     parallel_for(np, opt.threads, [&](std::size_t v) {

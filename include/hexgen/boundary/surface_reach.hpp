@@ -135,7 +135,7 @@ inline ReachReport reach_surface_points(HexMesh& mesh, const SurfaceIndex& surfa
             bs.triangles.push_back({local[q[0]], local[q[1]], local[q[2]]});
             bs.triangles.push_back({local[q[0]], local[q[2]], local[q[3]]});
         }
-        const SurfaceIndex bidx(bs, {.repair_orientation = false, .threads = opt.threads});
+        const SurfaceIndex bidx(bs, {.repair_orientation = false, .threads = opt.threads, .closest_only = true});
         bidx.closest_points(samples, cp, opt.threads);
         far.clear();
         maxd = 0;

@@ -30,6 +30,7 @@
 #include <algorithm>
 #include <array>
 #include <bit>
+#include <limits>
 #include <cmath>
 #include <cstdint>
 #include <memory>
@@ -59,6 +60,12 @@ struct SurfaceIndexOptions {
     bool seed_with_nearest_vertex = false; ///< start each closest-point search from the nearest vertex's triangle
                                      ///< (nanoflann kd-tree); off by default: measured slower than the BVH's own
                                      ///< nearest-child-first descent (see bench/surface_index.cpp)
+    /// Closest-point queries only: no orientation analysis or repair (repair_orientation is ignored; the
+    /// report's edge counts stay 0) and no winding-number moments (winding_number, inside and the signed
+    /// distances throw hexgen::Error). Closest points are the same as with the full index built with
+    /// repair_orientation = false. For indexes rebuilt often (the reach step's index of the mesh boundary).
+    /// Default false.
+    bool closest_only = false;
 };
 
 namespace detail {
@@ -112,10 +119,13 @@ public:
 
     /// Generalised winding number, fast hierarchical approximation (options().winding_beta).
     double winding_number(const Point& p) const {
+        if (winding_.empty()) throw Error("SurfaceIndex: built with closest_only, no winding numbers");
         return detail::fast_winding_number(bvh_, winding_, p, options_.winding_beta);
     }
     /// Generalised winding number summed exactly over every used triangle (O(n); for checks).
-    double winding_number_exact(const Point& p) const { return detail::fast_winding_number(bvh_, winding_, p, 0.0); }
+    double winding_number_exact(const Point& p) const {
+        if (winding_.empty()) throw Error("SurfaceIndex: built with closest_only, no winding numbers");
+        return detail::fast_winding_number(bvh_, winding_, p, 0.0); }
     /// winding_number(p) >= 0.5.
     bool inside(const Point& p) const { return winding_number(p) >= 0.5; }
 
@@ -172,6 +182,20 @@ public:
             const double d = result_of(in[i], leaf).distance;
             out[i] = inside(in[i]) ? -d : d;
             return leaf;
+        }, out.data());
+    }
+    /// Batch unsigned distances bounded per point: out[i] = the distance to the surface when a triangle is
+    /// closer than max_distance[i] (> 0), else +infinity (the search stops at the bound, so far points are
+    /// cheap). Sizes must match; threads = 0 uses options().threads.
+    void distances_within(std::span<const Point> in, std::span<const double> max_distance, std::span<double> out,
+                          int threads = 0) const {
+        if (in.size() != out.size() || in.size() != max_distance.size())
+            throw Error("SurfaceIndex::distances_within: input and output sizes differ");
+        coherent_batch(in, threads, [&](std::size_t i, std::int32_t prev) {
+            const double b = max_distance[i];
+            const std::int32_t leaf = b > 0 ? closest_leaf(in[i], b * b, prev) : -1;
+            out[i] = leaf < 0 ? std::numeric_limits<double>::infinity() : result_of(in[i], leaf).distance;
+            return leaf < 0 ? prev : leaf;
         }, out.data());
     }
     /// Batch winding numbers (out.size() == in.size()); threads = 0 uses options().threads.
@@ -438,7 +462,7 @@ private:
         }
         report_.used_triangles = nt - report_.degenerate_triangles - report_.duplicate_triangles;
 
-        repair_orientation(surface_, used_, report_, options_.repair_orientation, options_.threads);
+        if (!options_.closest_only) repair_orientation(surface_, used_, report_, options_.repair_orientation, options_.threads);
 
         normals_.resize(static_cast<std::size_t>(nt));
         for (Index t = 0; t < nt; ++t) {
@@ -454,7 +478,7 @@ private:
             if (used_[t]) ids.push_back(t);
         bvh_.build(surface_.points, surface_.triangles, ids, options_.threads);
         box_mag_ = std::max(box_.lo.cwiseAbs().maxCoeff(), box_.hi.cwiseAbs().maxCoeff());
-        winding_ = detail::build_winding_nodes(bvh_, options_.threads);
+        if (!options_.closest_only) winding_ = detail::build_winding_nodes(bvh_, options_.threads);
 
         // nearest-vertex cloud (its kd-tree is built on first use)
         auto seeds = std::make_shared<detail::VertexSeeds>();
