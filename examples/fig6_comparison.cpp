@@ -19,11 +19,12 @@ int main(int argc, char** argv) {
         const auto res = hexgen::refinement_comparison(s, edge, hexgen::max_planck_face_regions(), threads, true);
         std::printf("initial head mesh: %lld hexes, %lld vertices (uniform tree of %lld leaves, cell edge %g)\n",
                     (long long)res.initial_hexes, (long long)res.initial_vertices, (long long)res.tree_leaves, edge);
-        std::printf("| scheme | vertices | hexes | ratio | refined requested | refined propagated | min SJ | mean SJ | valid | time s |\n");
+        std::printf("| scheme | vertices | hexes | ratio | refined requested | refined propagated (pairing / non-manifold / balance) | min SJ | mean SJ | valid | time s |\n");
         std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
         for (const auto& r : res.rows)
-            std::printf("| %s | %lld | %lld | %.2f | %lld | %lld | %.3f | %.3f | %s | %.3f |\n", r.scheme.c_str(), (long long)r.vertices,
-                        (long long)r.hexes, r.ratio, (long long)r.requested, (long long)r.propagated, r.min_sj, r.mean_sj,
+            std::printf("| %s | %lld | %lld | %.2f | %lld | %lld (%lld / %lld / %lld) | %.3f | %.3f | %s | %.3f |\n", r.scheme.c_str(),
+                        (long long)r.vertices, (long long)r.hexes, r.ratio, (long long)r.requested, (long long)r.propagated,
+                        (long long)r.propagated_pairing, (long long)r.propagated_non_manifold, (long long)r.propagated_balance, r.min_sj, r.mean_sj,
                         r.valid ? "yes" : "NO", r.seconds);
         std::printf("\nhead-only counts (the paper's way: 3-refinements on the head mesh alone, the 2-refinement's output "
                     "restricted to the head; head mesh boundary a closed manifold: %s):\n", res.head_boundary_manifold ? "yes" : "no");

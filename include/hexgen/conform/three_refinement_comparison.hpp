@@ -47,6 +47,7 @@ struct ComparisonRow {
     std::int64_t vertices = 0, hexes = 0;  ///< head counts (see the header comment)
     double ratio = 0;                      ///< hexes / initial head hexes
     std::int64_t requested = 0, propagated = 0;
+    std::int64_t propagated_pairing = 0, propagated_non_manifold = 0, propagated_balance = 0;  ///< propagated by reason
     double min_sj = 0, mean_sj = 0;
     bool valid = false;                    ///< validate_mesh(output).ok() and no inverted hex
     double seconds = 0;
@@ -106,6 +107,9 @@ inline ComparisonSetup refinement_comparison(const SurfaceMesh& surface, double 
         row.ratio = static_cast<double>(row.hexes) / static_cast<double>(out.initial_hexes);
         row.requested = static_cast<std::int64_t>(request.size());
         row.propagated = r.report.propagated_splits();
+        row.propagated_pairing = r.report.pairing_splits;
+        row.propagated_non_manifold = r.report.non_manifold_splits;
+        row.propagated_balance = r.report.balance_splits;
         row.min_sj = r.report.min_scaled_jacobian;
         row.mean_sj = r.report.mean_scaled_jacobian;
         ValidateOptions vo;

@@ -10,12 +10,12 @@
 //
 // Steps of run() on an octree: balance; then the refinement closure of detail/refinement_closure.hpp in one
 // pass on a hash map of cells (strong balance + block rule: the split cells of each level form 2x2x2 blocks on
-// a grid shifted per level by the offset that needs the fewest extra splits, 0 = octree siblings + every
+// a grid shifted per refined region by the offset that needs the fewest extra splits, 0 = octree siblings + every
 // transition node pillowable), the closure's splits applied to the tree; the loop around it re-checks and
 // terminates (splits only grow, bounded by full refinement; ConformOptions::max_iterations = 0: no cap) at a
 // fixed point; then build: pillow (pillow.hpp), and replace every pillow hex by the 7-hex quarter template
 // (two_refinement_template.hpp), mirrored so that its macro-face corner and pair direction agree with its
-// 2x2 group (groups on the level's shifted block grid). New nodes sit at (1-Z) B(X,Y) + Z T(X,Y), B the piecewise-bilinear map of the 3x3 fine nodes,
+// 2x2 group (groups on the shifted block grid of the refined region across the face). New nodes sit at (1-Z) B(X,Y) + Z T(X,Y), B the piecewise-bilinear map of the 3x3 fine nodes,
 // T the bilinear map of the 4 copies (note §3.3); nodes shared by neighbouring templates are keyed
 // topologically (the copy at a pillow edge, the two copies of a pillow side face, a slot) so both sides use
 // one node. Optional (ConformOptions::smoothing_sweeps): local optimisation of the new nodes around hexes
@@ -166,6 +166,49 @@ inline void optimise_new_nodes(HexMesh& mesh, Index first_new, const Box& domain
 }
 
 
+/// Block offsets chosen by trial (ConformOptions::offset_trial_budget): per level that has both leaves and split
+/// cells, coarse to fine, the closure is run with each of the 8 offsets forced on the level (the levels before
+/// it keep their chosen offsets, the later ones the closure's own choice) and the offset with the fewest splits
+/// in all is kept; the closure's own choice (per region, by the estimate of its block completion) stays on a
+/// tie. Returns the forced offsets (-1 = the closure's choice), all -1 when the trials would exceed the budget.
+inline BlockOffsets offsets_by_trial(const LeafCells& cells, const ConformOptions& opt) {
+    const int M = cells.max_level;
+    BlockOffsets forced(M + 1, -1);
+    if (!opt.shifted_blocks || opt.offset_trial_budget <= 0 || !cells.axis_cubes) return forced;
+    std::vector<std::uint8_t> has_leaves(M + 1, 0);
+    int deepest = 0;
+    for (std::int8_t l : cells.level) {
+        has_leaves[l] = 1;
+        deepest = std::max<int>(deepest, l);
+    }
+    std::vector<int> levels;
+    for (int L = 0; L < deepest; ++L)
+        if (has_leaves[L]) levels.push_back(L);
+    const std::int64_t work = static_cast<std::int64_t>(cells.num_leaves()) * (8 * static_cast<std::int64_t>(levels.size()) + 1);
+    if (levels.empty() || work > opt.offset_trial_budget) return forced;
+    auto total = [&](const BlockOffsets& o) {
+        BlockOffsets tmp = o;
+        RefinementClosure C(cells, tmp, opt.threads, true, opt.region_offsets);
+        C.run();
+        return C.total_splits();
+    };
+    std::int64_t best = total(forced);
+    for (int L : levels) {
+        int pick = -1;
+        for (int o = 0; o < 8; ++o) {
+            BlockOffsets t = forced;
+            t[L] = static_cast<std::int8_t>(o);
+            const std::int64_t n = total(t);
+            if (n < best) {
+                best = n;
+                pick = o;
+            }
+        }
+        if (pick >= 0) forced[L] = static_cast<std::int8_t>(pick);
+    }
+    return forced;
+}
+
 /// The tree's leaf cells: its leaf_cells() member when it has one, else taken from its leaf_mesh().
 template <class TreeT>
 LeafCells tree_leaf_cells(const TreeT& tree) {
@@ -179,9 +222,10 @@ LeafCells tree_leaf_cells(const TreeT& tree) {
 /// all pillowable (run() guarantees both). Fills the mesh part of the report.
 /// `offsets` (per level, bit a = axis a): the block offsets the refined cells were paired with (see
 /// detail/refinement_closure.hpp); nullptr or a missing / negative entry means 0 (octree sibling groups).
+/// `grid` (takes precedence over `offsets`): the offset of each split cell's region (RefinementClosure::block_grid()).
 inline HexMesh build_two_refinement_mesh(const LeafMesh& lm, const detail::LeafIndex& ix, const TransitionAnalysis& A,
                                          const ConformOptions& opt, ConformReport& rep,
-                                         const detail::BlockOffsets* offsets = nullptr) {
+                                         const detail::BlockOffsets* offsets = nullptr, const detail::BlockGrid* grid = nullptr) {
     namespace T = two_refinement_template;
     auto t0 = std::chrono::steady_clock::now();
     PillowLayer P = pillow_coarse_side(lm, A, opt.pillow_distance, opt.threads,
@@ -213,7 +257,11 @@ inline HexMesh build_two_refinement_mesh(const LeafMesh& lm, const detail::LeafI
         const int k = detail::face_axis[f], s = detail::face_sign[f];
         const int u = k == 0 ? 1 : 0, w = k == 2 ? 1 : 2;
         const GridKey& m = lm.keys[lm.hexes[c][0]];
-        const int off = offsets && t.level < static_cast<int>(offsets->size()) && (*offsets)[t.level] > 0 ? (*offsets)[t.level] : 0;
+        // the block offset of the refined cell across the face (the region the face's 2x2 group belongs to)
+        GridKey across = m;
+        across[k] += s * h;
+        const int off = grid ? grid->offset(across, t.level)
+                             : offsets && t.level < static_cast<int>(offsets->size()) && (*offsets)[t.level] > 0 ? (*offsets)[t.level] : 0;
         const bool lowU = ((m[u] - ix.lo[u]) / h + ((off >> u) & 1)) % 2 == 0;
         const bool lowW = ((m[w] - ix.lo[w]) / h + ((off >> w) & 1)) % 2 == 0;
         const int sX = lowU ? 1 : -1, sY = lowW ? 1 : -1;
@@ -436,14 +484,17 @@ struct TwoRefinement {
         // return only adds splits, bounded by the full refinement)
         // (the closure works on the leaf cells; the leaf mesh, with its vertex welding, is built once per pass,
         // after the closure's splits are applied)
-        detail::BlockOffsets offsets;
+        detail::BlockGrid grid;
+        const detail::BlockOffsets forced = detail::offsets_by_trial(cells, opt);
         for (int it = 0;; ++it) {
             if (opt.max_iterations > 0 && it >= opt.max_iterations)
                 throw Error("conform_two_refinement: no fixed point of pairing / pillowability after " + std::to_string(it) + " rounds");
             if (it > 0) cells = detail::tree_leaf_cells(tree);
             {
-                detail::RefinementClosure C(cells, offsets, opt.threads, opt.shifted_blocks);
+                detail::BlockOffsets offsets = it == 0 ? forced : detail::BlockOffsets{};
+                detail::RefinementClosure C(cells, offsets, opt.threads, opt.shifted_blocks, opt.region_offsets);
                 C.run();
+                grid = C.block_grid();
                 rep.pairing_splits += C.pairing_splits;
                 rep.non_manifold_splits += C.non_manifold_splits;
                 rep.balance_splits += C.balance_splits;
@@ -471,7 +522,7 @@ struct TwoRefinement {
             if (!pillowable) continue;  // not expected: the closure checks every changed node
             rep.time_prepare_s = detail::seconds_since(t0) - rep.time_analysis_s;
             rep.leaves = lm.num_leaves();
-            HexMesh mesh = build_two_refinement_mesh(lm, ix, A, opt, rep, &offsets);
+            HexMesh mesh = build_two_refinement_mesh(lm, ix, A, opt, rep, nullptr, &grid);
             rep.time_total_s = detail::seconds_since(t_all);
             return mesh;
         }

@@ -2,24 +2,35 @@
 // The refinement closure of the octree 2-refinement in one pass, on a hash map of cells instead of the tree:
 // the smallest set of splits (for a fixed pairing offset per level and a fixed processing order) after which
 //   (1) the leaves are strongly (vertex) 2:1 balanced,
-//   (2) the block rule holds: at every level L, the split level-L cells form a union of 2x2x2 blocks of
-//       level-L cells aligned on the grid shifted by offset[L] (a 0/1 shift per axis, in level-L cells); with
-//       offset 0 the blocks are the octree's sibling groups (and 2x2x2 groups of roots), so the transition faces
-//       of every interface come in aligned 2x2 groups, as the block template needs, and
+//   (2) the block rule holds: at every level L, every region of split level-L cells (a set of them closed under
+//       vertex adjacency: no split cell of another region touches it, not even at a vertex) is a union of 2x2x2
+//       blocks of level-L cells aligned on the grid shifted by the region's offset (a 0/1 shift per axis, in
+//       level-L cells); with offset 0 the blocks are the octree's sibling groups (and 2x2x2 groups of roots),
+//       so the transition faces of every interface come in aligned 2x2 groups, as the block template needs
+//       (the transition faces of two regions share no node, so their groups are independent), and
 //   (3) every transition node is pillowable on the coarse side (node_patterns.hpp).
 // Input: the LeafCells of axis-aligned cube leaves (already strongly balanced: the caller runs tree.balance()),
-// and per level the block offset (-1 = not decided: chosen here, the offset that needs the fewest extra
-// splits for the level's current refined cells; ties -> the lowest code, 0 = octree siblings; with
-// shifted_blocks = false always 0).
-// Output: the split cells (map state Internal), counts per reason, and the chosen offsets. The caller splits
-// the tree's leaves that the closure split (and, when a split made cell is split again, repeats on the next
-// leaf mesh), then builds the templates.
+// and per level the block offset (-1 = not decided: chosen here per region, see below; >= 0: every region of
+// the level uses it; with shifted_blocks = false always 0).
+// Regions (per_region = true, the default): the split level-L cells of the input are grouped into regions
+// (cells whose level-(L-1) parents touch, at least at a vertex, share a region: a coarser grouping than vertex
+// adjacency of the cells, which only merges more); each region takes the offset that needs the fewest extra
+// splits for its own cells (ties -> the lowest code, 0 = octree siblings). A cell split by the closure joins
+// the region of the cell that asked for it (its block-mate, or the fine cells of the node it fixes); a balance
+// split joins a region it touches, else starts one with the cheapest offset for its own block. When the
+// stack is empty, regions that touch are merged: the smaller one takes the larger one's offset and requests
+// its cells' blocks on that grid (splits only grow, so the union is again a union of blocks). per_region =
+// false: one offset per level (the offset that needs the fewest extra splits for all the level's cells).
+// Output: the split cells (map state Internal), counts per reason, the chosen offsets (per level: the offset of
+// its largest region) and block_grid(): the offset of every split cell's region, for the templates. The
+// caller splits the tree's leaves that the closure split (and, when a split made cell is split again, repeats
+// on the next leaf mesh), then builds the templates.
 // Processing: a stack of "this level-L cell must be split" requests. Splitting a cell requests its block-mates
 // (rule 2) and the coarser cells around it that are more than one level coarser than its children (rule 1);
 // a request for a cell covered by a coarser leaf first requests that leaf. When the stack is empty, the
 // transition nodes whose octants changed are checked one by one; an unpillowable node requests the fewest
 // coarse octants around it that make it pillowable, and the stack is drained again before the next node.
-// Termination: requests only ever add splits; no split creates a level deeper than the leaf mesh's finest
+// Termination: requests only ever add splits and region merges only lower the number of regions; no split creates a level deeper than the leaf mesh's finest
 // (block-mates and node fixes are at a level < finest, balance splits coarser cells), so the number of splits
 // is bounded by the full refinement of the domain to the finest level, where every rule holds trivially.
 #pragma once
@@ -52,6 +63,31 @@ public:
 /// Block offset of one level: bit a = shift along axis a; -1 = undecided.
 using BlockOffsets = std::vector<std::int8_t>;
 
+/// The block offset of every split cell, for the templates: per level one offset, or (levels whose regions have
+/// different offsets, level entry -2) the offset of each split cell of the level.
+class BlockGrid {
+public:
+    BlockGrid() = default;
+    explicit BlockGrid(const BlockOffsets& per_level) : level_(per_level) {}
+    BlockGrid(std::vector<std::int8_t> level, GridCellMap<INT32_MIN> cells) : level_(std::move(level)), cells_(std::move(cells)) {}
+    /// Offset of the region of the split level-L cell with min corner m (0 for levels not listed).
+    int offset(const GridKey& m, int L) const {
+        if (L < 0 || L >= static_cast<int>(level_.size())) return 0;
+        const std::int8_t o = level_[L];
+        if (o >= 0) return o;
+        if (o == -1) return 0;
+        const std::int32_t v = cells_.find(m, L);
+        HEXGEN_ASSERT(v != INT32_MIN, "a split cell of a level with several block offsets has its offset");
+        return v == INT32_MIN ? 0 : v;
+    }
+    /// Levels with more than one offset.
+    int mixed_levels() const { return static_cast<int>(std::count(level_.begin(), level_.end(), std::int8_t{-2})); }
+
+private:
+    std::vector<std::int8_t> level_;
+    GridCellMap<INT32_MIN> cells_{GridKey{0, 0, 0}, GridKey{0, 0, 0}, 1};
+};
+
 class RefinementClosure {
 public:
     enum class Reason : std::uint8_t { balance, pairing, non_manifold };
@@ -59,9 +95,11 @@ public:
 
     std::int64_t balance_splits = 0, pairing_splits = 0, non_manifold_splits = 0;
 
-    RefinementClosure(const LeafCells& lc, BlockOffsets& offsets, int threads = 1, bool shifted_blocks = true)
+    RefinementClosure(const LeafCells& lc, BlockOffsets& offsets, int threads = 1, bool shifted_blocks = true,
+                      bool per_region = true)
         : lc_(lc), M_(lc.max_level), lo_(cell_key_box(lc, true)), hi_(cell_key_box(lc, false)),
-          cells_(lo_, hi_, lc.corner.size() + lc.corner.size() / 2 + 16), offsets_(offsets), threads_(threads) {
+          cells_(lo_, hi_, lc.corner.size() + lc.corner.size() / 2 + 16), offsets_(offsets), threads_(threads),
+          shifted_(shifted_blocks), per_region_(per_region && shifted_blocks), region_(lo_, hi_, lc.corner.size() / 4 + 16) {
         if (!lc.axis_cubes) throw Error("conform: leaves are not axis-aligned cubes of their level's size (octree cells expected)");
         if (static_cast<int>(offsets_.size()) < M_ + 1) offsets_.resize(M_ + 1, -1);
         internal_by_level_.resize(M_ + 1);
@@ -76,8 +114,17 @@ public:
                 internal_by_level_[L].push_back(m);
             }
         }
-        for (int L = 0; L < M_; ++L)
-            if (offsets_[L] < 0 && !internal_by_level_[L].empty()) offsets_[L] = static_cast<std::int8_t>(shifted_blocks ? choose_offset(L) : 0);
+        level_region_.assign(M_ + 1, -1);
+        for (int L = 0; L < M_; ++L) {
+            if (internal_by_level_[L].empty()) continue;
+            if (per_region_) {
+                init_regions(L);
+                continue;
+            }
+            if (offsets_[L] < 0) offsets_[L] = static_cast<std::int8_t>(shifted_ ? choose_offset(internal_by_level_[L], L) : 0);
+            const int r = level_region(L);
+            for (const GridKey& m : internal_by_level_[L]) label(m, L, r);
+        }
     }
 
     /// Runs the closure to its fixed point.
@@ -88,23 +135,22 @@ public:
         for (int L = 0; L < M_; ++L) {
             const auto& cells = internal_by_level_[L];
             if (cells.empty()) continue;
-            offset(L);  // decided before the parallel pass
             const std::int64_t h = size(L);
             const int blocks = std::max(1, std::min(resolve_threads(threads_), static_cast<int>(cells.size() / 8192) + 1));
-            std::vector<std::vector<GridKey>> part(blocks);
+            std::vector<std::vector<Request>> part(blocks);
             parallel_blocks(cells.size(), blocks, [&](std::size_t lo, std::size_t hi, int b) {
                 for (std::size_t i = lo; i < hi; ++i) {
                     const GridKey& m = cells[i];
-                    const GridKey f = block_first_decided(m, L);
+                    const int r = region_root(region_.find(m, L));
+                    const GridKey f = block_first(m, L, roffset_[r]);
                     for (int j = 0; j < 8; ++j) {
                         const GridKey q{f[0] + (j & 1) * h, f[1] + ((j >> 1) & 1) * h, f[2] + ((j >> 2) & 1) * h};
                         if (q == m || !inside(q, h) || cells_.get(q, L) == CellStateMap::internal) continue;
-                        part[b].push_back(q);
+                        part[b].push_back({q, L, Reason::pairing, r});
                     }
                 }
             }, 8192);
-            for (const auto& pv : part)
-                for (const GridKey& q : pv) stack_.push_back({q, L, Reason::pairing});
+            for (const auto& pv : part) stack_.insert(stack_.end(), pv.begin(), pv.end());
         }
         drain();
         // transition nodes of the (partly closed) input: corners of the original leaves' transition faces
@@ -136,11 +182,51 @@ public:
                         queue_node(GridKey{m[0] + cc[0] * h, m[1] + cc[1] * h, m[2] + cc[2] * h}, lc_.level[c]);
                     }
         }
-        // batches of changed nodes, each checked in key order (as one serial pass would): the nodes that are
-        // unpillowable at the start of the batch are found in parallel (a pure check); a node is checked again
-        // in the pass only if it is one of those or a fix earlier in the pass changed its octants (split()
-        // queues every node it changes: those are looked up in the sorted batch), so the result is that of
-        // checking every node in order, on any thread count
+        // the node batches, then touching regions merged (their new block requests drained, their changed nodes
+        // checked), until no two regions of a level touch
+        for (;;) {
+            check_nodes();
+            if (!merge_touching_regions()) break;
+            drain();
+        }
+    }
+
+    /// The offset of every split cell's region (valid after run()).
+    BlockGrid block_grid() const {
+        std::vector<std::int8_t> level(M_ + 1, -1);
+        std::vector<int> largest(M_ + 1, -1);
+        for (int r = 0; r < static_cast<int>(rparent_.size()); ++r) {
+            if (rparent_[r] != r || rcells_[r].empty()) continue;
+            const int L = rlevel_[r];
+            if (level[L] == -1) level[L] = roffset_[r];
+            else if (level[L] != roffset_[r]) level[L] = -2;
+            if (largest[L] < 0 || rcells_[r].size() > rcells_[largest[L]].size()) largest[L] = r;
+        }
+        for (int L = 0; L <= M_; ++L)
+            if (largest[L] >= 0) offsets_[L] = roffset_[largest[L]];
+        std::size_t mixed = 0;
+        for (int r = 0; r < static_cast<int>(rparent_.size()); ++r)
+            if (rparent_[r] == r && level[rlevel_[r]] == -2) mixed += rcells_[r].size();
+        GridCellMap<INT32_MIN> cells(lo_, hi_, mixed + 16);
+        for (int r = 0; r < static_cast<int>(rparent_.size()); ++r)
+            if (rparent_[r] == r && level[rlevel_[r]] == -2)
+                for (const GridKey& m : rcells_[r]) cells.assign(m, rlevel_[r], roffset_[r]);
+        return BlockGrid(std::move(level), std::move(cells));
+    }
+    /// Regions of split cells at the end of run() (merged regions counted once).
+    int num_regions() const {
+        int n = 0;
+        for (int r = 0; r < static_cast<int>(rparent_.size()); ++r) n += rparent_[r] == r && !rcells_[r].empty();
+        return n;
+    }
+
+private:
+    // batches of changed nodes, each checked in key order (as one serial pass would): the nodes that are
+    // unpillowable at the start of the batch are found in parallel (a pure check); a node is checked again
+    // in the pass only if it is one of those or a fix earlier in the pass changed its octants (split()
+    // queues every node it changes: those are looked up in the sorted batch), so the result is that of
+    // checking every node in order, on any thread count
+    void check_nodes() {
         while (!nodes_.empty()) {
             std::vector<NodeRef> batch;
             batch.swap(nodes_);
@@ -167,6 +253,8 @@ public:
         }
     }
 
+public:
+
     /// True if the level-L cell with min corner m was split (in the input or by the closure).
     bool is_internal(const GridKey& m, int L) const { return cells_.get(m, L) == CellStateMap::internal; }
     /// Leaf cells (of the input) that the closure split.
@@ -185,6 +273,7 @@ private:
         GridKey m;
         int level;
         Reason why;
+        int region = -1;  ///< region the cell joins when split (-1: a region it touches, or a new one)
     };
     struct NodeRef {
         GridKey k;
@@ -234,8 +323,8 @@ private:
     /// Index of the level-L cell with min corner m along axis a, in level-L cells from the domain corner.
     std::int64_t cell_index(const GridKey& m, int L, int a) const { return (m[a] - lo_[a]) / size(L); }
 
-    int choose_offset(int L) {
-        const auto& cells = internal_by_level_[L];
+    /// The offset (0..7) that needs the fewest extra splits to complete the blocks of `cells` (level L).
+    int choose_offset(const std::vector<GridKey>& cells, int L) const {
         const std::int64_t h = size(L);
         std::int64_t best_cost = -1;
         int best = 0;
@@ -265,19 +354,8 @@ private:
         return best;
     }
 
-    int offset(int L) {
-        if (offsets_[L] < 0) offsets_[L] = 0;
-        return offsets_[L];
-    }
-
-    /// Min corner of the first cell of the level-L block (offset(L)) that contains the cell at m.
-    GridKey block_first(const GridKey& m, int L) {
-        offset(L);
-        return block_first_decided(m, L);
-    }
-    /// block_first for a level whose offset is decided (read-only: safe in parallel).
-    GridKey block_first_decided(const GridKey& m, int L) const {
-        const int o = offsets_[L];
+    /// Min corner of the first cell of the level-L block on the grid shifted by o that contains the cell at m.
+    GridKey block_first(const GridKey& m, int L, int o) const {
         GridKey q;
         for (int a = 0; a < 3; ++a) {
             const std::int64_t i = cell_index(m, L, a);
@@ -297,19 +375,175 @@ private:
         return c;
     }
 
-    void request_block(const GridKey& m, int L) {
-        const GridKey b = block_first(m, L);
+    /// Requests the block-mates of the level-L cell at m in region r (on r's grid).
+    void request_block(const GridKey& m, int L, int r) {
+        const GridKey b = block_first(m, L, roffset_[r]);
         const std::int64_t h = size(L);
         for (int j = 0; j < 8; ++j) {
             const GridKey q{b[0] + (j & 1) * h, b[1] + ((j >> 1) & 1) * h, b[2] + ((j >> 2) & 1) * h};
             if (q == m) continue;
-            stack_.push_back({q, L, Reason::pairing});
+            stack_.push_back({q, L, Reason::pairing, r});
         }
     }
 
-    void split(const GridKey& m, int L, Reason why, std::int32_t old) {
+    // ---- regions (union-find; a region's cells are listed at its root) ----
+    int new_region(int L, int offset) {
+        const int r = static_cast<int>(rparent_.size());
+        rparent_.push_back(r);
+        roffset_.push_back(static_cast<std::int8_t>(offset));
+        rlevel_.push_back(static_cast<std::int8_t>(L));
+        rcells_.emplace_back();
+        return r;
+    }
+    /// Root of region r (read-only: safe in parallel while no region is merged).
+    int region_root(int r) const {
+        HEXGEN_ASSERT(r >= 0, "every split cell has a region");
+        while (rparent_[r] != r) r = rparent_[r];
+        return r;
+    }
+    int find_region(int r) {
+        const int root = region_root(r);
+        while (rparent_[r] != root) {
+            const int next = rparent_[r];
+            rparent_[r] = root;
+            r = next;
+        }
+        return root;
+    }
+    /// The one region of level L (per_region = false).
+    int level_region(int L) {
+        if (level_region_[L] < 0) {
+            if (offsets_[L] < 0) offsets_[L] = 0;
+            level_region_[L] = new_region(L, offsets_[L]);
+        }
+        return level_region_[L];
+    }
+    void label(const GridKey& m, int L, int r) {
+        region_.assign(m, L, r);
+        rcells_[r].push_back(m);
+    }
+    /// Initial regions of level L: the split cells grouped by touching parents, each with its cheapest offset.
+    void init_regions(int L) {
+        const auto& cells = internal_by_level_[L];
+        const std::int64_t H = 2 * size(L);
+        GridCellMap<> group(lo_, hi_, cells.size() / 2 + 16, false);
+        std::vector<GridKey> parent;
+        std::vector<Index> of_cell(cells.size());
+        for (std::size_t i = 0; i < cells.size(); ++i) {
+            const GridKey P = align(cells[i], L - 1);
+            const Index g = group.insert(P, 0, static_cast<Index>(parent.size()));
+            if (g == static_cast<Index>(parent.size())) parent.push_back(P);
+            of_cell[i] = g;
+        }
+        std::vector<Index> up(parent.size());
+        for (std::size_t g = 0; g < up.size(); ++g) up[g] = static_cast<Index>(g);
+        auto root = [&](Index g) {
+            while (up[g] != g) g = up[g] = up[up[g]];
+            return g;
+        };
+        for (std::size_t g = 0; g < parent.size(); ++g)
+            for (int d = 14; d < 27; ++d) {  // the 13 neighbours after the centre (the others find this one)
+                const GridKey Q{parent[g][0] + (d % 3 - 1) * H, parent[g][1] + ((d / 3) % 3 - 1) * H, parent[g][2] + (d / 9 - 1) * H};
+                const Index q = group.find(Q);
+                if (q == invalid_index) continue;
+                const Index a = root(static_cast<Index>(g)), b = root(q);
+                if (a != b) up[std::max(a, b)] = std::min(a, b);
+            }
+        std::vector<int> reg(parent.size(), -1);
+        std::vector<std::vector<GridKey>> members;
+        for (std::size_t i = 0; i < cells.size(); ++i) {
+            const Index g = root(of_cell[i]);
+            if (reg[g] < 0) {
+                reg[g] = static_cast<int>(members.size());
+                members.emplace_back();
+            }
+            members[reg[g]].push_back(cells[i]);
+        }
+        int largest = -1;
+        for (auto& mem : members) {
+            const int off = offsets_[L] >= 0 ? offsets_[L] : choose_offset(mem, L);
+            const int r = new_region(L, off);
+            for (const GridKey& m : mem) region_.assign(m, L, r);
+            rcells_[r] = std::move(mem);
+            if (largest < 0 || rcells_[r].size() > rcells_[largest].size()) largest = r;
+        }
+        if (offsets_[L] < 0 && largest >= 0) offsets_[L] = roffset_[largest];
+    }
+    /// A region of a split level-L cell touching the cell at m (-1 if none).
+    int touching_region(const GridKey& m, int L) {
+        const std::int64_t h = size(L);
+        for (int d = 0; d < 27; ++d) {
+            if (d == 13) continue;
+            const std::int32_t v = region_.find(GridKey{m[0] + (d % 3 - 1) * h, m[1] + ((d / 3) % 3 - 1) * h, m[2] + (d / 9 - 1) * h}, L);
+            if (v != INT32_MIN) return find_region(v);
+        }
+        return -1;
+    }
+    /// The offset whose block around the level-L cell at m needs the fewest splits (ties: the lowest).
+    int cheapest_offset(const GridKey& m, int L) const {
+        int best = 0, best_cost = INT32_MAX;
+        for (int o = 0; o < 8; ++o) {
+            const int c = block_cost(block_first(m, L, o), L);
+            if (c < best_cost) {
+                best_cost = c;
+                best = o;
+            }
+        }
+        return best;
+    }
+    /// Merges regions a and b (roots of one level): the larger one's offset stays; if the smaller one's differs,
+    /// the blocks of its cells on the larger one's grid are requested.
+    void merge_regions(int a, int b) {
+        if (rcells_[a].size() < rcells_[b].size()) std::swap(a, b);
+        if (roffset_[a] != roffset_[b])
+            for (const GridKey& m : rcells_[b]) request_block(m, rlevel_[b], a);
+        rparent_[b] = a;
+        rcells_[a].insert(rcells_[a].end(), rcells_[b].begin(), rcells_[b].end());
+        std::vector<GridKey>().swap(rcells_[b]);
+    }
+    /// Merges every two regions of a level that touch (at least at a vertex); true if any were merged. Only the
+    /// cells of regions other than the largest of their level are looked at (every touching pair has one).
+    bool merge_touching_regions() {
+        if (!per_region_) return false;
+        bool merged = false;
+        std::vector<int> roots;
+        std::vector<int> largest(M_ + 1, -1);
+        for (int r = 0; r < static_cast<int>(rparent_.size()); ++r) {
+            if (rparent_[r] != r || rcells_[r].empty()) continue;
+            roots.push_back(r);
+            int& g = largest[rlevel_[r]];
+            if (g < 0 || rcells_[r].size() > rcells_[g].size()) g = r;
+        }
+        for (int r : roots) {
+            const int L = rlevel_[r];
+            if (r == largest[L] || rparent_[r] != r) continue;
+            const std::vector<GridKey> mine = rcells_[r];
+            const std::int64_t h = size(L);
+            for (const GridKey& m : mine)
+                for (int d = 0; d < 27; ++d) {
+                    if (d == 13) continue;
+                    const std::int32_t v = region_.find(GridKey{m[0] + (d % 3 - 1) * h, m[1] + ((d / 3) % 3 - 1) * h, m[2] + (d / 9 - 1) * h}, L);
+                    if (v == INT32_MIN) continue;
+                    const int a = find_region(v), b = find_region(r);
+                    if (a == b) continue;
+                    merge_regions(a, b);
+                    merged = true;
+                }
+        }
+        return merged;
+    }
+
+    void split(const GridKey& m, int L, Reason why, std::int32_t old, int region) {
         HEXGEN_ASSERT(L < M_, "the closure never splits a finest cell");
         cells_.set(m, L, CellStateMap::internal);
+        int r;
+        if (!per_region_) {
+            r = level_region(L);
+        } else {
+            r = region >= 0 ? find_region(region) : touching_region(m, L);
+            if (r < 0) r = new_region(L, cheapest_offset(m, L));
+        }
+        label(m, L, r);
         if (old == CellStateMap::new_leaf) deeper_ = true;
         (why == Reason::balance ? balance_splits : why == Reason::pairing ? pairing_splits : non_manifold_splits) += 1;
         const std::int64_t h = size(L), c = h / 2;
@@ -328,7 +562,7 @@ private:
             if (state(n, L, &cm, &cl) == State::coarser) stack_.push_back({cm, cl, Reason::balance});
         }
         // rule (2)
-        request_block(m, L);
+        request_block(m, L, r);
         // nodes whose octants changed: the cell's corners (level L) and its children's grid (level L+1)
         for (int j = 0; j < 8; ++j) queue_node(GridKey{m[0] + (j & 1) * h, m[1] + ((j >> 1) & 1) * h, m[2] + ((j >> 2) & 1) * h}, L);
         if (L + 1 < M_)
@@ -356,7 +590,7 @@ private:
             const std::int32_t s = cells_.get(r.m, r.level);
             if (s == CellStateMap::internal) continue;
             if (s != CellStateMap::empty) {
-                split(r.m, r.level, r.why, s);
+                split(r.m, r.level, r.why, s, r.region);
                 continue;
             }
             GridKey cm;
@@ -425,13 +659,18 @@ private:
             return static_cast<std::uint8_t>(p);
         };
         if (node_pattern(pattern(0)).pillowable) return;
+        // the region the new splits join: that of the node's fine cells
+        int r = -1;
+        for (int o = 0; o < 8 && r < 0; ++o)
+            if (st[o] == 1) r = find_region(region_.find(cell[o], L));
+        HEXGEN_ASSERT(r >= 0, "a transition node has a split cell around it");
         unsigned coarse_set = 0;
         std::array<GridKey, 8> block{};
         std::array<int, 8> cost{};
         for (int o = 0; o < 8; ++o)
             if (st[o] == 0) {
                 coarse_set |= 1u << o;
-                block[o] = block_first(cell[o], L);
+                block[o] = block_first(cell[o], L, roffset_[r]);
                 cost[o] = block_cost(block[o], L);
             }
         // the cheapest pillowable choice: fewest leaves the block rule then splits (blocks counted once),
@@ -457,7 +696,7 @@ private:
         }
         HEXGEN_ASSERT(best != 0, "refining every coarse octant always makes a node pillowable");
         for (int o = 0; o < 8; ++o)
-            if ((best >> o) & 1) stack_.push_back({cell[o], L, Reason::non_manifold});
+            if ((best >> o) & 1) stack_.push_back({cell[o], L, Reason::non_manifold, r});
     }
 
     /// The key box tiled by the cells: lowest corner (low = true) or highest ({0,0,0} when empty).
@@ -477,6 +716,12 @@ private:
     CellStateMap cells_;
     BlockOffsets& offsets_;
     int threads_;
+    bool shifted_ = true, per_region_ = true;
+    GridCellMap<INT32_MIN> region_;  ///< region of every split cell (an id; its root is the region)
+    std::vector<std::int32_t> rparent_;
+    std::vector<std::int8_t> roffset_, rlevel_;
+    std::vector<std::vector<GridKey>> rcells_;
+    std::vector<int> level_region_;
     std::vector<std::vector<GridKey>> internal_by_level_;
     std::vector<Request> stack_;
     std::vector<NodeRef> nodes_;
