@@ -211,3 +211,53 @@ TEST_CASE("block offsets: a 2x2x2 request off the octree sibling grid needs no p
     c = hexgen_test::check_box_mesh(t.mesh, Point::Zero(), Point(2, 2, 2));
     CHECK_MESSAGE(c.ok, c.problem);
 }
+
+TEST_CASE("block offsets per region: two separate requests on different block grids need no pairing splits") {
+    // level-2 cells of size 2 keys, 8 per axis. Request A: cells 1..2 on every axis (odd offset); request B:
+    // cells 6..7 on every axis (the octree siblings, offset 0); their level-1 parents do not touch.
+    auto make = [] {
+        GridForest g(2, 2, 2, 3);
+        g.refine_all_to(2);
+        g.refine_box_to({2, 2, 2}, {6, 6, 6}, 3);
+        g.refine_box_to({12, 12, 12}, {16, 16, 16}, 3);
+        return g;
+    };
+    GridForest a = make();
+    ConformOptions opt;
+    ConformResult r = conform_two_refinement(a, opt);
+    CHECK(r.report.propagated_splits() == 0);
+    CHECK(r.report.transition_faces == 24 + 12);  // B lies in the domain corner: 3 of its macro faces are inside
+    auto c = hexgen_test::check_box_mesh(r.mesh, Point::Zero(), Point(2, 2, 2));
+    CHECK_MESSAGE(c.ok, c.problem);
+    CHECK(c.min_sj > 0.1);
+    CHECK(c.volume == doctest::Approx(8.0).epsilon(1e-12));
+    // one offset per level (and no trials) cannot fit both: the check has teeth
+    GridForest b = make();
+    opt.region_offsets = false;
+    opt.offset_trial_budget = 0;
+    ConformResult s = conform_two_refinement(b, opt);
+    CHECK(s.report.propagated_splits() > 0);
+    c = hexgen_test::check_box_mesh(s.mesh, Point::Zero(), Point(2, 2, 2));
+    CHECK_MESSAGE(c.ok, c.problem);
+}
+
+TEST_CASE("block offsets by trial: never more splits than the closure's own choice, output valid") {
+    long trial_total = 0, plain_total = 0;
+    for (std::uint32_t seed = 1; seed <= 30; ++seed) {
+        GridForest base = random_forest(seed, 2, 2, 1 + seed % 2, 4, 3, 0.3);
+        base.balance();
+        GridForest g1 = base, g2 = base;
+        ConformOptions with, without;
+        without.offset_trial_budget = 0;
+        const ConformResult r1 = conform_two_refinement(g1, with);
+        const ConformResult r2 = conform_two_refinement(g2, without);
+        CHECK(r1.report.propagated_splits() <= r2.report.propagated_splits());
+        trial_total += r1.report.propagated_splits();
+        plain_total += r2.report.propagated_splits();
+        const auto e = g1.extent();
+        const auto c = hexgen_test::check_box_mesh(r1.mesh, Point::Zero(), Point(e[0], e[1], e[2]));
+        CHECK_MESSAGE(c.ok, "seed " << seed << ": " << c.problem);
+        CHECK(c.volume == doctest::Approx(e[0] * e[1] * e[2]).epsilon(1e-12));
+    }
+    MESSAGE("propagated splits: by trial " << trial_total << ", closure's estimate " << plain_total);
+}
