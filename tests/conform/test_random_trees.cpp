@@ -124,6 +124,13 @@ TEST_CASE("1000 random trees (manual run: --no-skip -tc='1000*')" * doctest::ski
         const int nx = 1 + seed % 3, ny = 1 + (seed / 3) % 2, nz = 1 + (seed / 7) % 2;
         GridForest g = random_forest(seed, nx, ny, nz, 4, 3, 0.05 + 0.25 * ((seed * 7919) % 100) / 100.0);
         ConformResult r = conform_two_refinement(g, ConformOptions{.threads = 2});
+        // the per-region offsets on the same trees
+        GridForest h = random_forest(seed, nx, ny, nz, 4, 3, 0.05 + 0.25 * ((seed * 7919) % 100) / 100.0);
+        const ConformResult rr = conform_two_refinement(h, ConformOptions{.threads = 2, .region_offsets = true});
+        const auto er = h.extent();
+        const auto cr = hexgen_test::check_box_mesh(rr.mesh, Point::Zero(), Point(er[0], er[1], er[2]));
+        CHECK_MESSAGE(cr.ok, "seed " << seed << " (region offsets): " << cr.problem);
+        CHECK(cr.min_sj >= 0.2);
         const auto e = g.extent();
         const auto c = hexgen_test::check_box_mesh(r.mesh, Point::Zero(), Point(e[0], e[1], e[2]));
         if (c.ok) ++ok;
@@ -224,6 +231,7 @@ TEST_CASE("block offsets per region: two separate requests on different block gr
     };
     GridForest a = make();
     ConformOptions opt;
+    opt.region_offsets = true;
     ConformResult r = conform_two_refinement(a, opt);
     CHECK(r.report.propagated_splits() == 0);
     CHECK(r.report.transition_faces == 24 + 12);  // B lies in the domain corner: 3 of its macro faces are inside

@@ -46,9 +46,11 @@ struct ConformOptions {
     bool compute_quality = true;     ///< fill min / mean scaled Jacobian in the report
     bool shifted_blocks = true;      ///< octree 2-refinement: pair refined cells in 2x2x2 blocks on the grid shifted
                                      ///< per level by the offset needing the fewest splits (false: octree siblings)
-    bool region_offsets = true;      ///< octree 2-refinement with shifted_blocks: one block offset per region of refined
+    bool region_offsets = false;     ///< octree 2-refinement with shifted_blocks: one block offset per region of refined
                                      ///< cells of a level (cells whose parents touch), the cheapest for that region,
-                                     ///< regions that grow into each other merged (false: one offset per level)
+                                     ///< regions that come within one cell of each other merged (false: one offset per
+                                     ///< level). Off by default: 1000 random trees 18,355 propagated splits against
+                                     ///< 17,916 per level (merges re-block), 15,207 against 15,364 with the offset trial
     std::int64_t offset_trial_budget = 1000000;  ///< octree 2-refinement: choose each level's block offset by running
                                      ///< the closure with all 8 (fewest splits) when leaves x (8 x levels + 1) stays
                                      ///< within this; above it (large trees) the closure's estimate is used; 0 = never

@@ -2,23 +2,23 @@
 // The refinement closure of the octree 2-refinement in one pass, on a hash map of cells instead of the tree:
 // the smallest set of splits (for a fixed pairing offset per level and a fixed processing order) after which
 //   (1) the leaves are strongly (vertex) 2:1 balanced,
-//   (2) the block rule holds: at every level L, every region of split level-L cells (a set of them closed under
-//       vertex adjacency: no split cell of another region touches it, not even at a vertex) is a union of 2x2x2
+//   (2) the block rule holds: at every level L, every region of split level-L cells (no split cell of another
+//       region within two cells on every axis, see near_offsets: a gap of one coarse cell at least) is a union of 2x2x2
 //       blocks of level-L cells aligned on the grid shifted by the region's offset (a 0/1 shift per axis, in
 //       level-L cells); with offset 0 the blocks are the octree's sibling groups (and 2x2x2 groups of roots),
 //       so the transition faces of every interface come in aligned 2x2 groups, as the block template needs
-//       (the transition faces of two regions share no node, so their groups are independent), and
+//       (two regions pillow disjoint coarse leaves, so their groups are independent), and
 //   (3) every transition node is pillowable on the coarse side (node_patterns.hpp).
 // Input: the LeafCells of axis-aligned cube leaves (already strongly balanced: the caller runs tree.balance()),
 // and per level the block offset (-1 = not decided: chosen here per region, see below; >= 0: every region of
 // the level uses it; with shifted_blocks = false always 0).
 // Regions (per_region = true, the default): the split level-L cells of the input are grouped into regions
-// (cells whose level-(L-1) parents touch, at least at a vertex, share a region: a coarser grouping than vertex
-// adjacency of the cells, which only merges more); each region takes the offset that needs the fewest extra
+// (cells whose level-(L-1) parents touch, at least at a vertex, share a region: this covers every two cells
+// within two cells of each other on every axis, and only merges more); each region takes the offset that needs the fewest extra
 // splits for its own cells (ties -> the lowest code, 0 = octree siblings). A cell split by the closure joins
 // the region of the cell that asked for it (its block-mate, or the fine cells of the node it fixes); a balance
-// split joins a region it touches, else starts one with the cheapest offset for its own block. When the
-// stack is empty, regions that touch are merged: the smaller one takes the larger one's offset and requests
+// split joins a region near it, else starts one with the cheapest offset for its own block. When the
+// stack is empty, regions that are near are merged: the smaller one takes the larger one's offset and requests
 // its cells' blocks on that grid (splits only grow, so the union is again a union of blocks). per_region =
 // false: one offset per level (the offset that needs the fewest extra splits for all the level's cells).
 // Output: the split cells (map state Internal), counts per reason, the chosen offsets (per level: the offset of
@@ -37,6 +37,7 @@
 #include <algorithm>
 #include <array>
 #include <bit>
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -122,8 +123,7 @@ public:
                 continue;
             }
             if (offsets_[L] < 0) offsets_[L] = static_cast<std::int8_t>(shifted_ ? choose_offset(internal_by_level_[L], L) : 0);
-            const int r = level_region(L);
-            for (const GridKey& m : internal_by_level_[L]) label(m, L, r);
+            level_region(L);
         }
     }
 
@@ -141,7 +141,7 @@ public:
             parallel_blocks(cells.size(), blocks, [&](std::size_t lo, std::size_t hi, int b) {
                 for (std::size_t i = lo; i < hi; ++i) {
                     const GridKey& m = cells[i];
-                    const int r = region_root(region_.find(m, L));
+                    const int r = per_region_ ? region_root(region_.find(m, L)) : level_region_[L];
                     const GridKey f = block_first(m, L, roffset_[r]);
                     for (int j = 0; j < 8; ++j) {
                         const GridKey q{f[0] + (j & 1) * h, f[1] + ((j >> 1) & 1) * h, f[2] + ((j >> 2) & 1) * h};
@@ -193,6 +193,12 @@ public:
 
     /// The offset of every split cell's region (valid after run()).
     BlockGrid block_grid() const {
+        if (!per_region_) {
+            BlockOffsets level(M_ + 1, -1);
+            for (int L = 0; L <= M_; ++L)
+                if (level_region_[L] >= 0) level[L] = roffset_[level_region_[L]];
+            return BlockGrid(level);
+        }
         std::vector<std::int8_t> level(M_ + 1, -1);
         std::vector<int> largest(M_ + 1, -1);
         for (int r = 0; r < static_cast<int>(rparent_.size()); ++r) {
@@ -213,8 +219,9 @@ public:
                 for (const GridKey& m : rcells_[r]) cells.assign(m, rlevel_[r], roffset_[r]);
         return BlockGrid(std::move(level), std::move(cells));
     }
-    /// Regions of split cells at the end of run() (merged regions counted once).
+    /// Regions of split cells at the end of run() (merged regions counted once; per_region = false: levels).
     int num_regions() const {
+        if (!per_region_) return static_cast<int>(std::count_if(level_region_.begin(), level_region_.end(), [](int r) { return r >= 0; }));
         int n = 0;
         for (int r = 0; r < static_cast<int>(rparent_.size()); ++r) n += rparent_[r] == r && !rcells_[r].empty();
         return n;
@@ -419,6 +426,7 @@ private:
         return level_region_[L];
     }
     void label(const GridKey& m, int L, int r) {
+        if (!per_region_) return;  // one region per level: nothing to look up
         region_.assign(m, L, r);
         rcells_[r].push_back(m);
     }
@@ -469,15 +477,31 @@ private:
         }
         if (offsets_[L] < 0 && largest >= 0) offsets_[L] = roffset_[largest];
     }
-    /// A region of a split level-L cell touching the cell at m (-1 if none).
+    /// A region of a split level-L cell near the cell at m (-1 if none; near: see near_offsets).
     int touching_region(const GridKey& m, int L) {
         const std::int64_t h = size(L);
-        for (int d = 0; d < 27; ++d) {
-            if (d == 13) continue;
-            const std::int32_t v = region_.find(GridKey{m[0] + (d % 3 - 1) * h, m[1] + ((d / 3) % 3 - 1) * h, m[2] + (d / 9 - 1) * h}, L);
+        for (const auto& d : near_offsets()) {
+            const std::int32_t v = region_.find(GridKey{m[0] + d[0] * h, m[1] + d[1] * h, m[2] + d[2] * h}, L);
             if (v != INT32_MIN) return find_region(v);
         }
         return -1;
+    }
+    /// Cell offsets (in cells) at which a split cell of another region must not lie: index differences of at
+    /// most 2 on every axis, i.e. a gap of at most one coarse cell. Two regions that far apart could put one
+    /// coarse leaf between their transition faces (even touching it only at a vertex), and with different block
+    /// offsets the gap can be one cell wide, which one grid never gives: the two pillow slabs would meet inside
+    /// it. Regions with a gap of two cells or more pillow disjoint coarse leaves. Nearest offsets first.
+    static const std::vector<std::array<int, 3>>& near_offsets() {
+        static const std::vector<std::array<int, 3>> v = [] {
+            std::vector<std::array<int, 3>> o;
+            for (int r = 1; r <= 2; ++r)
+                for (int z = -r; z <= r; ++z)
+                    for (int y = -r; y <= r; ++y)
+                        for (int x = -r; x <= r; ++x)
+                            if (std::max({std::abs(x), std::abs(y), std::abs(z)}) == r) o.push_back({x, y, z});
+            return o;
+        }();
+        return v;
     }
     /// The offset whose block around the level-L cell at m needs the fewest splits (ties: the lowest).
     int cheapest_offset(const GridKey& m, int L) const {
@@ -501,8 +525,8 @@ private:
         rcells_[a].insert(rcells_[a].end(), rcells_[b].begin(), rcells_[b].end());
         std::vector<GridKey>().swap(rcells_[b]);
     }
-    /// Merges every two regions of a level that touch (at least at a vertex); true if any were merged. Only the
-    /// cells of regions other than the largest of their level are looked at (every touching pair has one).
+    /// Merges every two regions of a level that are near (near_offsets); true if any were merged. Only the
+    /// cells of regions other than the largest of their level are looked at (every near pair has one).
     bool merge_touching_regions() {
         if (!per_region_) return false;
         bool merged = false;
@@ -520,9 +544,8 @@ private:
             const std::vector<GridKey> mine = rcells_[r];
             const std::int64_t h = size(L);
             for (const GridKey& m : mine)
-                for (int d = 0; d < 27; ++d) {
-                    if (d == 13) continue;
-                    const std::int32_t v = region_.find(GridKey{m[0] + (d % 3 - 1) * h, m[1] + ((d / 3) % 3 - 1) * h, m[2] + (d / 9 - 1) * h}, L);
+                for (const auto& d : near_offsets()) {
+                    const std::int32_t v = region_.find(GridKey{m[0] + d[0] * h, m[1] + d[1] * h, m[2] + d[2] * h}, L);
                     if (v == INT32_MIN) continue;
                     const int a = find_region(v), b = find_region(r);
                     if (a == b) continue;
@@ -660,7 +683,7 @@ private:
         };
         if (node_pattern(pattern(0)).pillowable) return;
         // the region the new splits join: that of the node's fine cells
-        int r = -1;
+        int r = per_region_ ? -1 : level_region(L);
         for (int o = 0; o < 8 && r < 0; ++o)
             if (st[o] == 1) r = find_region(region_.find(cell[o], L));
         HEXGEN_ASSERT(r >= 0, "a transition node has a split cell around it");
