@@ -51,6 +51,7 @@ const char* const usage_text =
     "  --no-smoothing         skip the quality improvement stage\n"
     "  --features none|auto|FILE  sharp features: none, detected, or a feature file (default none)\n"
     "  --feature-angle DEG    detection: dihedral angle away from flat that makes an edge sharp (default 30)\n"
+    "  --feature-pillow       pillow the hexes in which a feature chain turns (default off)\n"
     "  --stage tree|conform|core|final   stop after this stage (default final)\n"
     "  --threads N            worker threads (default: all cores)\n"
     "  --max-cells N          tree cell budget (default 20000000)\n"
@@ -218,6 +219,8 @@ int main(int argc, char** argv) {
                 opt.features.angle_degrees = parse_number<double>(a, value());
                 if (!(opt.features.angle_degrees > 0 && opt.features.angle_degrees < 180))
                     throw UsageError{"--feature-angle must be in (0, 180)"};
+            } else if (a == "--feature-pillow") {
+                opt.features.pillow = true;
             } else if (a == "--thin-local") {
                 opt.thin_local = true;
             } else if (a == "--thin-halo") {

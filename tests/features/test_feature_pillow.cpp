@@ -131,3 +131,36 @@ TEST_CASE("preserve_features: place off finds chains without moving; given chain
     CHECK(r1.corners_matched == 8);
     CHECK(r1.max_hausdorff_relative < 1e-9);
 }
+
+TEST_CASE("pillow_shrink_set: a turn quad flattened onto the curve gets a valid layer (copies leave the curve)") {
+    // chain (1,1) -> (2,1) -> (2,2) on the top face z = 4 of a 4x4x4 grid, its turn node (2,1) moved onto the
+    // straight curve through (1,1) and (2,2): the turn quad's angle there is flat. Copies placed towards the
+    // opposite corner along the curve would make the strip quads flat; the bisector / across-curve placement
+    // gives no inverted hex.
+    const int n = 4;
+    HexMesh m = grid(n);
+    auto pid = [&](int i, int j, int k) { return static_cast<Index>(i + 5 * (j + 5 * k)); };
+    const Index u = pid(1, 1, 4), v = pid(2, 1, 4), w = pid(2, 2, 4);
+    m.points[v] = Point(1.5, 1.5, 4.0);
+    for (Index h = 0; h < m.num_hexes(); ++h) REQUIRE(scaled_jacobian(m.corners(h)) >= 0);
+    FeatureReport r;
+    r.constraint.assign(m.points.size(), VertexConstraint::interior);
+    r.curve_of_vertex.assign(m.points.size(), invalid_index);
+    for (const Index x : {u, v, w}) r.constraint[x] = VertexConstraint::curve, r.curve_of_vertex[x] = 0;
+    r.chains.resize(1);
+    r.chains[0].nodes = {u, v, w};
+    r.chains[0].preserved = true;
+    const std::vector<std::uint8_t> t = curve_turn_hexes(m, r);
+    REQUIRE(count_curve_turn_hexes(m, r) == 1);
+    CHECK(t[hex_at(n, 1, 1, 3)] == 1);
+    const std::vector<Point> tangent = chain_tangents(m, r);
+    CHECK(tangent[v].normalized().dot(Point(1, 1, 0).normalized()) == doctest::Approx(1.0));
+    const ShrinkPillowReport pr = pillow_shrink_set(m, t, nullptr, {}, tangent);
+    REQUIRE(pr.applied);
+    CHECK(pr.inverted_after == 0);
+    check_valid(m);
+    // the chain's edges are now in two different boundary quads (strips), none holds both
+    r.constraint.resize(m.points.size(), VertexConstraint::interior);
+    r.curve_of_vertex.resize(m.points.size(), invalid_index);
+    CHECK(count_curve_turn_hexes(m, r) == 0);
+}

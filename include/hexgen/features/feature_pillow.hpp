@@ -4,8 +4,10 @@
 //
 //   std::vector<std::uint8_t> curve_turn_hexes(const HexMesh&, const FeatureReport&)
 //   Index count_curve_turn_hexes(const HexMesh&, const FeatureReport&)
+//   std::vector<Point> chain_tangents(const HexMesh&, const FeatureReport&)
 //   ShrinkPillowReport pillow_shrink_set(HexMesh& mesh, std::span<const std::uint8_t> in_set,
-//                                         const SurfaceIndex* surface, const ShrinkPillowOptions& = {})
+//                                         const SurfaceIndex* surface, const ShrinkPillowOptions& = {},
+//                                         std::span<const Point> tangent = {})
 //
 // Why: a chain follows mesh edges, so where a feature curve runs across the grid the chain is a staircase, and a
 // boundary quad holds two (an L: the chain turns at a node inside the curve) or three (a U) consecutive edges of
@@ -20,10 +22,11 @@
 //   that S touching itself at an edge or vertex stays conforming); the hexes of S use the copies; each shared face
 //   (p0..p3, outward from S) becomes a new hex (p0 p3 p2 p1 | copies): the layer between S and the rest. On the
 //   boundary a quad of S gets a ring of thin quads around it, so a turn quad becomes an inner quad whose corners
-//   are copies (free to leave the curve) and strips with one chain edge each. Copies start at depth x the way from
-//   v towards their sector's centre (boundary copies: towards the centre of their sector's boundary quads, then onto
-//   the surface when one is given); where a hex comes out inverted the copies' offsets are halved (a few rounds),
-//   the rest is left to untangle(). Faces are checked after the insertion (none shared by three hexes, boundary
+//   are copies (free to leave the curve) and strips with one chain edge each. Copies are placed from the corner
+//   geometry (detail::place_copies): along the bisector of v's corner in its sector, across the curve for chain
+//   nodes (`tangent`, from chain_tangents), then the best of a few candidate positions per copy for the hexes
+//   around it (boundary copies back onto the surface when one is given); what is left inverted is counted
+//   (report.inverted_after) and left to untangle(). Faces are checked after the insertion (none shared by three hexes, boundary
 //   edges in exactly two quads); a failed check puts the mesh back (report.applied false). mesh.boundary is
 //   recomputed (tags of the old quads kept, the new quads get the tag of the quad of S they surround, or 0).
 // Output: copy_of[v - old point count] = the vertex v copies (for new points), new hexes appended; cell_attributes
@@ -31,7 +34,9 @@
 #pragma once
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdint>
+#include <limits>
 #include <span>
 #include <unordered_map>
 #include <vector>
@@ -45,9 +50,11 @@
 HEXGEN_NAMESPACE_BEGIN
 
 struct ShrinkPillowOptions {
-    double depth = 0.25;  ///< copies start this fraction of the way from v to the opposite corners (mean over their
-                         ///< sector's quads on the boundary, else hexes). Default 0.25.
-    int shrink_rounds = 6;  ///< rounds of halving the offsets of copies in inverted hexes. Default 6.
+    double depth = 0.25;  ///< copies start this fraction of the shortest sector edge at v away from v, along the
+                          ///< bisector of v's corner in its sector's quads (boundary copies) or hexes. Default 0.25.
+    int search_rounds = 4;  ///< rounds over all copies, each copy moved to the best of its candidate positions
+                            ///< (bisector / centroid directions, along the curve or across it, 4 distances) for the
+                            ///< minimum scaled Jacobian of the hexes around it (0: only the start). Default 4.
 };
 
 struct ShrinkPillowReport {
@@ -55,7 +62,7 @@ struct ShrinkPillowReport {
     Index set_hexes = 0;        ///< hexes in the shrink set
     Index hexes_added = 0;      ///< one per face between the set and the rest
     Index vertices_added = 0;   ///< copies
-    Index inverted_after = 0;   ///< inverted hexes left after the offsets were halved
+    Index inverted_after = 0;   ///< inverted hexes (of the set and the layer) left after the placement
     std::vector<Index> copy_of; ///< per new point (index - old point count): the vertex it copies
 };
 
@@ -97,8 +104,142 @@ inline Index count_curve_turn_hexes(const HexMesh& mesh, const FeatureReport& r)
     return n;
 }
 
+namespace detail {
+/// Positions of the copies made by pillow_shrink_set (mesh: after the insertion; saved: before it, np0 / nh0 its
+/// point / hex counts). Each copy of v starts at v + depth x (shortest edge of v in its sector) along the bisector
+/// of v's corner: the sum of the unit edge vectors at v of its sector's boundary quads (boundary copies) or hexes,
+/// so the copy lies inside every corner it splits, also where a quad's angle at v is flat (a chain's turn node once
+/// the chain is on the curve: the bisector is then across the curve). When `tangent` gives v a curve direction,
+/// the candidates include those directions with the along-curve part removed (a copy of a chain node must leave
+/// the curve, or its strip quad is flat). Then search_rounds rounds: each copy takes the best of its candidates
+/// (bisector, centroid of the sector's corners, each as is and across the curve; 4 distances; the current
+/// position) for the minimum scaled Jacobian over the hexes that contain it. Boundary copies are put back onto
+/// the surface when one is given.
+inline void place_copies(HexMesh& mesh, const HexMesh& saved, Index np0, Index nh0, std::span<const std::uint8_t> in_set,
+                         const std::vector<Index>& copy_of, const SurfaceIndex* surface, const ShrinkPillowOptions& opt,
+                         std::span<const Point> tangent) {
+    const Index nc = static_cast<Index>(copy_of.size());
+    if (nc == 0) return;
+    auto orig = [&](Index v) { return v >= np0 ? copy_of[v - np0] : v; };
+    std::vector<Point> bis_q(nc, Point::Zero()), bis_h(nc, Point::Zero()), cen_q(nc, Point::Zero()), cen_h(nc, Point::Zero());
+    std::vector<double> nq(nc, 0.0), nhx(nc, 0.0), len(nc, std::numeric_limits<double>::infinity());
+    std::vector<std::uint8_t> is_boundary(nc, 0);
+    auto unit = [](const Point& d) { const double n = d.norm(); return n > 0 ? Point(d / n) : Point(Point::Zero()); };
+    for (const BoundaryQuad& q : mesh.boundary) {
+        for (int k = 0; k < 4; ++k) {
+            const Index v = q.nodes[k];
+            if (v < np0) continue;
+            const Index i = v - np0;
+            is_boundary[i] = 1;
+            if (q.hex >= nh0 || !in_set[q.hex]) continue;  // a quad of the sector: one of S's hexes
+            const Point& p = saved.points[orig(v)];
+            const Point a = saved.points[orig(q.nodes[(k + 1) % 4])] - p, b = saved.points[orig(q.nodes[(k + 3) % 4])] - p;
+            bis_q[i] += unit(a) + unit(b);
+            Point c = Point::Zero();
+            for (const Index w : q.nodes) c += saved.points[orig(w)];
+            cen_q[i] += c / 4 - p;
+            nq[i] += 1;
+            len[i] = std::min({len[i], a.norm(), b.norm()});
+        }
+    }
+    for (Index h = 0; h < nh0; ++h) {
+        if (!in_set[h]) continue;
+        const Hex& hx = mesh.hexes[h];
+        Point c = Point::Zero();
+        for (const Index w : hx) c += saved.points[orig(w)];
+        c /= 8;
+        for (int k = 0; k < 8; ++k) {
+            const Index v = hx[k];
+            if (v < np0) continue;
+            const Index i = v - np0;
+            const Point& p = saved.points[orig(v)];
+            for (const int e : hex_topology::corner_neighbors[k]) {
+                const Point d = saved.points[orig(hx[e])] - p;
+                bis_h[i] += unit(d);
+                if (!is_boundary[i]) len[i] = std::min(len[i], d.norm());
+            }
+            cen_h[i] += c - p;
+            nhx[i] += 1;
+        }
+    }
+    // candidate directions per copy (unit vectors), the first is the start
+    std::vector<std::array<Point, 6>> dirs(nc);
+    std::vector<int> ndirs(nc, 0);
+    for (Index i = 0; i < nc; ++i) {
+        const bool bq = is_boundary[i] && nq[i] > 0;
+        Point t = Point::Zero();
+        const Index v = copy_of[i];
+        if (static_cast<std::size_t>(v) < tangent.size()) t = unit(tangent[v]);
+        auto add = [&](const Point& d0) {
+            const Point d = unit(d0);
+            if (d.squaredNorm() > 0.25 && ndirs[i] < 6) dirs[i][ndirs[i]++] = d;
+        };
+        auto add_both = [&](const Point& d0) {  // across the curve first (a chain node's copy must leave it)
+            const Point d = unit(d0);
+            if (d.squaredNorm() == 0) return;
+            if (t.squaredNorm() > 0) add(d - d.dot(t) * t);
+            add(d);
+        };
+        if (bq) add_both(bis_q[i]), add_both(cen_q[i]);
+        add_both(bis_h[i]);
+        add_both(cen_h[i]);
+        if (!std::isfinite(len[i])) len[i] = 0;
+    }
+    const VertexHexes vh = vertex_hexes(mesh);
+    auto put = [&](Index i, const Point& x) {
+        mesh.points[np0 + i] = (is_boundary[i] && surface) ? surface->closest_point(x).point : x;
+    };
+    // score of a copy's position: the sum over its hexes of min(SJ, 0.3), so that each hex below 0.3 counts
+    // (a max-min score stalls where another copy holds the worst hex)
+    auto score = [&](Index i) {
+        double sum = 0;
+        for (const Index h : vh.of(np0 + i)) sum += std::min(scaled_jacobian(mesh.corners(h)), 0.3);
+        return sum;
+    };
+    for (Index i = 0; i < nc; ++i) {
+        const Point& p = saved.points[copy_of[i]];
+        put(i, ndirs[i] > 0 ? Point(p + opt.depth * len[i] * dirs[i][0]) : p);
+    }
+    static constexpr double steps[5] = {0.05, 0.1, 0.2, 0.3, 0.45};
+    for (int round = 0; round < opt.search_rounds; ++round) {
+        bool moved = false;
+        for (Index i = 0; i < nc; ++i) {
+            const Point& p = saved.points[copy_of[i]];
+            Point best = mesh.points[np0 + i];
+            double best_s = score(i);
+            for (int d = 0; d < ndirs[i]; ++d)
+                for (const double t : steps) {
+                    put(i, p + t * len[i] * dirs[i][d]);
+                    const double sc = score(i);
+                    if (sc > best_s + 1e-12) best_s = sc, best = mesh.points[np0 + i], moved = true;
+                }
+            mesh.points[np0 + i] = best;
+        }
+        if (!moved) break;
+    }
+}
+}  // namespace detail
+
+/// Per mesh vertex, the direction of its chain at it (next node - previous node; one-sided at a chain's ends),
+/// zero for vertices on no chain and for corner nodes: the `tangent` argument of pillow_shrink_set.
+inline std::vector<Point> chain_tangents(const HexMesh& mesh, const FeatureReport& r) {
+    std::vector<Point> t(mesh.points.size(), Point::Zero());
+    for (const CurveChain& c : r.chains) {
+        if (!c.preserved || c.nodes.size() < 2) continue;
+        const std::size_t n = c.nodes.size();
+        for (std::size_t k = 0; k < n; ++k) {
+            const Index v = c.nodes[k];
+            if (static_cast<std::size_t>(v) >= t.size()) continue;
+            if (static_cast<std::size_t>(v) < r.constraint.size() && r.constraint[v] == VertexConstraint::corner) continue;
+            const Index a = c.nodes[k > 0 ? k - 1 : k], b = c.nodes[k + 1 < n ? k + 1 : k];
+            t[v] = mesh.points[b] - mesh.points[a];
+        }
+    }
+    return t;
+}
+
 inline ShrinkPillowReport pillow_shrink_set(HexMesh& mesh, std::span<const std::uint8_t> in_set, const SurfaceIndex* surface,
-                                            const ShrinkPillowOptions& opt = {}) {
+                                            const ShrinkPillowOptions& opt = {}, std::span<const Point> tangent = {}) {
     ShrinkPillowReport rep;
     const Index nh0 = mesh.num_hexes(), np0 = mesh.num_points();
     if (in_set.size() != static_cast<std::size_t>(nh0)) throw Error("pillow_shrink_set: set size differs from the hex count");
@@ -247,59 +388,12 @@ inline ShrinkPillowReport pillow_shrink_set(HexMesh& mesh, std::span<const std::
         rep.copy_of.clear();
         return rep;
     }
-    // positions: each copy moves towards its sector's centre (boundary copies: along the boundary)
-    auto orig = [&](Index v) { return v >= np0 ? rep.copy_of[v - np0] : v; };
-    std::vector<Point> quad_sum(nc, Point::Zero()), hex_sum(nc, Point::Zero());
-    std::vector<double> quad_n(nc, 0.0), hex_n(nc, 0.0);
-    std::vector<std::uint8_t> copy_boundary(nc, 0);
-    for (const BoundaryQuad& q : mesh.boundary) {
-        for (int k = 0; k < 4; ++k) {
-            const Index v = q.nodes[k];
-            if (v < np0) continue;
-            copy_boundary[v - np0] = 1;
-            // quads of hexes of S: towards the opposite corner (its original), which opens a quad whose angle at v
-            // is flat (a turn quad: v is the turn node)
-            if (q.hex < nh0) quad_sum[v - np0] += saved.points[orig(q.nodes[(k + 2) % 4])], quad_n[v - np0] += 1;
-        }
-    }
-    for (Index h = 0; h < nh0; ++h) {
-        if (!in(h)) continue;
-        static constexpr int opposite[8] = {6, 7, 4, 5, 2, 3, 0, 1};
-        for (int c = 0; c < 8; ++c) {
-            const Index v = mesh.hexes[h][c];
-            if (v >= np0) hex_sum[v - np0] += saved.points[orig(mesh.hexes[h][opposite[c]])], hex_n[v - np0] += 1;
-        }
-    }
-    std::vector<Point> dir_target(nc, Point::Zero());
-    std::vector<double> wsum(nc, 0.0);
-    for (Index i = 0; i < nc; ++i) {
-        const bool use_quads = copy_boundary[i] && quad_n[i] > 0;
-        dir_target[i] = use_quads ? quad_sum[i] : hex_sum[i];
-        wsum[i] = use_quads ? quad_n[i] : hex_n[i];
-    }
-    std::vector<double> frac(nc, opt.depth);
-    auto place = [&](Index i) {
-        const Point& p = saved.points[rep.copy_of[i]];
-        if (!(wsum[i] > 0)) { mesh.points[np0 + i] = p; return; }
-        Point x = p + frac[i] * (dir_target[i] / wsum[i] - p);
-        if (copy_boundary[i] && surface) x = surface->closest_point(x).point;
-        mesh.points[np0 + i] = x;
-    };
-    for (Index i = 0; i < nc; ++i) place(i);
+    // positions (see place_copies): from the corner geometry of the copy's sector, then the best of a few
+    // candidates per copy for the hexes around it
     std::vector<Index> check;
     for (Index h = 0; h < mesh.num_hexes(); ++h)
         if (h >= nh0 || in(h)) check.push_back(h);
-    for (int round = 0; round < opt.shrink_rounds; ++round) {
-        std::vector<std::uint8_t> shrink(nc, 0);
-        bool any = false;
-        for (const Index h : check)
-            if (scaled_jacobian(mesh.corners(h)) <= 0)
-                for (const Index v : mesh.hexes[h])
-                    if (v >= np0) shrink[v - np0] = 1, any = true;
-        if (!any) break;
-        for (Index i = 0; i < nc; ++i)
-            if (shrink[i]) frac[i] *= 0.5, place(i);
-    }
+    detail::place_copies(mesh, saved, np0, nh0, in_set, rep.copy_of, surface, opt, tangent);
     for (const Index h : check) rep.inverted_after += scaled_jacobian(mesh.corners(h)) <= 0 ? 1 : 0;
     rep.applied = true;
     rep.hexes_added = static_cast<Index>(added.size());

@@ -95,6 +95,10 @@ struct MeshOptions {
         bool lock = true;           ///< place the features before the smoothing and lock them for it (FeatureLockStage);
                                     ///< off: only the final feature stage places them. try_mesh meshes again with it
                                     ///< off when the locked result is invalid. Default on.
+        bool pillow = false;        ///< feature pillowing: the hexes in which a placed chain turns get a pillow
+                                    ///< layer before the smoothing (FeatureLockStage::TurnPillow::after_moves when
+                                    ///< the stage's own setting is off; needs `lock`). Default off (measured on
+                                    ///< fandisk: no turn hexes left, but fewer curves within 0.2%; see the README).
     };
     Features features{};      ///< sharp features. Default none.
     // ---------------------------------------------------------------------------------------------------

@@ -94,17 +94,21 @@ struct FeatureLockStage {
         std::string fp_msg;
         auto pillow_turns = [&](const FeatureReport& fr) {
             const std::vector<std::uint8_t> set = curve_turn_hexes(s.mesh, fr);
-            const ShrinkPillowReport pr = pillow_shrink_set(s.mesh, set, s.index.get(), turn_pillow_options);
+            const std::vector<Point> tangent = chain_tangents(s.mesh, fr);
+            const ShrinkPillowReport pr = pillow_shrink_set(s.mesh, set, s.index.get(), turn_pillow_options, tangent);
             fp_msg = "feature pillow: " + std::to_string(pr.set_hexes) + " turn hexes, +" + std::to_string(pr.hexes_added) +
                      " hexes" + (pr.applied ? "" : " (not applied)") + " (" + std::to_string(pr.inverted_after) + " inverted), ";
             if (pr.applied && pr.inverted_after > 0) {
                 UntangleOptions uo;
                 uo.threads = s.options.threads;
                 uo.max_seconds = 0;
-                untangle(s.mesh, *s.index, uo);
+                const UntangleReport ur = untangle(s.mesh, *s.index, uo);
+                fp_msg += "untangled " + std::to_string(ur.inverted_before) + " -> " + std::to_string(ur.inverted_remaining) + ", ";
             }
             return pr.applied;
         };
+        const TurnPillow turn_pillow =
+            this->turn_pillow == TurnPillow::off && s.options.features.pillow ? TurnPillow::after_moves : this->turn_pillow;
         FeatureChains pre_chains;
         if (turn_pillow == TurnPillow::before_moves) {
             // chains found on the fitted mesh, the hexes in which they turn pillowed while the mesh is still well

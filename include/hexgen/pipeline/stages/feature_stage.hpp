@@ -103,7 +103,9 @@ struct FeatureStage {
         const std::vector<BoundaryContact> contacts_before = boundary_contacts(s.mesh, contact_tolerance);
         PreserveOptions po = preserve;
         po.threads = s.options.threads;
-        const bool reuse = reuse_chains && !s.feature_chains.empty();
+        // with feature pillowing the lock stage's chains are kept: a new search finds chains through the copies,
+        // which turn again (measured on fandisk: 0 -> 497 turn hexes)
+        const bool reuse = (reuse_chains || s.options.features.pillow) && !s.feature_chains.empty();
         FeatureReport r = preserve_features(s.mesh, *s.index, fs, po, reuse ? &s.feature_chains : nullptr);
         // moves that made the boundary touch itself are undone (the mesh stays conforming), distances again
         if (undo_new_contacts(s.mesh, reference, contacts_before) > 0) update_feature_report(r, s.mesh, *s.index, fs, po);
