@@ -49,9 +49,13 @@ struct FeatureLockStage {
         before_moves,  ///< chains found, turn hexes pillowed, then the same chains placed
         after_moves    ///< chains found and placed, then the turn hexes pillowed (the smoothing repairs the layer)
     };
-    /// Default off: measured on fandisk (--features auto, FeatureStage::reuse_chains on, 428 turn hexes, +1,878
-    /// hexes) both orders remove every turn but end worse than without: min SJ 0.246 -> 0.100 (before_moves) / 0.102 (after_moves), curves
-    /// within 0.2% 24 -> 5 / 10 (the layer around the turn quads leaves 135-271 inverted hexes to untangle).
+    /// Default off (MeshOptions::features.pillow turns after_moves on): the copies are now placed from the corner
+    /// geometry (feature_pillow.hpp), which leaves 5-107 of 710-1,878 new hexes inverted (fandisk 65, was 160-271
+    /// with copies moved towards the opposite corner), untangled to 0; every turn hex and every hex with more than
+    /// two edges on a curve is gone on fandisk, joint, anchor, part (final stage keeping these chains), but the
+    /// smoothing ends lower than without: min SJ fandisk 0.246 -> 0.178, joint 0.445 -> 0.248, anchor 0.204 ->
+    /// 0.189, part 0.199 -> 0.000, curves within 0.2% 24 -> 14, 16 -> 11, 24 -> 11 (the layer's copies next to
+    /// locked chain nodes; measured --features auto --feature-pillow; before_moves on fandisk: 5/35, min 0.201).
     TurnPillow turn_pillow = TurnPillow::off;
     ShrinkPillowOptions turn_pillow_options{};  ///< see turn_pillow
     static const char* name() { return "feature-lock"; }
