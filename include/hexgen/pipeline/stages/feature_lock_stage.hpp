@@ -49,9 +49,13 @@ struct FeatureLockStage {
         before_moves,  ///< chains found, turn hexes pillowed, then the same chains placed
         after_moves    ///< chains found and placed, then the turn hexes pillowed (the smoothing repairs the layer)
     };
-    /// Default off: measured on fandisk (--features auto, FeatureStage::reuse_chains on, 428 turn hexes, +1,878
-    /// hexes) both orders remove every turn but end worse than without: min SJ 0.246 -> 0.100 (before_moves) / 0.102 (after_moves), curves
-    /// within 0.2% 24 -> 5 / 10 (the layer around the turn quads leaves 135-271 inverted hexes to untangle).
+    /// Default off (MeshOptions::features.pillow turns after_moves on): the copies are now placed from the corner
+    /// geometry (feature_pillow.hpp), which leaves 5-107 of 710-1,878 new hexes inverted (fandisk 65, was 160-271
+    /// with copies moved towards the opposite corner), untangled to 0; every turn hex and every hex with more than
+    /// two edges on a curve is gone on fandisk, joint, anchor, part (final stage keeping these chains), but the
+    /// smoothing ends lower than without: min SJ fandisk 0.246 -> 0.178, joint 0.445 -> 0.248, anchor 0.204 ->
+    /// 0.189, part 0.199 -> 0.000, curves within 0.2% 24 -> 14, 16 -> 11, 24 -> 11 (the layer's copies next to
+    /// locked chain nodes; measured --features auto --feature-pillow; before_moves on fandisk: 5/35, min 0.201).
     TurnPillow turn_pillow = TurnPillow::off;
     ShrinkPillowOptions turn_pillow_options{};  ///< see turn_pillow
     static const char* name() { return "feature-lock"; }
@@ -94,17 +98,21 @@ struct FeatureLockStage {
         std::string fp_msg;
         auto pillow_turns = [&](const FeatureReport& fr) {
             const std::vector<std::uint8_t> set = curve_turn_hexes(s.mesh, fr);
-            const ShrinkPillowReport pr = pillow_shrink_set(s.mesh, set, s.index.get(), turn_pillow_options);
+            const std::vector<Point> tangent = chain_tangents(s.mesh, fr);
+            const ShrinkPillowReport pr = pillow_shrink_set(s.mesh, set, s.index.get(), turn_pillow_options, tangent);
             fp_msg = "feature pillow: " + std::to_string(pr.set_hexes) + " turn hexes, +" + std::to_string(pr.hexes_added) +
                      " hexes" + (pr.applied ? "" : " (not applied)") + " (" + std::to_string(pr.inverted_after) + " inverted), ";
             if (pr.applied && pr.inverted_after > 0) {
                 UntangleOptions uo;
                 uo.threads = s.options.threads;
                 uo.max_seconds = 0;
-                untangle(s.mesh, *s.index, uo);
+                const UntangleReport ur = untangle(s.mesh, *s.index, uo);
+                fp_msg += "untangled " + std::to_string(ur.inverted_before) + " -> " + std::to_string(ur.inverted_remaining) + ", ";
             }
             return pr.applied;
         };
+        const TurnPillow turn_pillow =
+            this->turn_pillow == TurnPillow::off && s.options.features.pillow ? TurnPillow::after_moves : this->turn_pillow;
         FeatureChains pre_chains;
         if (turn_pillow == TurnPillow::before_moves) {
             // chains found on the fitted mesh, the hexes in which they turn pillowed while the mesh is still well
