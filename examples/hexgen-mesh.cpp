@@ -48,6 +48,7 @@ const char* const usage_text =
     "  --thin-local           refine only near thin parts (fewer hexes; transitions reach the surface)\n"
     "  --thin-cells-across X  cells wanted across a thin part (default 4)\n"
     "  --thin-halo X          thin-part refinement reach beyond the thin part, in finest edges (default 4)\n"
+    "  --thin-margin X        --thin-local: depth of each finer level below the surface, in its cells (default 3)\n"
     "  --no-smoothing         skip the quality improvement stage\n"
     "  --features none|auto|FILE  sharp features: none, detected, or a feature file (default none)\n"
     "  --feature-angle DEG    detection: dihedral angle away from flat that makes an edge sharp (default 30)\n"
@@ -223,6 +224,9 @@ int main(int argc, char** argv) {
             } else if (a == "--thin-halo") {
                 opt.thin_halo = parse_number<double>(a, value());
                 if (!(opt.thin_halo >= 0 && opt.thin_halo <= 100)) throw UsageError{"--thin-halo must be 0..100"};
+            } else if (a == "--thin-margin") {
+                opt.thin_inner_margin = parse_number<double>(a, value());
+                if (!(opt.thin_inner_margin >= 0 && opt.thin_inner_margin <= 100)) throw UsageError{"--thin-margin must be 0..100"};
             } else if (a == "--no-smoothing") {
                 opt.smoothing = false;
             } else if (a == "--stage") {

@@ -134,6 +134,45 @@ TEST_CASE("criteria: thin features") {
     CHECK(ef.error(cube_view(-1, 1)) >= 0);
 }
 
+namespace {
+/// The half space z < 0 (inside) as the whole surface, and as the thin-triangle field: triangle 0 lies in
+/// its plane z = 0.
+struct HalfSpaceField {
+    struct Hit {
+        std::int64_t triangle;
+        double distance;
+    };
+    double signed_distance(const Point& p) const { return p.z(); }
+    double signed_distance(const Point& p, Eigen::Vector3d& g) const {
+        g = Eigen::Vector3d::UnitZ();
+        return p.z();
+    }
+    Hit closest_point(const Point& p) const { return {0, std::abs(p.z())}; }
+};
+CellView shifted(CellView v, double dz) {
+    for (auto& c : v.corners) c.z() += dz;
+    v.center.z() += dz;
+    return v;
+}
+}  // namespace
+
+TEST_CASE("criteria: thin part inner margin keeps the level change below the surface") {
+    HalfSpaceField half;
+    const std::vector<double> radius{0.01};  // thin: any cell of edge > 2 r / 4 wants splitting
+    ThinPart<HalfSpaceField> tp{&half, &half, &radius, 10, 4.0, 0.0};
+    const CellView c = cube_view(-0.05, 0.05, 3);  // edge 0.1, diagonal 0.173
+    CHECK(tp(c));                                   // the surface crosses it
+    // centre 0.3 below the surface: beyond one diagonal (0.173), within 0.5 x 0.173 + 0.5 x 5 x 0.1 = 0.337
+    const CellView deep = shifted(c, -0.3);
+    CHECK_FALSE(tp(deep));
+    tp.inner_margin = 5.0;
+    CHECK(tp(deep));
+    // the margin is on the inside only: the same distance outside is left alone
+    CHECK_FALSE(tp(shifted(c, 0.3)));
+    // and it ends: 0.4 below the surface is beyond it
+    CHECK_FALSE(tp(shifted(c, -0.4)));
+}
+
 TEST_CASE("criteria: levels, regions, size field, combinators, AnyCriterion") {
     CHECK(MinLevel{3}(cube_view(0, 1, 2)));
     CHECK_FALSE(MinLevel{3}(cube_view(0, 1, 3)));

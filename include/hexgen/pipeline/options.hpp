@@ -62,6 +62,10 @@ struct MeshOptions {
     bool thin_local = false;
     /// thin_local: the refinement reaches this many finest edges beyond the thin triangles. Default 4.
     double thin_halo = 4.0;
+    /// thin_local: inside the surface the refined zone is about this many cells of each finer level deep
+    /// (tree/criteria.hpp ThinPart::inner_margin), so the level change towards the interior lies inside the
+    /// core, not at its boundary. 0: only the cells within one diagonal of the surface. Default 3.
+    double thin_inner_margin = 3.0;
     /// The whole surface band at least this many levels finer than `size` asks for (uniform mode only, 0..6,
     /// with or without thin parts; the thin-part sizing may ask for more). The topology retry sets it. Default 0.
     int thin_min_levels = 0;

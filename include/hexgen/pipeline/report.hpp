@@ -320,6 +320,7 @@ inline std::string to_json(const MeshReport& r) {
         p.integer("thin_max_levels", m.thin_max_levels);
         p.num("thin_cells_across", m.thin_cells_across);
         p.num("thin_halo", m.thin_halo);
+        p.num("thin_inner_margin", m.thin_inner_margin);
         p.boolean("thin_local", m.thin_local);
         p.boolean("smoothing", m.smoothing);
         p.integer("threads", m.threads);

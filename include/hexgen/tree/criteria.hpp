@@ -222,6 +222,17 @@ struct ThinPart {
     double cells_across = 4.0;  ///< cells wanted across a thin part (its thickness is 2 r). Default 4.
     double halo = 0.0;          ///< reach of the refinement beyond the thin triangles (world). Default 0.
     double reach = 1.0;         ///< only cells with |f(centre)| <= reach x diagonal. Default 1.
+    /// Inside the surface the refined zone also takes cells whose centre is within half the diagonal +
+    /// inner_margin x (the cell's edge / 2) of the surface: a band of about inner_margin cells of the new
+    /// level below the surface, so the level change towards the coarser interior stays that deep inside
+    /// the core instead of at the core boundary. Default 0 (only `reach`).
+    double inner_margin = 0.0;
+    /// The cell is close enough to the surface to be considered (reach, or inside within the inner margin).
+    bool in_band(const CellView& c, double abs_d) const {
+        if (abs_d <= reach * c.diagonal) return true;
+        if (!(inner_margin > 0) || abs_d > 0.5 * c.diagonal + 0.5 * inner_margin * c.size) return false;
+        return field->signed_distance(c.center) < 0;
+    }
     bool decide(const CellView& c, double abs_d) const {
         const auto cp = thin->closest_point(c.center);
         if (cp.triangle < 0 || static_cast<std::size_t>(cp.triangle) >= radius->size()) return false;
@@ -232,14 +243,14 @@ struct ThinPart {
     bool operator()(const CellView& c) const {
         if (c.level >= level || radius == nullptr || thin == nullptr) return false;
         const double d = detail::abs_distance(*field, c.center);
-        if (d > reach * c.diagonal) return false;
+        if (!in_band(c, d)) return false;
         return decide(c, d);
     }
     const Field* sample_source() const { return field; }
     bool needs_samples(const CellView&, double) const { return false; }
     bool operator()(const CellView& c, const CellSamples& s) const {
         if (s.field != static_cast<const void*>(field)) return (*this)(c);
-        if (c.level >= level || radius == nullptr || thin == nullptr || s.centre > reach * c.diagonal) return false;
+        if (c.level >= level || radius == nullptr || thin == nullptr || !in_band(c, s.centre)) return false;
         return decide(c, s.centre);
     }
 };

@@ -19,6 +19,11 @@ struct CoreStage {
     CoreSmoothOptions smooth_rd{};
     /// The same for an octree core. Default off (its boundary is visible: 0.1% of the vertices are not).
     CoreSmoothOptions smooth_octree{.rounds = 0};
+    /// The same for an octree core with local thin-part refinement (MeshOptions::thin_local), whose boundary
+    /// crosses level changes: the 2-refinement template faces there are smoothed before the projection.
+    /// Measured on bunny.obj --thin-local --thin-max-levels 2: buffer hexes folded after projection 439 -> 67,
+    /// hexes below 0.2 after smoothing 501 -> 304 (2 rounds: 93 folded, 5: 69). Default 10 rounds.
+    CoreSmoothOptions smooth_octree_local{.rounds = 10};
     static const char* name() { return "core"; }
     static MeshStage completes() { return MeshStage::core; }
     static bool is_prefix() { return false; }
@@ -41,7 +46,8 @@ struct CoreStage {
         s.mesh = std::move(z.core);
         s.report.core_topology = boundary_topology(s.mesh);
         const bool rd = std::is_same_v<typename State::policy_type, RhombicCell>;
-        const CoreSmoothReport cs = smooth_core_boundary(s.mesh, rd ? smooth_rd : smooth_octree);
+        const CoreSmoothOptions so = rd ? smooth_rd : (s.options.thin_local ? smooth_octree_local : smooth_octree);
+        const CoreSmoothReport cs = smooth_core_boundary(s.mesh, so);
         if (cs.rounds > 0) st.message = std::to_string(cs.moves) + " core boundary vertex moves in " + std::to_string(cs.rounds) + " rounds";
     }
 };

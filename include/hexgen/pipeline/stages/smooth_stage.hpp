@@ -1,6 +1,7 @@
 // hexgen/pipeline/stages/smooth_stage.hpp
 // SmoothStage: quality improvement (quality/improve.hpp) when MeshOptions::smoothing.
 #pragma once
+#include <algorithm>
 #include <string>
 
 #include "../../conform/validate.hpp"
@@ -49,6 +50,12 @@ struct SmoothStage {
         o.fit.max_seconds = 0;
         return o;
     }();
+    /// With local thin-part refinement (MeshOptions::thin_local) the surface fit puts back the vertices of the
+    /// hexes it leaves inverted for up to this many rounds (a growing local undo) before it would restore the
+    /// whole mesh: the folds next to level changes at the boundary made the 4-round fit revert, leaving the
+    /// boundary off the surface (bunny --thin-local --thin-max-levels 2: fit kept,
+    /// Hausdorff 3.29% -> 3.15%, mesh valid instead of 1 inverted hex). Default 30.
+    int local_fit_restore_rounds = 30;
     /// Copies the per-step quality and the counts of an ImproveReport into the mesh report's block.
     static void fill_report(const ImproveReport& r, MeshReport::Smoothing& out) {
         out = MeshReport::Smoothing{};
@@ -102,6 +109,7 @@ struct SmoothStage {
             return;
         }
         ImproveOptions io = improve;
+        if (s.options.thin_local) io.fit.restore_rounds = std::max(io.fit.restore_rounds, local_fit_restore_rounds);
         io.threads = s.options.threads;
         io.progress = s.options.progress;
         if (!s.locked.empty()) {  // feature vertices (feature_lock_stage.hpp) replace the sharp-turn locking

@@ -217,6 +217,7 @@ struct TreeStage {
         const bool parts = thin_index != nullptr;
         ThinPart<SurfaceIndex> tp{&idx, thin_index.get(), &thin_radius, part_level, across,
                                   std::max(0.0, s.options.thin_halo) * s.report.finest_size};
+        tp.inner_margin = std::max(0.0, s.options.thin_inner_margin);
         const bool folds = thin_level > level;
         const bool err = near_level < level;  // else the band already takes every cell the surface may cross
         const auto tf = thin_feature(idx, thin_level, 4);
