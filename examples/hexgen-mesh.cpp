@@ -49,6 +49,8 @@ const char* const usage_text =
     "  --thin-cells-across X  cells wanted across a thin part (default 4)\n"
     "  --thin-halo X          thin-part refinement reach beyond the thin part, in finest edges (default 4)\n"
     "  --thin-margin X        --thin-local: depth of each finer level below the surface, in its cells (default 3)\n"
+    "  --core-smooth N        rounds of core boundary smoothing before the projection (default: octree 0,\n"
+    "                         octree --thin-local 10, rd 5)\n"
     "  --no-smoothing         skip the quality improvement stage\n"
     "  --features none|auto|FILE  sharp features: none, detected, or a feature file (default none)\n"
     "  --feature-angle DEG    detection: dihedral angle away from flat that makes an edge sharp (default 30)\n"
@@ -227,6 +229,9 @@ int main(int argc, char** argv) {
             } else if (a == "--thin-margin") {
                 opt.thin_inner_margin = parse_number<double>(a, value());
                 if (!(opt.thin_inner_margin >= 0 && opt.thin_inner_margin <= 100)) throw UsageError{"--thin-margin must be 0..100"};
+            } else if (a == "--core-smooth") {
+                opt.core_smooth_rounds = parse_number<int>(a, value());
+                if (!(opt.core_smooth_rounds >= 0 && opt.core_smooth_rounds <= 100)) throw UsageError{"--core-smooth must be 0..100"};
             } else if (a == "--no-smoothing") {
                 opt.smoothing = false;
             } else if (a == "--stage") {

@@ -78,6 +78,13 @@ struct MeshOptions {
     int topology_levels = 1;
     /// Cell budget of a topology retry's tree (more: that retry is given up, the first mesh kept). Default 1e6.
     std::size_t topology_max_cells = 1'000'000;
+    /// Rounds of core boundary smoothing before the projection (boundary/core_boundary_smooth.hpp); -1: the
+    /// core stage's own setting (octree 0, octree with thin_local 10, RD tree 5). Measured with 10 on the octree
+    /// (default options otherwise, under load): min SJ / Hausdorff fandisk 0.117 -> 0.382 / 1.40% -> 0.98%,
+    /// anchor 0.123 -> 0.403 / 1.66 -> 1.09, pinion 0.170 -> 0.329 / 1.50 -> 1.03, fertility 0.281 -> 0.452 /
+    /// 1.45 -> 1.08, part 0.135 -> 0.215 / 1.31 -> 1.32, but bunny 0.293 -> 0.072 / 4.36 -> 6.19, decimated-max
+    /// 0.300 -> 0.264 / 1.50 -> 2.57, tetrahedron 0.542 -> 0.361 / 7.09 -> 7.51. Default -1.
+    int core_smooth_rounds = -1;
     int buffer_layers = 1;    ///< 1 or 2 hex layers between the core and the surface. Default 1.
     bool smoothing = true;    ///< run the quality stage (untangle, geometric flow, optimisation). Default on.
     bool fidelity = true;     ///< measure Hausdorff distance and volume difference for the report. Default on.

@@ -316,6 +316,7 @@ inline std::string to_json(const MeshReport& r) {
         p.num("size", m.size);
         p.num("size_abs", m.size_abs);
         p.integer("buffer_layers", m.buffer_layers);
+        p.integer("core_smooth_rounds", m.core_smooth_rounds);
         p.boolean("thin_parts", m.thin_parts);
         p.integer("thin_max_levels", m.thin_max_levels);
         p.num("thin_cells_across", m.thin_cells_across);

@@ -46,7 +46,8 @@ struct CoreStage {
         s.mesh = std::move(z.core);
         s.report.core_topology = boundary_topology(s.mesh);
         const bool rd = std::is_same_v<typename State::policy_type, RhombicCell>;
-        const CoreSmoothOptions so = rd ? smooth_rd : (s.options.thin_local ? smooth_octree_local : smooth_octree);
+        CoreSmoothOptions so = rd ? smooth_rd : (s.options.thin_local ? smooth_octree_local : smooth_octree);
+        if (s.options.core_smooth_rounds >= 0) so.rounds = s.options.core_smooth_rounds;
         const CoreSmoothReport cs = smooth_core_boundary(s.mesh, so);
         if (cs.rounds > 0) st.message = std::to_string(cs.moves) + " core boundary vertex moves in " + std::to_string(cs.rounds) + " rounds";
     }
