@@ -9,8 +9,10 @@
 #pragma once
 #include <cstddef>
 #include <string>
+#include <vector>
 
 #include "../core/progress.hpp"
+#include "../core/types.hpp"
 
 HEXGEN_NAMESPACE_BEGIN
 
@@ -85,6 +87,21 @@ struct MeshOptions {
     /// 1.45 -> 1.08, part 0.135 -> 0.215 / 1.31 -> 1.32, but bunny 0.293 -> 0.072 / 4.36 -> 6.19, decimated-max
     /// 0.300 -> 0.264 / 1.50 -> 2.57, tetrahedron 0.542 -> 0.361 / 7.09 -> 7.51. Default -1.
     int core_smooth_rounds = -1;
+    /// Topology retry, local attempts first (when > 0): the input-surface samples with no core boundary within
+    /// topology_miss_reach finest edges (boundary/core_misses.hpp) get the tree refined around them only
+    /// (refine_points, refine_radius), one more level per attempt, up to topology_levels; then the whole band
+    /// finer. Default 0 (off: measured at 2.5 with radius 4 / 8 finest edges, no real model matched: hook chi
+    /// -30 / -26 against -28, lever -14 / -8 against -10 (the band one level finer matches), cheese's misses
+    /// (1e5+ samples) are not local; the level changes the local refinement brings to the surface open or close
+    /// handles of their own). On the core boundary of the matching models the samples lie within about 2 finest
+    /// edges (99%; up to 4 at sharp corners).
+    double topology_miss_reach = 0.0;
+    /// Local refinement: cells a ball of refine_radius finest edges around any of these points meets are
+    /// refined refine_levels levels below the finest level (tree stage, tree/point_halo.hpp). The topology
+    /// retry sets them. Default none.
+    std::vector<Point> refine_points;
+    int refine_levels = 0;       ///< levels below the finest level near refine_points (0..6). Default 0.
+    double refine_radius = 4.0;  ///< ball radius around refine_points, in finest edges. Default 4.
     int buffer_layers = 1;    ///< 1 or 2 hex layers between the core and the surface. Default 1.
     bool smoothing = true;    ///< run the quality stage (untangle, geometric flow, optimisation). Default on.
     bool fidelity = true;     ///< measure Hausdorff distance and volume difference for the report. Default on.
