@@ -64,6 +64,10 @@ struct MeshOptions {
     bool thin_local = false;
     /// thin_local: the refinement reaches this many finest edges beyond the thin triangles. Default 4.
     double thin_halo = 4.0;
+    /// thin_local: inside the surface the refined zone is about this many cells of each finer level deep
+    /// (tree/criteria.hpp ThinPart::inner_margin), so the level change towards the interior lies inside the
+    /// core, not at its boundary. 0: only the cells within one diagonal of the surface. Default 3.
+    double thin_inner_margin = 3.0;
     /// The whole surface band at least this many levels finer than `size` asks for (uniform mode only, 0..6,
     /// with or without thin parts; the thin-part sizing may ask for more). The topology retry sets it. Default 0.
     int thin_min_levels = 0;
@@ -76,6 +80,13 @@ struct MeshOptions {
     int topology_levels = 1;
     /// Cell budget of a topology retry's tree (more: that retry is given up, the first mesh kept). Default 1e6.
     std::size_t topology_max_cells = 1'000'000;
+    /// Rounds of core boundary smoothing before the projection (boundary/core_boundary_smooth.hpp); -1: the
+    /// core stage's own setting (octree 0, octree with thin_local 10, RD tree 5). Measured with 10 on the octree
+    /// (default options otherwise, under load): min SJ / Hausdorff fandisk 0.117 -> 0.382 / 1.40% -> 0.98%,
+    /// anchor 0.123 -> 0.403 / 1.66 -> 1.09, pinion 0.170 -> 0.329 / 1.50 -> 1.03, fertility 0.281 -> 0.452 /
+    /// 1.45 -> 1.08, part 0.135 -> 0.215 / 1.31 -> 1.32, but bunny 0.293 -> 0.072 / 4.36 -> 6.19, decimated-max
+    /// 0.300 -> 0.264 / 1.50 -> 2.57, tetrahedron 0.542 -> 0.361 / 7.09 -> 7.51. Default -1.
+    int core_smooth_rounds = -1;
     /// Topology retry, local attempts first (when > 0): the input-surface samples with no core boundary within
     /// topology_miss_reach finest edges (boundary/core_misses.hpp) get the tree refined around them only
     /// (refine_points, refine_radius), one more level per attempt, up to topology_levels; then the whole band
