@@ -70,6 +70,13 @@ struct ImproveOptions {
     bool run_patch = false;                        ///< after the max-min sweep, joint optimisation of the worst
                                                    ///< hexes' corners (patch_optimize.hpp); the pipeline turns it on
     PatchOptimizeOptions patch{};                  ///< its budgets
+    bool run_star = false;                         ///< after the patch step, the same joint optimisation over the star of
+                                                   ///< each worst hex's worst corner (PatchOptimizeOptions::star)
+    PatchOptimizeOptions star = [] {               ///< its budgets (star on; the patch step's other defaults)
+        PatchOptimizeOptions o;
+        o.star = true;
+        return o;
+    }();
     bool patch_moves_sharp = false;                ///< the patch step may move sharp-turn vertices (caller's locks hold)
     bool smooth_moves_sharp = false;               ///< the flow and optimisation steps (flow, optimize, max-min, patch,
                                                    ///< polish) may move sharp-turn vertices too; the untangling, the
@@ -119,7 +126,7 @@ struct ImproveStep {
 struct ImproveReport {
     ImproveStatus status = ImproveStatus::ok;
     QualityStats before{};        ///< on entry
-    ImproveStep fit{}, pillow{}, untangle{}, flow{}, optimize{}, max_min{}, patch{}, polish{}, mean{}, final_repair{};
+    ImproveStep fit{}, pillow{}, untangle{}, flow{}, optimize{}, max_min{}, patch{}, star{}, polish{}, mean{}, final_repair{};
     SurfaceFitReport fit_report{};
     QualityStats after{};         ///< on exit
     PillowReport pillow_report{};
@@ -131,6 +138,7 @@ struct ImproveReport {
     OptimizeReport optimize_report{};
     OptimizeReport max_min_report{};
     PatchOptimizeReport patch_report{};
+    PatchOptimizeReport star_report{};
     MeanAscentReport mean_report{};
     UntangleReport repair_report{};  ///< second untangle after optimisation (only if needed)
     Index hexes_pillowed = 0;        ///< hexes added by pillowing
@@ -291,6 +299,14 @@ ImproveReport improve_quality(HexMesh& mesh, const Surface& surface, const Impro
         });
     else
         r.patch.quality = r.max_min.quality;
+    // 4b'. the same over the star of each worst hex's worst corner (its neighbours move with it)
+    if (opt.run_star)
+        r.star_report = run_step(r.star, opt.star, 0.8, [&](PatchOptimizeOptions o) {
+            if (opt.patch_moves_sharp) o.locked = caller_locks();
+            return optimize_patches(mesh, surface, o, &topo);
+        });
+    else
+        r.star.quality = r.patch.quality;
     // 4c. polish: a few flow sweeps that only raise the mean (never the minimum down)
     if (opt.run_flow && opt.polish_iterations > 0) {
         GeometricFlowOptions fo = opt.flow;
@@ -298,7 +314,7 @@ ImproveReport improve_quality(HexMesh& mesh, const Surface& surface, const Impro
         fo.require_mean_gain = true;
         r.polish_report = run_step(r.polish, fo, 1.0, flow);
     } else {
-        r.polish.quality = r.patch.quality;
+        r.polish.quality = r.star.quality;
     }
     // 4d. mean ascent of the middling hexes (hexes may fall to max(mean.floor, the minimum so far), no lower)
     if (opt.run_mean)

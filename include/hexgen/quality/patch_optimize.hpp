@@ -46,6 +46,9 @@ struct PatchOptimizeOptions {
     double min_gain = 1e-3;           ///< a patch whose minimum rises by less is stuck (see the header comment)
     double max_projection_jump = 0.5; ///< boundary corner: reject when re-projection moves it more (x edge length)
     bool move_boundary = true;        ///< false: boundary vertices stay where they are
+    bool star = false;                ///< true: a hex's patch also takes the movable vertices of every hex around
+                                      ///< its worst corner (the corner's whole star moves with it: where the
+                                      ///< hex's own corners are stuck because a neighbour of the corner holds them)
     double max_offset = 0.0;          ///< > 0: boundary corners move in 3D and may leave the surface by at most
                                       ///< this x edge length (and never farther than max_deviation); 0: on it
     double offset_below = 0.3;        ///< ... only in patches whose minimum is below this (the pipeline's snap
@@ -126,6 +129,23 @@ PatchOptimizeReport optimize_patches(HexMesh& mesh, const Surface& surface, cons
         for (Index v : mesh.hexes[h0])
             if (mode[v] != detail::VertexMode::fixed && std::find(p.verts.begin(), p.verts.end(), v) == p.verts.end())
                 p.verts.push_back(v);
+        if (opt.star) {  // the star of the worst corner: every movable vertex of the hexes around it
+            const auto P = mesh.corners(h0);
+            int worst = 0;
+            double wq = std::numeric_limits<double>::infinity();
+            for (int c = 0; c < 8; ++c) {
+                const double sc = detail::VertexStar::corner_sample(P, c);
+                if (sc < wq) {
+                    wq = sc;
+                    worst = c;
+                }
+            }
+            const Index w = mesh.hexes[h0][worst];
+            for (Index k = t.v2h_offset[w]; k < t.v2h_offset[w + 1]; ++k)
+                for (Index v : mesh.hexes[t.v2h[k]])
+                    if (mode[v] != detail::VertexMode::fixed && std::find(p.verts.begin(), p.verts.end(), v) == p.verts.end())
+                        p.verts.push_back(v);
+        }
         for (Index v : p.verts)
             for (Index k = t.v2h_offset[v]; k < t.v2h_offset[v + 1]; ++k) p.hexes.push_back(t.v2h[k]);
         std::sort(p.hexes.begin(), p.hexes.end());

@@ -17,9 +17,12 @@ struct SmoothStage {
     /// 4 flow sweeps, optimisation of hexes below 0.3 in at most 4 passes (mean-aware), then a max-min sweep
     /// on the worst band (hexes below 0.6, at most 40 passes, stops on stall), then the joint optimisation of
     /// the worst hexes' corners (quality/patch_optimize.hpp: hexes below 0.6, 6 passes of at most 400 hexes;
-    /// boundary corners, sharp-turn ones included, may leave the surface by 0.15 edge lengths, never farther
-    /// than the stage's deviation bound; measured: bunny 0.153 -> 0.20, fandisk 0.088 -> 0.110, fertility
-    /// 0.136 -> 0.155, where the one-vertex optimiser had stopped), the polishing flow, then the mean ascent of
+    /// boundary corners, sharp-turn ones included, may leave the surface by 0.5 edge lengths in patches below
+    /// 0.6, never farther than the stage's deviation bound; measured: bunny 0.153 -> 0.20, fandisk 0.088 -> 0.110,
+    /// fertility 0.136 -> 0.155, where the one-vertex optimiser had stopped; the larger offset (was 0.15 below
+    /// 0.3): anchor 0.107 -> 0.218, bunny 0.293 -> 0.336 after the step, Hausdorff unchanged), the same over the
+    /// star of each worst hex's worst corner (run_star: the corner's neighbours move with it; anchor 0.218 ->
+    /// 0.241), the polishing flow, then the mean ascent of
     /// the hexes below 0.7 (quality/mean_ascent.hpp, 2 passes, interior vertices of hexes without a boundary vertex
     /// only, nothing within one ring of a hex below 0.3; hexes may fall to 0.5 or the minimum so far, never lower; measured: bunny mean
     /// 0.857 -> 0.864, sphere 0.843 -> 0.857, every closed model min SJ and Hausdorff unchanged). No wall-clock budget: the
@@ -39,8 +42,12 @@ struct SmoothStage {
         o.optimize.max_passes = 4;
         o.run_max_min = true;
         o.run_patch = true;
-        o.patch.max_offset = 0.15;
+        o.patch.max_offset = 0.5;
+        o.patch.offset_below = 0.6;
         o.patch_moves_sharp = true;
+        o.run_star = true;
+        o.star.max_offset = 0.5;
+        o.star.offset_below = 0.6;
         o.smooth_moves_sharp = true;
         o.run_mean = true;
         o.mean.move_boundary = false;
@@ -73,6 +80,7 @@ struct SmoothStage {
         add("optimize", r.optimize.ran, r.optimize.quality, r.optimize.seconds, r.optimize.cpu_seconds);
         add("max_min", r.max_min.ran, r.max_min.quality, r.max_min.seconds, r.max_min.cpu_seconds);
         add("patch", r.patch.ran, r.patch.quality, r.patch.seconds, r.patch.cpu_seconds);
+        add("star", r.star.ran, r.star.quality, r.star.seconds, r.star.cpu_seconds);
         add("polish", r.polish.ran, r.polish.quality, r.polish.seconds, r.polish.cpu_seconds);
         add("mean", r.mean.ran, r.mean.quality, r.mean.seconds, r.mean.cpu_seconds);
         add("repair", r.final_repair.ran, r.final_repair.quality, r.final_repair.seconds, r.final_repair.cpu_seconds);
@@ -144,7 +152,7 @@ struct SmoothStage {
                      ", flow " + detail::general_number(r.flow.seconds, 3) +
                      " s, optimize " + detail::general_number(r.optimize.seconds, 3) + " s, max-min " +
                      detail::general_number(r.max_min.seconds, 3) + " s, patch " + detail::general_number(r.patch.seconds, 3) +
-                      " s, polish " + detail::general_number(r.polish.seconds, 3) + " s, mean " +
+                      " s, star " + detail::general_number(r.star.seconds, 3) + " s, polish " + detail::general_number(r.polish.seconds, 3) + " s, mean " +
                      detail::general_number(r.mean.seconds, 3) + " s, repair " +
                      detail::general_number(r.final_repair.seconds, 3) + " s, " + detail::general_number(r.cpu_seconds, 3) +
                      " CPU-s in all; min SJ " +

@@ -37,6 +37,10 @@ struct SnapStage {
         o.min_scaled_jacobian = 0.3;
         return o;
     }();
+    /// After the smoothing, the snap's floor is max(snap.min_scaled_jacobian, the smoothed mesh's minimum), as
+    /// in the reach step: the snap may not undo what the smoothing raised above 0.3 (measured with the patch
+    /// step's larger offset: bunny smoothed to 0.338, the snap took it back to 0.300). Default on.
+    bool keep_smoothed_minimum = true;
     /// Vertices the guarded snap could not move: move them all onto the surface anyway and untangle the
     /// hexes that fold (interior vertices move; boundary vertices only along the surface); the vertices of
     /// hexes still inverted afterwards go back where they were. Default off (measured on bunny, spot,
@@ -90,7 +94,10 @@ struct SnapStage {
             separate(s, st, before);
             return;
         }
-        const SnapReport r = snap_to_surface(s.mesh, *s.index, snap);
+        SnapOptions so = snap;
+        if (keep_smoothed_minimum && s.report.smoothing_ran && !s.report.smoothing.steps.empty())
+            so.min_scaled_jacobian = std::max(so.min_scaled_jacobian, s.report.smoothing.steps.back().min);
+        const SnapReport r = snap_to_surface(s.mesh, *s.index, so);
         st.message = std::to_string(r.off_before) + " boundary vertices off the surface, " + std::to_string(r.snapped) +
                      " snapped (" + std::to_string(r.dragged) + " with interior neighbours dragged), " +
                      std::to_string(r.off_after) + " left";
