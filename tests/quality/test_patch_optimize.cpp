@@ -121,3 +121,68 @@ TEST_CASE("improve_quality: the patch step runs after the max-min sweep and keep
     CHECK(r.inverted_remaining == 0);
     CHECK(r.status != ImproveStatus::inverted_remaining);
 }
+
+TEST_CASE("optimize_patches with star: the worst corner's neighbours move too; min raised, thread-independent") {
+    // lock every corner of every hex but the star of one interior vertex's neighbours: with the hex's own
+    // corners all locked the plain patch has nothing to move, the star patch moves the corner's neighbours
+    HexMesh a = shaken_grid(11);
+    const QualityStats s0 = stats(a);
+    REQUIRE(s0.inverted == 0);
+    detail::NoSurface none;
+    PatchOptimizeOptions o;
+    o.threads = 1;
+    o.star = true;
+    HexMesh plain = a;
+    PatchOptimizeOptions po = o;
+    po.star = false;
+    optimize_patches(plain, none, po);
+    HexMesh b = a;
+    const PatchOptimizeReport r = optimize_patches(a, none, o);
+    o.threads = 2;
+    optimize_patches(b, none, o);
+    CHECK(a.points == b.points);
+    const QualityStats s1 = stats(a);
+    CHECK(r.improved > 0);
+    CHECK(s1.inverted == 0);
+    CHECK(s1.min > s0.min + 0.05);
+    CHECK(s1.min >= stats(plain).min - 0.05);  // not worse than the plain patch by more than noise
+
+    // the star of a locked corner: all corners of the worst hex locked, only the star can move anything
+    HexMesh c = shaken_grid(11);
+    std::vector<double> q;
+    detail::all_hex_quality(c, q, 1);
+    const Index worst = static_cast<Index>(std::min_element(q.begin(), q.end()) - q.begin());
+    std::vector<std::uint8_t> locked(c.points.size(), 0);
+    for (Index v : c.hexes[worst]) locked[v] = 1;
+    PatchOptimizeOptions lo = po;
+    lo.locked = locked;
+    lo.max_passes = 1;
+    lo.max_hexes_per_pass = 1;  // the worst hex only
+    HexMesh c_plain = c, c_star = c;
+    optimize_patches(c_plain, none, lo);
+    CHECK(c_plain.points == c.points);  // nothing of it can move
+    lo.star = true;
+    const PatchOptimizeReport rs = optimize_patches(c_star, none, lo);
+    CHECK(rs.vertices_moved > 0);
+    for (Index v : c.hexes[worst]) CHECK(c_star.points[v] == c.points[v]);
+    CHECK(stats(c_star).inverted == 0);
+}
+
+TEST_CASE("improve_quality: the star step runs after the patch step and keeps its minimum") {
+    const SphereSurface sphere;
+    HexMesh m = sphere_mesh(0.12);
+    ImproveOptions o;
+    o.threads = 2;
+    o.run_max_min = true;
+    o.run_patch = true;
+    o.run_star = true;
+    o.patch.max_offset = o.star.max_offset = 0.5;
+    o.patch.offset_below = o.star.offset_below = 0.6;
+    o.patch_moves_sharp = true;
+    o.max_seconds = 0;
+    const ImproveReport r = improve_quality(m, sphere, o);
+    CHECK(r.star.ran);
+    CHECK(r.star.quality.min >= r.patch.quality.min);
+    CHECK(r.after.min >= r.star.quality.min - 1e-12);
+    CHECK(r.inverted_remaining == 0);
+}
