@@ -41,6 +41,11 @@ struct SnapStage {
     /// in the reach step: the snap may not undo what the smoothing raised above 0.3 (measured with the patch
     /// step's larger offset: bunny smoothed to 0.338, the snap took it back to 0.300). Default on.
     bool keep_smoothed_minimum = true;
+    /// ... except for vertices left farther than this x the mesh's diagonal off the surface: a second snap
+    /// moves those with the plain floor (measured without it: joint kept 0.365 but its Hausdorff rose 0.78% ->
+    /// 0.95% of the diagonal; with 0.004, the reach step's distance, bunny, spot and joint all fell back to
+    /// 0.301). Default 0.008 (below the 1% fidelity target); 0: off.
+    double far_fraction = 0.008;
     /// Vertices the guarded snap could not move: move them all onto the surface anyway and untangle the
     /// hexes that fold (interior vertices move; boundary vertices only along the surface); the vertices of
     /// hexes still inverted afterwards go back where they were. Default off (measured on bunny, spot,
@@ -95,10 +100,19 @@ struct SnapStage {
             return;
         }
         SnapOptions so = snap;
-        if (keep_smoothed_minimum && s.report.smoothing_ran && !s.report.smoothing.steps.empty())
-            so.min_scaled_jacobian = std::max(so.min_scaled_jacobian, s.report.smoothing.steps.back().min);
-        const SnapReport r = snap_to_surface(s.mesh, *s.index, so);
-        st.message = std::to_string(r.off_before) + " boundary vertices off the surface, " + std::to_string(r.snapped) +
+        const bool keep = keep_smoothed_minimum && s.report.smoothing_ran && !s.report.smoothing.steps.empty() &&
+                          s.report.smoothing.steps.back().min > so.min_scaled_jacobian;
+        if (keep) so.min_scaled_jacobian = s.report.smoothing.steps.back().min;
+        SnapReport r = snap_to_surface(s.mesh, *s.index, so);
+        if (keep && r.off_after > 0 && far_fraction > 0) {  // the far ones with the plain floor
+            SnapOptions far = snap;
+            far.tolerance = far_fraction * s.mesh.bounding_box().diagonal();
+            const SnapReport r2 = snap_to_surface(s.mesh, *s.index, far);
+            r.snapped += r2.snapped;
+            r.dragged += r2.dragged;
+            st.message = "far pass: " + std::to_string(r2.snapped) + " snapped; ";
+        }
+        st.message += std::to_string(r.off_before) + " boundary vertices off the surface, " + std::to_string(r.snapped) +
                      " snapped (" + std::to_string(r.dragged) + " with interior neighbours dragged), " +
                      std::to_string(r.off_after) + " left";
         if (r.off_after > 0 && force) {
