@@ -48,6 +48,8 @@ struct SmoothStage {
         o.run_star = true;
         o.star.max_offset = 0.5;
         o.star.offset_below = 0.6;
+        o.star.max_passes = 3;            // the star patches are 3-5x the plain ones: the worst hexes only
+        o.star.max_hexes_per_pass = 40;   // (measured with 6 x 400: bunny 3.4 CPU-s, twice the whole smoothing)
         o.smooth_moves_sharp = true;
         o.run_mean = true;
         o.mean.move_boundary = false;
