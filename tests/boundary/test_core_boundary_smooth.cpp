@@ -73,3 +73,43 @@ TEST_CASE("core boundary smoothing: only boundary vertices move, hexes stay abov
     CHECK(r1 < 0.8 * r0);
     CHECK_THROWS_AS(smooth_core_boundary(m, {.rounds = 1, .step = 0}), Error);
 }
+
+namespace {
+/// A stand-in surface for the guard: the plane x + y + z = 12.5 (beside the staircase's steps).
+struct DiagonalPlane {
+    struct Foot {
+        Point point;
+        double distance;
+    };
+    Vec3 n = Vec3(1, 1, 1).normalized();
+    Foot closest_point(const Point& p) const {
+        const double s = p.dot(n) - 12.5 / std::sqrt(3.0);
+        return {p - s * n, std::abs(s)};
+    }
+};
+}  // namespace
+
+TEST_CASE("core boundary smoothing with a surface: no vertex ends farther than its farthest neighbour, feet slide little") {
+    HexMesh m = staircase();
+    const HexMesh before = m;
+    const DiagonalPlane plane;
+    double far0 = 0;
+    for (const BoundaryQuad& q : m.boundary)
+        for (Index v : q.nodes) far0 = std::max(far0, plane.closest_point(before.points[v]).distance);
+    const CoreSmoothReport r = smooth_core_boundary(m, {.rounds = 10, .max_slide = 0.5}, plane);
+    CHECK(r.moves > 0);
+    double far1 = 0, slide = 0;
+    for (const BoundaryQuad& q : m.boundary)
+        for (Index v : q.nodes) {
+            far1 = std::max(far1, plane.closest_point(m.points[v]).distance);
+            slide = std::max(slide, (plane.closest_point(m.points[v]).point - plane.closest_point(before.points[v]).point).norm());
+        }
+    CHECK(far1 <= far0 + 1e-12);  // nothing left the reach of the farthest vertex
+    // edges stay about 1 long (at most sqrt(2) after the moves): half the mean edge at most
+    CHECK(slide <= 0.5 * std::sqrt(2.0) + 1e-12);
+    CHECK(roughness(m) < roughness(before));  // the steps still flatten
+    CHECK(worst(m) >= 0.2 - 1e-12);
+    // the guard refuses moves the plain smoothing makes
+    HexMesh plain = before;
+    CHECK(smooth_core_boundary(plain, {.rounds = 10}).moves > r.moves);
+}

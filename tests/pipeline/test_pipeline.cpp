@@ -170,7 +170,9 @@ TEST_CASE("thin-part sizing: a slab under three finest cells thick gets a core a
     CHECK(r.report.valid);
     CHECK(r.report.topology_matches);
     CHECK(r.report.quality.below_0 == 0);
-    CHECK(r.report.fidelity.hausdorff_relative < 0.01);  // measured 0.64%
+    // measured 0.64% on the unsmoothed core, 1.36% with the octree core boundary smoothing (default since
+    // 2026-12-22): the slab's rim corners (README "Known gaps")
+    CHECK(r.report.fidelity.hausdorff_relative < 0.015);
     MESSAGE("slab: " << r.mesh.num_hexes() << " hexes, Hausdorff " << r.report.fidelity.hausdorff_relative);
 }
 

@@ -5,15 +5,22 @@
 // (umbrella step) flattens the steps; a move is kept only when the hexes around the vertex keep a scaled
 // Jacobian of at least min(min_quality, their worst before the move).
 //
+// With a surface (anything with unsigned_distance(Point)), a move is also refused when it takes the vertex
+// farther from the surface than the farthest of itself and its boundary neighbours: the steps are flattened
+// without the core shrinking away from thin parts, tips and corners, which the buffer layer then cannot reach;
+// and a vertex moves only where the core is more than one cell thick (a hex around it has an interior vertex).
+//
 // Input:  a HexMesh whose `boundary` lists the boundary quads (as clear_buffer_zone leaves it).
 // Output: the points of its boundary vertices moved in place; CoreSmoothReport { moves, rounds }.
 // Sequential (Gauss-Seidel, vertex order): deterministic and independent of the thread count.
 //
 // Usage:
 //   CoreSmoothReport r = smooth_core_boundary(core, {.rounds = 5});
+//   CoreSmoothReport r = smooth_core_boundary(core, {.rounds = 10}, surface_index);  // distance-guarded
 #pragma once
 #include <algorithm>
 #include <cstdint>
+#include <type_traits>
 #include <vector>
 
 #include "../core/error.hpp"
@@ -26,6 +33,10 @@ struct CoreSmoothOptions {
     int rounds = 5;            ///< passes over the boundary vertices (0: off). Default 5.
     double step = 0.5;         ///< fraction of the way to the neighbours' mean per pass, in (0, 1]. Default 0.5.
     double min_quality = 0.2;  ///< a move may not take the hexes around the vertex below min(this, before). Default 0.2.
+    /// With a surface: a move may not take the vertex's closest surface point farther than this many of its mean
+    /// boundary edge lengths from the closest point of its starting position (a core tip or corner would slide
+    /// back along a thin sheet while its distance to the sheet stays the same). Default 0.5.
+    double max_slide = 0.5;
 };
 
 struct CoreSmoothReport {
@@ -33,7 +44,13 @@ struct CoreSmoothReport {
     int rounds = 0;   ///< passes run
 };
 
-inline CoreSmoothReport smooth_core_boundary(HexMesh& m, const CoreSmoothOptions& opt = {}) {
+namespace detail {
+struct NoSurfaceGuard {};
+}  // namespace detail
+
+template <class Surface = detail::NoSurfaceGuard>
+CoreSmoothReport smooth_core_boundary(HexMesh& m, const CoreSmoothOptions& opt = {}, const Surface& surface = {}) {
+    constexpr bool guarded = !std::is_same_v<Surface, detail::NoSurfaceGuard>;
     using namespace detail;
     CoreSmoothReport rep;
     if (opt.rounds <= 0 || m.boundary.empty()) return rep;
@@ -52,6 +69,29 @@ inline CoreSmoothReport smooth_core_boundary(HexMesh& m, const CoreSmoothOptions
     for (std::size_t i = 0; i < e.size(); ++i)
         if (i == 0 || e[i].first != e[i - 1].first) verts.push_back(e[i].first);
     const VertexHexes vh = vertex_hexes(m);
+    // guarded: only vertices with an interior vertex in a hex around them move (where the core is one cell
+    // thin, at thin parts and slab rims, every move shortens what the buffer layer has to reach across)
+    std::vector<std::uint8_t> on_boundary(m.points.size(), 0), thick(m.points.size(), 1);
+    if constexpr (guarded) {
+        for (Index v : verts) on_boundary[v] = 1;
+        for (Index v : verts) {
+            bool any = false;
+            for (Index h : vh.of(v))
+                for (Index w : m.hexes[h]) any = any || !on_boundary[w];
+            thick[v] = any;
+        }
+    }
+    std::vector<double> dist;  // guarded: current distance to the surface per point (boundary vertices only)
+    std::vector<Point> foot;   // guarded: the closest surface point of the starting position
+    if constexpr (guarded) {
+        dist.assign(m.points.size(), 0.0);
+        foot.assign(m.points.size(), Point::Zero());
+        for (Index v : verts) {
+            const auto c = surface.closest_point(m.points[v]);
+            dist[v] = c.distance;
+            foot[v] = c.point;
+        }
+    }
     for (int r = 0; r < opt.rounds; ++r) {
         ++rep.rounds;
         Index moved = 0;
@@ -60,17 +100,32 @@ inline CoreSmoothReport smooth_core_boundary(HexMesh& m, const CoreSmoothOptions
             while (i < e.size() && e[i].first < v) ++i;
             Point mean = Point::Zero();
             int n = 0;
-            for (std::size_t j = i; j < e.size() && e[j].first == v; ++j, ++n) mean += m.points[e[j].second];
-            if (n < 3) continue;
+            double reach = guarded ? dist[v] : 0.0;  // the farthest of v and its neighbours from the surface
+            double edge = 0;                          // the sum of its boundary edge lengths
+            for (std::size_t j = i; j < e.size() && e[j].first == v; ++j, ++n) {
+                mean += m.points[e[j].second];
+                if constexpr (guarded) {
+                    reach = std::max(reach, dist[e[j].second]);
+                    edge += (m.points[e[j].second] - m.points[v]).norm();
+                }
+            }
+            if (n < 3 || !thick[v]) continue;
             mean /= n;
             const Point old = m.points[v];
             const Point target = old + opt.step * (mean - old);
             if ((target - old).squaredNorm() < 1e-24 * (1 + old.squaredNorm())) continue;
+            double d_target = 0;
+            if constexpr (guarded) {
+                const auto c = surface.closest_point(target);
+                if (c.distance > reach || (c.point - foot[v]).norm() > opt.max_slide * edge / n) continue;
+                d_target = c.distance;
+            }
             const double before = worst_scaled_jacobian_around(m, vh, v);
             m.points[v] = target;
             const double after = worst_scaled_jacobian_around(m, vh, v);
             if (after >= std::min(opt.min_quality, before) && after > 0) {
                 ++moved;
+                if constexpr (guarded) dist[v] = d_target;
             } else {
                 m.points[v] = old;
             }

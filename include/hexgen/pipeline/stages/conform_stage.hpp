@@ -42,6 +42,11 @@ struct ConformStage {
         // min SJ 0.493 vs 0.515 on the sphere, 0.124 vs 0.111 on anchor_dense, mean -0.002), although it
         // lifts the conform output's worst hex 0.139 -> 0.204
         co.octree_table = false;
+        // one block offset per level as the closure estimates it, not the offsets by trial: the trial runs only
+        // on trees small enough for its budget, so a model's mesh would depend on its size class, and it
+        // measured worse after the smoothing where it ran (sphere min SJ 0.517 -> 0.481, ellipsoid 0.564 ->
+        // 0.480, both with more hexes); fig6_comparison and the conform tests keep it on
+        co.offset_trial_budget = 0;
         ConformResult r = conform<ConformPolicy>(*s.tree, co);
         s.mesh = std::move(r.mesh);
         if (s.mesh.boundary.empty()) compute_boundary(s.mesh);
