@@ -76,7 +76,7 @@ BENCHMARK(BM_untangle_sphere)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->Us
 // The pipeline's mesh and surface index right before the smoothing stage (captured by a last stage).
 struct Captured {
     HexMesh mesh;
-    std::unique_ptr<SurfaceIndex> index;
+    std::shared_ptr<SurfaceIndex> index;  // the pipeline state shares it
     std::vector<std::uint8_t> locked;
 };
 Captured& captured() {
