@@ -113,3 +113,55 @@ TEST_CASE("core boundary smoothing with a surface: no vertex ends farther than i
     HexMesh plain = before;
     CHECK(smooth_core_boundary(plain, {.rounds = 10}).moves > r.moves);
 }
+
+namespace {
+/// A one-cell-thick stepped sheet: the cells (i, j, k) of an 8 x 8 x 8 grid with 11 <= i + j + k <= 12. No
+/// vertex has all eight cells around it, so no hex has an interior vertex: the whole core is "one cell thick".
+HexMesh stepped_sheet() {
+    HexMesh g = uniform_grid(Point(0, 0, 0), 1.0, {8, 8, 8});
+    HexMesh m;
+    m.points = g.points;
+    for (int k = 0; k < 8; ++k)
+        for (int j = 0; j < 8; ++j)
+            for (int i = 0; i < 8; ++i)
+                if (i + j + k >= 11 && i + j + k <= 12) m.hexes.push_back(g.hexes[i + 8 * (j + 8 * k)]);
+    compute_boundary(m);
+    return m;
+}
+}  // namespace
+
+TEST_CASE("core boundary smoothing with a surface: a one-cell-thick core moves only within thin_rise of its distance") {
+    const HexMesh before = stepped_sheet();
+    REQUIRE(before.num_hexes() > 50);
+    const DiagonalPlane plane;  // x + y + z = 12.5: through the sheet, vertices on both sides
+    std::vector<std::uint8_t> on_boundary(before.points.size(), 0);
+    for (const BoundaryQuad& q : before.boundary)
+        for (Index v : q.nodes) on_boundary[v] = 1;
+    // thin vertices held (thin_rise < 0, the rule before 2026-12-22 11:00): nothing moves
+    HexMesh held = before;
+    CHECK(smooth_core_boundary(held, {.rounds = 10, .thin_rise = -1}, plane).moves == 0);
+    CHECK(held.points == before.points);
+    // thin_rise = 0: the thin vertices move, none ends farther from the surface than it started
+    for (double rise : {0.0, 0.25}) {
+        HexMesh m = before;
+        const CoreSmoothReport r = smooth_core_boundary(m, {.rounds = 1, .thin_rise = rise}, plane);
+        CAPTURE(rise);
+        CHECK(r.moves > 0);
+        double worst_rise = -1e9;
+        for (std::size_t v = 0; v < m.points.size(); ++v) {
+            if (!on_boundary[v]) {
+                CHECK(m.points[v] == before.points[v]);
+                continue;
+            }
+            // edges are 1 long before the (single) round: the bound is rise unit edges
+            worst_rise = std::max(worst_rise, plane.closest_point(m.points[v]).distance -
+                                                  plane.closest_point(before.points[v]).distance);
+        }
+        CHECK(worst_rise <= 1.5 * rise + 1e-12);  // (neighbours moved before it: its edges are at most 1.5 long)
+        CHECK(worst(m) >= 0.2 - 1e-12);
+    }
+    // the more it may rise, the more moves are accepted
+    HexMesh a = before, b = before;
+    CHECK(smooth_core_boundary(a, {.rounds = 1, .thin_rise = 0.0}, plane).moves <
+          smooth_core_boundary(b, {.rounds = 1, .thin_rise = 1.0}, plane).moves);
+}

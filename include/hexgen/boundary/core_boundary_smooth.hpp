@@ -8,7 +8,8 @@
 // With a surface (anything with unsigned_distance(Point)), a move is also refused when it takes the vertex
 // farther from the surface than the farthest of itself and its boundary neighbours: the steps are flattened
 // without the core shrinking away from thin parts, tips and corners, which the buffer layer then cannot reach;
-// and a vertex moves only where the core is more than one cell thick (a hex around it has an interior vertex).
+// and a vertex moves only where the core is more than one cell thick (a hex around it has an interior vertex), or,
+// with CoreSmoothOptions::thin_rise >= 0, where it stays within a band above its starting distance.
 //
 // Input:  a HexMesh whose `boundary` lists the boundary quads (as clear_buffer_zone leaves it).
 // Output: the points of its boundary vertices moved in place; CoreSmoothReport { moves, rounds }.
@@ -37,6 +38,12 @@ struct CoreSmoothOptions {
     /// boundary edge lengths from the closest point of its starting position (a core tip or corner would slide
     /// back along a thin sheet while its distance to the sheet stays the same). Default 0.5.
     double max_slide = 0.5;
+    /// With a surface, where the core is one cell thick (no hex around the vertex has an interior vertex: thin
+    /// parts, slab rims, ear tips): a move may leave the vertex at most this many of its mean boundary edge lengths
+    /// farther from the surface than its starting position (a band above the start, over all rounds: the thin
+    /// part's boundary may flatten, its rims and tips are not pulled in by more than the band). Negative: such
+    /// vertices do not move (the rule before; the default, CoreStage keeps it: see its smooth_octree).
+    double thin_rise = -1;
 };
 
 struct CoreSmoothReport {
@@ -83,6 +90,7 @@ CoreSmoothReport smooth_core_boundary(HexMesh& m, const CoreSmoothOptions& opt =
     }
     std::vector<double> dist;  // guarded: current distance to the surface per point (boundary vertices only)
     std::vector<Point> foot;   // guarded: the closest surface point of the starting position
+    std::vector<double> dist0; // guarded: the distance of the starting position
     if constexpr (guarded) {
         dist.assign(m.points.size(), 0.0);
         foot.assign(m.points.size(), Point::Zero());
@@ -91,6 +99,7 @@ CoreSmoothReport smooth_core_boundary(HexMesh& m, const CoreSmoothOptions& opt =
             dist[v] = c.distance;
             foot[v] = c.point;
         }
+        dist0 = dist;
     }
     for (int r = 0; r < opt.rounds; ++r) {
         ++rep.rounds;
@@ -109,7 +118,8 @@ CoreSmoothReport smooth_core_boundary(HexMesh& m, const CoreSmoothOptions& opt =
                     edge += (m.points[e[j].second] - m.points[v]).norm();
                 }
             }
-            if (n < 3 || !thick[v]) continue;
+            if (n < 3) continue;
+            if (!thick[v] && !(guarded && opt.thin_rise >= 0)) continue;
             mean /= n;
             const Point old = m.points[v];
             const Point target = old + opt.step * (mean - old);
@@ -118,6 +128,7 @@ CoreSmoothReport smooth_core_boundary(HexMesh& m, const CoreSmoothOptions& opt =
             if constexpr (guarded) {
                 const auto c = surface.closest_point(target);
                 if (c.distance > reach || (c.point - foot[v]).norm() > opt.max_slide * edge / n) continue;
+                if (!thick[v] && c.distance > dist0[v] + opt.thin_rise * edge / n) continue;
                 d_target = c.distance;
             }
             const double before = worst_scaled_jacobian_around(m, vh, v);

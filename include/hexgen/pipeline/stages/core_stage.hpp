@@ -22,6 +22,13 @@ struct CoreStage {
     /// Sweep of the 18 closed models against no smoothing (min SJ after the whole pipeline): igea 0.211 -> 0.484,
     /// spot 0.350 -> 0.456, fertility 0.282 -> 0.497, fandisk 0.121 -> 0.320, anchor 0.231 -> 0.403, hook 0.079
     /// -> 0.264, pinion 0.170 -> 0.303; bunny 0.307 -> 0.244 (README "Measured results" has the whole table).
+    /// Its thin_rise stays -1 (vertices where the core is one cell thick do not move). Measured on 7 models (min SJ
+    /// after the whole pipeline, base hook .164 lever .217 bunny .317 part .157 fertility .330 armadillo .304
+    /// cheese .181), thin_rise 0.25: .170 .238 .296 .118 .331 .304 (Hausdorff 4.89%); 0.5: .175 .374 .300 .106 .493
+    /// (Hausdorff 1.45 -> 0.96%) .300 (Hausdorff 4.90 -> 6.50%: fingers). The same rise per move instead of from
+    /// the start, 0: .188 .217 .302 .114 .330 .280 cheese .263; 0.25: .115 (a thin tip pulled in) .376 .306 .196 .311
+    /// .309 .276. The minimum moves from place to place by up to 0.2 with any change of the core: no setting was
+    /// better on every model (branch quality4, 2026-12-22).
     CoreSmoothOptions smooth_octree{.rounds = 10};
     /// The same for an octree core with local thin-part refinement (MeshOptions::thin_local), whose boundary
     /// crosses level changes: the 2-refinement template faces there are smoothed before the projection.
