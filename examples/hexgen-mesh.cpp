@@ -48,6 +48,8 @@ const char* const usage_text =
     "                         default 1)\n"
     "  --topology-miss-reach X  before that, refine up to N levels only around the input points with no core\n"
     "                         within X finest edges (default 0: off)\n"
+    "  --topology-restore     clearance keeps bridges where the input has material (homotopy-preserving\n"
+    "                         thinning of the inside hexes back to the core; default: only in the retry)\n"
     "  --thin-local           refine only near thin parts (fewer hexes; transitions reach the surface)\n"
     "  --thin-cells-across X  cells wanted across a thin part (default 4)\n"
     "  --thin-halo X          thin-part refinement reach beyond the thin part, in finest edges (default 4)\n"
@@ -209,6 +211,8 @@ int main(int argc, char** argv) {
             } else if (a == "--topology-levels") {
                 opt.topology_levels = parse_number<int>(a, value());
                 if (opt.topology_levels < 0 || opt.topology_levels > 6) throw UsageError{"--topology-levels must be 0..6"};
+            } else if (a == "--topology-restore") {
+                opt.topology_restore = true;
             } else if (a == "--topology-miss-reach") {
                 opt.topology_miss_reach = parse_number<double>(a, value());
                 if (!(opt.topology_miss_reach >= 0 && opt.topology_miss_reach <= 100)) throw UsageError{"--topology-miss-reach must be 0..100"};

@@ -59,6 +59,7 @@
 #include "../core/progress.hpp"
 #include "detail/band_signed_distance.hpp"
 #include "detail/hex_adjacency.hpp"
+#include "detail/topology_restore.hpp"
 
 HEXGEN_NAMESPACE_BEGIN
 
@@ -82,6 +83,11 @@ struct BufferZoneOptions {
     /// corners inside the surface and no centroid outside (each hex at most once), instead of deleting
     /// kept hexes (which in a plate one or two cells thick cuts a hole the input does not have). Default true.
     bool fill_pinches = true;
+    /// Rule 6: topology restoration (off by default; the pipeline's topology retry turns it on when the core's
+    /// boundary differs from the input's). Default false.
+    bool restore_topology = false;
+    /// Rule 6: at most this many thinning passes. Default 64.
+    int restore_passes = 64;
     /// Safety cap on cleanup rounds (each round removes at least one hex). Default 10000.
     int max_rounds = 10000;
     /// Threads for the distance queries (<= 0: all hardware threads). Default 1.
@@ -99,6 +105,9 @@ struct BufferZoneReport {
     Index removed_small = 0;         ///< rule 4: tiny or surplus components
     Index filled_pinches = 0;        ///< rule 3: empty inside hexes put back to resolve a pinch
     Index filled_tunnels = 0;        ///< rule 5: deleted hexes put back to close a spurious tunnel
+    Index restore_candidates = 0;    ///< rule 6: deleted hexes with their centroid inside the surface
+    Index restored = 0;              ///< rule 6: of those, put back by the thinning (bridges, patches)
+    Index restored_kept = 0;         ///< rule 6: of those, still in the core at the end
     int rounds = 0;                  ///< cleanup rounds run
     Index components = 0;            ///< face-connected components of the core
     Index core_hexes = 0;
@@ -273,6 +282,8 @@ BufferZoneResult clear_buffer_zone(const HexMesh& mesh, const Surface& surface, 
         transition = &it->second;
     int transition_rounds = 0;
     bool tunnels_filled = false;
+    bool restored = false;
+    std::vector<std::uint8_t> restored_hex(opt.restore_topology ? nh : 0, 0);
     for (;;) {
         if (++rep.rounds > opt.max_rounds) throw Error("buffer zone: cleanup did not converge");
         opt.progress.report("buffer_zone", 0.5 + 0.5 * (1.0 - 1.0 / (1 + rep.rounds)));
@@ -482,8 +493,50 @@ BufferZoneResult clear_buffer_zone(const HexMesh& mesh, const Surface& surface, 
             rep.filled_tunnels = filled;
             if (filled) continue;
         }
+
+        // rule 6: once
+        if (opt.restore_topology && !restored) {
+            restored = true;
+            // the candidates: deleted hexes whose centroid is inside (certified by a vertex's distance ball, or
+            // measured); the solid they and the core stand for is thinned back to the core, most outer first
+            std::vector<Index> cand, measure;
+            std::vector<double> cd(nh, 0.0);
+            for (Index h = 0; h < nh; ++h) {
+                if (keep[h] || centre_out[h]) continue;
+                const Point c = hex_centroid(mesh, h);
+                int sign = 0;
+                for (Index v : mesh.hexes[h])
+                    if (std::abs(dist[v]) > (mesh.points[v] - c).norm()) sign = dist[v] < 0 ? -1 : 1;
+                if (sign > 0) continue;
+                measure.push_back(h);
+            }
+            {
+                std::vector<Point> cs(measure.size());
+                for (std::size_t i = 0; i < cs.size(); ++i) cs[i] = hex_centroid(mesh, measure[i]);
+                std::vector<double> dc(cs.size());
+                signed_distances(surface, std::span<const Point>(cs), std::span<double>(dc), opt.threads);
+                for (std::size_t i = 0; i < cs.size(); ++i)
+                    if (dc[i] < 0) cand.push_back(measure[i]), cd[measure[i]] = dc[i];
+            }
+            rep.restore_candidates = static_cast<Index>(cand.size());
+            std::stable_sort(cand.begin(), cand.end(), [&](Index a, Index b) { return cd[a] > cd[b]; });
+            std::vector<std::uint8_t> in = keep;
+            for (Index h : cand) in[h] = 1;
+            thin_to_anchor(mesh, vh, nb, in, keep, std::span<const Index>(cand), opt.restore_passes);
+            Index put = 0;
+            for (Index h : cand)
+                if (in[h]) {
+                    keep[h] = 1;
+                    restored_hex[h] = 1;
+                    ++put;
+                }
+            rep.restored = put;
+            if (put) continue;
+        }
         break;
     }
+    if (opt.restore_topology)
+        for (Index h = 0; h < nh; ++h) rep.restored_kept += keep[h] && restored_hex[h];
 
     // compact
     std::vector<Index> new_point(np, invalid_index), new_hex(nh, invalid_index);

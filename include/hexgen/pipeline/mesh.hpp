@@ -68,7 +68,10 @@ inline bool core_topology_matches(const MeshReport& rep) {
 /// per attempt, up to topology_levels). Every attempt's tree is bounded by topology_max_cells; a band
 /// attempt over it, or predicted over it (3x the first tree's cells per level), ends the retry. The first
 /// attempt whose core matches is meshed to the end and kept when it is valid and its final boundary matches
-/// too; otherwise the first run is meshed to the end from its core. At most 2 x topology_levels (<= 12) attempts; report.topology_attempts
+/// too; band attempts whose plain core differs are cleared again with the topology restoration
+/// (MeshOptions::topology_restore); then a "restore" attempt clears the first level's tree with it, kept when it
+/// matches or when its final mesh is valid and nearer the input's topology than the first core. Otherwise the
+/// first run is meshed to the end from its core. At most 2 x topology_levels + 1 (<= 13) attempts; report.topology_attempts
 /// lists them all (kind, levels, cells, core chi, final chi, time, outcome).
 template <class Policy, class Conform>
 MeshResult run_checked(const SurfaceMesh& surface, const MeshOptions& options, bool retry) {
@@ -96,6 +99,12 @@ MeshResult run_checked(const SurfaceMesh& surface, const MeshOptions& options, b
         a.core_components = rep.core_topology.components;
         a.core_euler = rep.core_topology.euler_total();
         a.core_matches = rep.ok && core_topology_matches(rep);
+        a.restored = rep.core_restored;
+    };
+    // how far a boundary's topology is from the input's (components and total Euler characteristic)
+    auto offset = [&](Index comps, std::int64_t chi) {
+        return std::abs(static_cast<std::int64_t>(comps) - static_cast<std::int64_t>(r0.input_topology.components)) +
+               std::abs(chi - r0.input_topology.euler_total());
     };
     std::vector<TopologyAttempt> attempts;
     {
@@ -128,8 +137,9 @@ MeshResult run_checked(const SurfaceMesh& surface, const MeshOptions& options, b
     };
     add_misses(first.mesh);
     const std::string chi0 = std::to_string(r0.core_topology.euler_total()), chi_in = std::to_string(r0.input_topology.euler_total());
-    // one attempt: to the core; when it matches, to the end; returns the kept result or nothing
-    auto attempt = [&](MeshOptions o2, TopologyAttempt a, bool& over_budget) -> std::optional<MeshResult> {
+    // one attempt: to the core; when it matches (or, with `closer`, is nearer the input's than the first
+    // core and restored), to the end; returns the kept result or nothing
+    auto attempt = [&](MeshOptions o2, TopologyAttempt a, bool& over_budget, bool closer = false) -> std::optional<MeshResult> {
         const auto ta = std::chrono::steady_clock::now();
         o2.max_cells = std::min(options.max_cells, options.topology_max_cells);
         auto s = p.start(surface, o2);
@@ -138,14 +148,18 @@ MeshResult run_checked(const SurfaceMesh& surface, const MeshOptions& options, b
         s.report.input_topology = r0.input_topology;
         s.report.repairs = r0.repairs;
         p.advance(s, MeshStage::core);
+        a.restore = o2.topology_restore;
         describe(a, s.report);
+        const std::int64_t first_off = offset(r0.core_topology.components, r0.core_topology.euler_total());
+        const bool nearer = closer && s.report.ok && s.report.core_restored &&
+                            offset(s.report.core_topology.components, s.report.core_topology.euler_total()) < first_off;
         a.core_hexes = s.report.ok ? s.mesh.hexes.size() : 0;
         over_budget = false;
         std::optional<MeshResult> kept;
         if (!s.report.ok) {
             over_budget = s.report.message.find("cell budget") != std::string::npos;
             a.outcome = over_budget ? "over budget" : "failed: " + s.report.message;
-        } else if (!a.core_matches) {
+        } else if (!a.core_matches && !nearer) {
             a.outcome = "core mismatch";
             if (a.kind == "local") add_misses(s.mesh);
         } else if (options.stop_after == MeshStage::core) {
@@ -157,9 +171,12 @@ MeshResult run_checked(const SurfaceMesh& surface, const MeshOptions& options, b
             a.final_euler = f.report.output_topology.euler_total();
             if (!f.report.ok) a.outcome = "failed: " + f.report.message;
             else if (f.report.mesh_invalid()) a.outcome = "final invalid";
-            else if (!f.report.topology_matches) a.outcome = "final mismatch";
+            else if (!f.report.topology_matches &&
+                     !(nearer && offset(f.report.output_topology.components, a.final_euler) < first_off))
+                a.outcome = "final mismatch";
             else {
-                a.outcome = "kept";
+                if (!f.report.topology_matches) a.outcome = "kept (closer to the input than the first core)";
+                else a.outcome = "kept";
                 kept = std::move(f);
             }
         }
@@ -203,6 +220,7 @@ MeshResult run_checked(const SurfaceMesh& surface, const MeshOptions& options, b
         MeshOptions o2 = options;
         o2.thin_local = false;
         o2.thin_min_levels = r0.thin_extra_levels + k;
+        o2.topology_restore = true;  // a band core that still differs is cleared again with the restoration
         TopologyAttempt a;
         a.kind = "band";
         a.levels = k;
@@ -219,6 +237,17 @@ MeshResult run_checked(const SurfaceMesh& surface, const MeshOptions& options, b
             return keep(std::move(*f), "the surface band " + std::to_string(k) + " level(s) finer");
         }
         if (over || attempts.back().outcome.rfind("failed", 0) == 0) break;  // finer is no option
+    }
+    // the first level's tree again, its clearance with the topology restoration (bridges through the thin bars
+    // and walls the plain clearance cut; measured on hook.stl: chi -26 -> -28 as the input); kept when it
+    // matches, or when its final mesh is valid and nearer the input's topology than the first core
+    if (!options.topology_restore) {
+        MeshOptions o2 = options;
+        o2.topology_restore = true;
+        TopologyAttempt a;
+        a.kind = "restore";
+        if (auto f = attempt(o2, a, over, true))
+            return keep(std::move(*f), "the clearance's topology restoration (bridges where the input has material)");
     }
     // no attempt matched: the first run goes on from its core
     MeshResult r = p.finish(std::move(first));

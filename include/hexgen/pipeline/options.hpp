@@ -78,6 +78,13 @@ struct MeshOptions {
     /// meshed to the end (measured on lever.stl: chi -2 -> -10 as the input, Hausdorff 4.7% -> 0.7%, 9x the
     /// hexes). 0: off. Default 1.
     int topology_levels = 1;
+    /// Topology restoration in the core stage: when the core's boundary differs from a closed manifold input's,
+    /// the clearance runs again with BufferZoneOptions::restore_topology (rule 6: the deleted hexes whose centroid
+    /// is inside the surface are put back, then thinned back towards the core while that keeps the homotopy type,
+    /// so the core keeps one-cell bridges through bars and walls thinner than the clearance and patches over holes
+    /// it cut), and that core is kept when its topology is at least as close to the input's. The topology retry
+    /// turns it on for its own attempts (the first run stays plain). Default false.
+    bool topology_restore = false;
     /// Cell budget of a topology retry's tree (more: that retry is given up, the first mesh kept). Default 1e6.
     std::size_t topology_max_cells = 1'000'000;
     /// Rounds of core boundary smoothing before the projection (boundary/core_boundary_smooth.hpp); -1: the

@@ -40,7 +40,7 @@ struct StageReport {
 /// One attempt of the topology retry (try_mesh): the first run, a local refinement around the input samples
 /// the core missed, or the whole surface band finer.
 struct TopologyAttempt {
-    std::string kind;              ///< "first", "local" (refine_points) or "band" (thin_min_levels)
+    std::string kind;              ///< "first", "local" (refine_points), "band" (thin_min_levels) or "restore" (topology_restore)
     int levels = 0;                ///< levels added (locally or to the whole band)
     std::size_t refine_points = 0; ///< local: input-surface samples refined around (before thinning)
     double miss_distance = 0.0;    ///< local: farthest sample from the core boundary it was built from (world)
@@ -49,6 +49,8 @@ struct TopologyAttempt {
     Index core_components = 0;     ///< of the core boundary
     std::int64_t core_euler = 0;   ///< total Euler characteristic of the core boundary
     bool core_matches = false;     ///< the core's boundary topology equals the input's
+    bool restore = false;          ///< the clearance's topology restoration was allowed (MeshOptions::topology_restore)
+    bool restored = false;         ///< ... and its core was kept (report.core_restored)
     bool meshed = false;           ///< meshed to the end (final_euler is meaningful)
     std::int64_t final_euler = 0;  ///< of the final mesh boundary (when meshed)
     double seconds = 0.0;          ///< wall time of the attempt (to the core, plus the rest when meshed on)
@@ -90,6 +92,10 @@ struct MeshReport {
     SurfaceReport repairs;              ///< what SurfaceIndex repaired
     SurfaceTopology input_topology;     ///< components / Euler characteristics of the input
     SurfaceTopology core_topology;      ///< of the core boundary after buffer-zone clearance (core stage)
+    /// MeshOptions::topology_restore: the plain clearance's core differed from the input and the clearance with
+    /// the topology restoration (BufferZoneOptions::restore_topology) was kept (closer to the input or equal)
+    bool core_restored = false;
+    std::int64_t core_euler_plain = 0;  ///< total Euler characteristic of the plain clearance's core (when restoration ran)
     int topology_extra_levels = 0;      ///< band levels added by the topology retry (MeshOptions::topology_levels)
     int topology_local_levels = 0;      ///< levels the kept topology retry added locally (around refine points)
     std::vector<TopologyAttempt> topology_attempts;  ///< every attempt of the topology retry (empty: no retry)
@@ -377,6 +383,8 @@ inline std::string to_json(const MeshReport& r) {
     }
     o.raw("input_topology", detail::topology_json(r.input_topology));
     o.raw("core_topology", detail::topology_json(r.core_topology));
+    o.boolean("core_restored", r.core_restored);
+    o.integer("core_euler_plain", r.core_euler_plain);
     o.integer("topology_local_levels", r.topology_local_levels);
     {
         std::string a = "[";
@@ -393,6 +401,8 @@ inline std::string to_json(const MeshReport& r) {
             p.integer("core_components", t.core_components);
             p.integer("core_euler", t.core_euler);
             p.boolean("core_matches", t.core_matches);
+            p.boolean("restore", t.restore);
+            p.boolean("restored", t.restored);
             p.boolean("meshed", t.meshed);
             p.integer("final_euler", t.final_euler);
             p.num("seconds", t.seconds);
@@ -430,6 +440,9 @@ inline std::string to_json(const MeshReport& r) {
         p.integer("removed_small", z.removed_small);
         p.integer("filled_pinches", z.filled_pinches);
         p.integer("filled_tunnels", z.filled_tunnels);
+        p.integer("restore_candidates", z.restore_candidates);
+        p.integer("restored", z.restored);
+        p.integer("restored_kept", z.restored_kept);
         p.integer("rounds", z.rounds);
         p.integer("components", z.components);
         p.integer("core_hexes", z.core_hexes);

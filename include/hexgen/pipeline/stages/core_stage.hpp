@@ -1,11 +1,13 @@
 // hexgen/pipeline/stages/core_stage.hpp
 // CoreStage: buffer-zone clearance (boundary/buffer_zone.hpp).
 #pragma once
+#include <cstdlib>
 #include <string>
 #include <type_traits>
 
 #include "../../boundary/buffer_zone.hpp"
 #include "../../boundary/core_boundary_smooth.hpp"
+#include "../../boundary/surface_topology.hpp"
 #include "../../tree/rhombic_cell.hpp"
 #include "../pipeline_state.hpp"
 
@@ -43,12 +45,36 @@ struct CoreStage {
         if (!s.report.input_topology.manifold) zo.fill_pinches = zo.fill_tunnels = false;
         st.cells = s.mesh.hexes.size();
         BufferZoneResult z = clear_buffer_zone(s.mesh, *s.index, zo);
+        SurfaceTopology topo = boundary_topology(z.core);
+        // MeshOptions::topology_restore: a core whose boundary differs from a closed manifold input's is cleared
+        // again from the same mesh with the topology restoration (rule 6), kept when it is at least as close
+        const SurfaceTopology& in = s.report.input_topology;
+        auto off = [&](const SurfaceTopology& t) {
+            return std::abs(static_cast<std::int64_t>(t.components) - static_cast<std::int64_t>(in.components)) +
+                   std::abs(t.euler_total() - in.euler_total());
+        };
+        if (s.options.topology_restore && !zo.restore_topology && in.closed && in.manifold && !z.core.hexes.empty() &&
+            off(topo) > 0) {
+            BufferZoneOptions zr = zo;
+            zr.restore_topology = true;
+            BufferZoneResult z2 = clear_buffer_zone(s.mesh, *s.index, zr);
+            SurfaceTopology t2 = boundary_topology(z2.core);
+            s.report.core_euler_plain = topo.euler_total();
+            if (!z2.core.hexes.empty() && t2.closed && t2.manifold && off(t2) <= off(topo) && z2.report.restored_kept > 0) {
+                z = std::move(z2);
+                topo = std::move(t2);
+                s.report.core_restored = true;
+            }
+        }
         s.report.buffer_zone = z.report;
         if (z.core.hexes.empty())
             throw Error("no hex lies inside the surface: it encloses nothing, or it is thinner than the cells "
                         "(finest edge " + detail::general_number(s.report.finest_size, 4) + "; try a smaller --size)");
         s.mesh = std::move(z.core);
-        s.report.core_topology = boundary_topology(s.mesh);
+        s.report.core_topology = std::move(topo);
+        if (s.report.core_restored)
+            st.message = "topology restoration: " + std::to_string(s.report.buffer_zone.restored_kept) + " hexes kept as bridges (core chi " +
+                         std::to_string(s.report.core_euler_plain) + " -> " + std::to_string(s.report.core_topology.euler_total()) + ")";
         const bool rd = std::is_same_v<typename State::policy_type, RhombicCell>;
         CoreSmoothOptions so = rd ? smooth_rd : (s.options.thin_local ? smooth_octree_local : smooth_octree);
         // with sharp features the core's edges and corners are where the chains go: its steps stay as they are
@@ -58,7 +84,7 @@ struct CoreStage {
         // the octree core's smoothing is distance-guarded (it keeps thin parts and corners within reach);
         // the RD core's is not: its boundary must turn toward the surface to be visible from it
         const CoreSmoothReport cs = rd ? smooth_core_boundary(s.mesh, so) : smooth_core_boundary(s.mesh, so, *s.index);
-        if (cs.rounds > 0) st.message = std::to_string(cs.moves) + " core boundary vertex moves in " + std::to_string(cs.rounds) + " rounds";
+        if (cs.rounds > 0) st.message += (st.message.empty() ? "" : "; ") + std::to_string(cs.moves) + " core boundary vertex moves in " + std::to_string(cs.rounds) + " rounds";
     }
 };
 
