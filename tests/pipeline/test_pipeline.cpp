@@ -315,10 +315,29 @@ TEST_CASE("topology retry: a hole behind a thin wall stays a hole (the core is b
     CHECK(b.report.topology_local_levels == 0);
     CHECK(b.report.thin_extra_levels == 1);
     CHECK(b.mesh.num_hexes() == off.mesh.num_hexes());
-    REQUIRE(b.report.topology_attempts.size() == 2);
+    REQUIRE(b.report.topology_attempts.size() == 3);
     CHECK(b.report.topology_attempts[0].outcome == "kept (no attempt matched)");
     CHECK(b.report.topology_attempts[0].meshed);
     CHECK(b.report.topology_attempts[1].outcome.rfind("over budget", 0) == 0);
+    CHECK(b.report.topology_attempts[2].kind == "restore");
+    CHECK(b.report.topology_attempts[2].restore);
+    CHECK(b.report.topology_attempts[2].outcome.rfind("over budget", 0) == 0);
+    // the restoration alone (no retry): the core is cleared again with the topology restoration and kept only
+    // when it is at least as close to the input's topology as the plain one
+    MeshOptions orr = o;
+    orr.topology_max_cells = 1'000'000;
+    orr.topology_levels = 0;
+    orr.topology_restore = true;
+    orr.stop_after = MeshStage::core;
+    const MeshResult rr = try_mesh(s, orr);
+    INFO(summary_text(rr.report));
+    REQUIRE(rr.report.ok);
+    CHECK(rr.report.core_euler_plain == off.report.core_topology.euler_total());
+    CHECK(std::abs(rr.report.core_topology.euler_total()) <= std::abs(off.report.core_topology.euler_total()));
+    CHECK(rr.report.core_topology.closed);
+    CHECK(rr.report.core_topology.manifold);
+    if (rr.report.core_restored) CHECK(rr.report.buffer_zone.restored_kept > 0);
+    else CHECK(rr.mesh.num_hexes() == off.report.buffer_zone.core_hexes);
 }
 
 TEST_CASE("thin_min_levels: the whole band that many levels finer, with or without thin parts") {

@@ -585,7 +585,7 @@ inline std::string summary_text(const MeshReport& r) {
         s += "  topology attempt " + t.kind + (t.levels ? " +" + std::to_string(t.levels) : std::string()) +
              (t.kind == "local" ? " (" + std::to_string(t.refine_points) + " points)" : std::string()) + ": " +
              std::to_string(t.cells) + " cells, core chi " + std::to_string(t.core_euler) +
-             (t.meshed ? ", final chi " + std::to_string(t.final_euler) : std::string()) + ", " + fmt(t.seconds, 3) +
+             (t.restored ? " (topology restored)" : "") + (t.meshed ? ", final chi " + std::to_string(t.final_euler) : std::string()) + ", " + fmt(t.seconds, 3) +
              " s, " + t.outcome + "\n";
     if (r.features.ran)
         s += "  features: " + std::to_string(r.features.curves_preserved) + " of " + std::to_string(r.features.curves_found) +
