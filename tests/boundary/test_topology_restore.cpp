@@ -1,5 +1,7 @@
 #include <doctest/doctest.h>
 
+#include <limits>
+
 #include <hexgen/boundary/buffer_zone.hpp>
 #include <hexgen/boundary/detail/topology_restore.hpp>
 #include <hexgen/boundary/surface_topology.hpp>
@@ -7,6 +9,7 @@
 #include "analytic_surfaces.hpp"
 
 using namespace hexgen;
+using namespace hexgen_test;
 
 namespace {
 /// Signed distance of a union of axis-aligned boxes (min of the boxes' distances: exact outside one box,
