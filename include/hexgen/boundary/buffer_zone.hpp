@@ -39,6 +39,13 @@
 //     whose addition only grows the core (no change) or joins parts are left out; a hole of the input has
 //     a corner outside and stays. Stars are tested in vertex order against the current kept set; rules 2-4
 //     then run again (they may delete the put-back hexes; rule 5 does not run twice).
+//  6. topology restoration (restore_topology, once, after rule 5; off by default): the deleted hexes whose
+//     centroid is inside the surface (a vertex's distance ball or a signed distance) are put back and thinned
+//     back towards the core (detail/topology_restore.hpp): most outer centroid first, a hex is taken out again
+//     when that keeps the homotopy type of the solid. What stays are one-cell bridges through bars and walls
+//     thinner than the clearance (the input has material there, the core lost a handle or merged two holes)
+//     and patches over holes the clearance cut; rules 2-4 then run again. A wall with no centroid inside it
+//     (thinner than the cells) gives no material: finer cells are the only cure there.
 // The result is deterministic (no dependence on thread count): every round decides on the whole current
 // state, then deletes.
 //
