@@ -46,10 +46,18 @@ struct CoreSmoothReport {
 
 namespace detail {
 struct NoSurfaceGuard {};
+/// No move constraint (see `constraint` below).
+struct NoCoreMoveConstraint {
+    bool adjust(Index, const Point&, Point&) const { return true; }
+};
 }  // namespace detail
 
-template <class Surface = detail::NoSurfaceGuard>
-CoreSmoothReport smooth_core_boundary(HexMesh& m, const CoreSmoothOptions& opt = {}, const Surface& surface = {}) {
+/// `constraint` (optional): anything with bool adjust(Index v, const Point& old, Point& target) const, asked before
+/// every move: false keeps v where it is, otherwise it may change the target (sharp features:
+/// features/feature_core_constraint.hpp). The guards above apply to the adjusted target.
+template <class Surface = detail::NoSurfaceGuard, class Constraint = detail::NoCoreMoveConstraint>
+CoreSmoothReport smooth_core_boundary(HexMesh& m, const CoreSmoothOptions& opt = {}, const Surface& surface = {},
+                                      const Constraint& constraint = {}) {
     constexpr bool guarded = !std::is_same_v<Surface, detail::NoSurfaceGuard>;
     using namespace detail;
     CoreSmoothReport rep;
@@ -112,7 +120,8 @@ CoreSmoothReport smooth_core_boundary(HexMesh& m, const CoreSmoothOptions& opt =
             if (n < 3 || !thick[v]) continue;
             mean /= n;
             const Point old = m.points[v];
-            const Point target = old + opt.step * (mean - old);
+            Point target = old + opt.step * (mean - old);
+            if (!constraint.adjust(v, old, target)) continue;
             if ((target - old).squaredNorm() < 1e-24 * (1 + old.squaredNorm())) continue;
             double d_target = 0;
             if constexpr (guarded) {

@@ -6,8 +6,10 @@
 
 #include "../../boundary/buffer_zone.hpp"
 #include "../../boundary/core_boundary_smooth.hpp"
+#include "../../features/feature_core_constraint.hpp"
 #include "../../tree/rhombic_cell.hpp"
 #include "../pipeline_state.hpp"
+#include "feature_stage.hpp"
 
 HEXGEN_NAMESPACE_BEGIN
 
@@ -28,6 +30,18 @@ struct CoreStage {
     /// Measured on bunny.obj --thin-local --thin-max-levels 2: buffer hexes folded after projection 439 -> 67,
     /// hexes below 0.2 after smoothing 501 -> 304 (2 rounds: 93 folded, 5: 69). Default 10 rounds.
     CoreSmoothOptions smooth_octree_local{.rounds = 10};
+    /// With sharp features (MeshOptions::features), the octree core's smoothing runs with the vertices whose closest
+    /// surface point is near a feature curve sliding along it only and those near a corner fixed
+    /// (features/feature_core_constraint.hpp; radii 2 finest edges by default).
+    FeatureCoreConstraintOptions feature_constraint{};
+    /// Rounds of that smoothing (MeshOptions::core_smooth_rounds >= 0 overrides). Default 0 (off): measured with
+    /// --features auto, 10 rounds (fandisk, joint, anchor_dense, part, pinion, hook; min SJ / curves within 0.2%):
+    /// radius 2: 0.246/23 -> 0.144/31, 0.445/16 -> 0.423/16, 0.204/24 -> 0.341/16, 0.236/0 -> 0.257/0,
+    /// 0.034/83 -> 0.304/25, 0.232/87 -> 0.318/61; radius 1: mean min SJ 0.233 -> 0.284 but curves 233 -> 185;
+    /// radius 3: 233 -> 194 curves, anchor 0.493 but hook 0.057; radius 1.5 fixed (no sliding): 158 curves.
+    /// The minimum rises on most models, but fewer chain nodes reach their curve (the final feature stage's
+    /// guard holds every hex at the higher mesh minimum), so it is not the default.
+    int feature_rounds = 0;
     static const char* name() { return "core"; }
     static MeshStage completes() { return MeshStage::core; }
     static bool is_prefix() { return false; }
@@ -51,14 +65,27 @@ struct CoreStage {
         s.report.core_topology = boundary_topology(s.mesh);
         const bool rd = std::is_same_v<typename State::policy_type, RhombicCell>;
         CoreSmoothOptions so = rd ? smooth_rd : (s.options.thin_local ? smooth_octree_local : smooth_octree);
-        // with sharp features the core's edges and corners are where the chains go: its steps stay as they are
-        // (the feature stages were measured on unsmoothed cores)
-        if (!rd && s.options.features.mode != MeshOptions::Features::Mode::none) so.rounds = 0;
+        // with sharp features the core's edges and corners are where the chains go: the vertices near them are
+        // held (slide along the curves, corners fixed)
+        const bool features = !rd && s.options.features.mode != MeshOptions::Features::Mode::none;
+        if (features) so.rounds = feature_rounds;
         if (s.options.core_smooth_rounds >= 0) so.rounds = s.options.core_smooth_rounds;
         // the octree core's smoothing is distance-guarded (it keeps thin parts and corners within reach);
         // the RD core's is not: its boundary must turn toward the surface to be visible from it
-        const CoreSmoothReport cs = rd ? smooth_core_boundary(s.mesh, so) : smooth_core_boundary(s.mesh, so, *s.index);
-        if (cs.rounds > 0) st.message = std::to_string(cs.moves) + " core boundary vertex moves in " + std::to_string(cs.rounds) + " rounds";
+        CoreSmoothReport cs;
+        std::string held;
+        if (rd) {
+            cs = smooth_core_boundary(s.mesh, so);
+        } else if (features && so.rounds > 0) {
+            const FeatureSet fs = FeatureStage::feature_set_of(*s.surface, s.options);
+            FeatureCoreConstraintOptions fo = feature_constraint;
+            const FeatureCoreConstraint c(s.mesh, *s.index, fs, s.report.finest_size, fo);
+            cs = smooth_core_boundary(s.mesh, so, *s.index, c);
+            held = ", " + std::to_string(c.fixed()) + " fixed and " + std::to_string(c.sliding()) + " sliding near features";
+        } else {
+            cs = smooth_core_boundary(s.mesh, so, *s.index);
+        }
+        if (cs.rounds > 0) st.message = std::to_string(cs.moves) + " core boundary vertex moves in " + std::to_string(cs.rounds) + " rounds" + held;
     }
 };
 

@@ -130,9 +130,12 @@ struct SmoothStage {
         // contact (a boundary vertex on another boundary quad: measured on part.off at a concave crease); then
         // the smoothing is redone with them held, and the result with fewer such contacts is kept
         HexMesh input_copy;
-        if (io.smooth_moves_sharp && retry_on_contact) input_copy = s.mesh;
+        // with the feature vertices locked there are no sharp-turn vertices (angle 180), so the redo would be the
+        // same run again (measured on part.off --features auto: 2.3 CPU-s for an identical mesh): skipped
+        const bool retry = io.smooth_moves_sharp && retry_on_contact && io.feature_angle_deg < 180.0;
+        if (retry) input_copy = s.mesh;
         ImproveReport r = improve_quality(s.mesh, *s.index, io);
-        if (io.smooth_moves_sharp && retry_on_contact) {
+        if (retry) {
             auto contacts = [&](const HexMesh& m) {
                 ValidateOptions vo;
                 vo.threads = s.options.threads;
