@@ -14,6 +14,7 @@
 // remaining moves, report).
 #pragma once
 #include <algorithm>
+#include <chrono>
 #include <string>
 #include <vector>
 
@@ -80,6 +81,7 @@ struct FeatureLockStage {
         std::vector<Point> reference = s.mesh.points;  // after the pillow layer: the ids the moves use
         std::vector<BoundaryContact> contacts_before = boundary_contacts(s.mesh, contact_tolerance);
         std::size_t undone = 0;
+        const auto t_fit = std::chrono::steady_clock::now();
         if (fit_first) {
             // the smoothing's first two steps, so that the features are put on the mesh it will smooth: a
             // vertex that the fit later puts on a crease next to locked chain nodes flattens its hex for good
@@ -93,6 +95,7 @@ struct FeatureLockStage {
             fo.max_seconds = 0;
             fit_boundary_to_surface(s.mesh, *s.index, fo);
         }
+        const double seconds_fit = detail::pipeline_seconds(t_fit);
         PreserveOptions po = preserve;
         po.threads = s.options.threads;
         std::string fp_msg;
@@ -200,7 +203,9 @@ struct FeatureLockStage {
         s.feature_chains = chains_of(r);
         if (s.mesh.boundary.empty()) compute_boundary(s.mesh);
         st.message = fp_msg + std::to_string(undone) + " vertices put back (boundary contacts), " + std::to_string(n_freed) + " freed near poor hexes, " + std::to_string(n_locked) + " of " + std::to_string(n_feature) + " feature vertices locked, " +
-                     std::to_string(r.curves_preserved) + " of " + std::to_string(r.curves_found) + " curves";
+                     std::to_string(r.curves_preserved) + " of " + std::to_string(r.curves_found) + " curves" +
+                     "; fit " + detail::general_number(seconds_fit, 3) + " s, chains " + detail::general_number(r.seconds_match, 3) +
+                     " s, move " + detail::general_number(r.seconds_move, 3) + " s, quality " + detail::general_number(r.seconds_improve, 3) + " s";
     }
 };
 
