@@ -38,7 +38,8 @@ struct CoreStage {
     /// --features auto, 10 rounds (fandisk, joint, anchor_dense, part, pinion, hook; min SJ / curves within 0.2%):
     /// radius 2: 0.246/23 -> 0.144/31, 0.445/16 -> 0.423/16, 0.204/24 -> 0.341/16, 0.236/0 -> 0.257/0,
     /// 0.034/83 -> 0.304/25, 0.232/87 -> 0.318/61; radius 1: mean min SJ 0.233 -> 0.284 but curves 233 -> 185;
-    /// radius 3: 233 -> 194 curves, anchor 0.493 but hook 0.057; radius 1.5 fixed (no sliding): 158 curves.
+    /// radius 3: 233 -> 194 curves, anchor 0.493 but hook 0.057; radius 1.5 fixed (no sliding): 158 curves;
+    /// radius 2, 3 rounds: 239 curves but min SJ anchor 0.135, part 0.078, hook 0.045.
     /// The minimum rises on most models, but fewer chain nodes reach their curve (the final feature stage's
     /// guard holds every hex at the higher mesh minimum), so it is not the default.
     int feature_rounds = 0;
