@@ -26,6 +26,18 @@ int main(int argc, char** argv) {
                         (long long)r.vertices, (long long)r.hexes, r.ratio, (long long)r.requested, (long long)r.propagated,
                         (long long)r.propagated_pairing, (long long)r.propagated_non_manifold, (long long)r.propagated_balance, r.min_sj, r.mean_sj,
                         r.valid ? "yes" : "NO", r.seconds);
+        const auto& b = res.breakdown;
+        std::printf("\n2-refinement propagation by cause (same offsets; closure without / with the pillowability rule):\n"
+                    "  block rule + balance alone: %lld splits on the box, %lld in the head; full closure: %lld / %lld\n"
+                    "  => the unpillowable nodes cost %lld splits on the box, %lld in the head (their octants and the block-mates)\n"
+                    "  nodes the block rule alone leaves unpillowable on the coarse side: %lld (%lld at the head), "
+                    "%lld of them pillowable on the refined side without a split; by refined octants:",
+                    (long long)b.box_block_only, (long long)b.head_block_only, (long long)b.box_full, (long long)b.head_full,
+                    (long long)(b.box_full - b.box_block_only), (long long)(b.head_full - b.head_block_only),
+                    (long long)b.unpillowable_nodes, (long long)b.unpillowable_in_head, (long long)b.refined_side_pillowable);
+        for (int k = 1; k < 8; ++k)
+            if (b.unpillowable_by_refined_octants[k]) std::printf(" %d: %lld", k, (long long)b.unpillowable_by_refined_octants[k]);
+        std::printf("\n");
         std::printf("\nhead-only counts (the paper's way: 3-refinements on the head mesh alone, the 2-refinement's output "
                     "restricted to the head; head mesh boundary a closed manifold: %s):\n", res.head_boundary_manifold ? "yes" : "no");
         std::printf("| scheme | vertices | hexes | ratio | refined propagated | valid |\n|---|---|---|---|---|---|\n");

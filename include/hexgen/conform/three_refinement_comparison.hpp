@@ -58,8 +58,23 @@ struct ComparisonRow {
                               ///< manifold unless the head mesh's own is not (2-refinement: = valid)
 };
 
+/// Where the propagation of the 2-refinement comes from (same tree, request and block offsets as its row): the
+/// closure run without rule (3) (block rule + balance only: no transition node is made pillowable) against the
+/// full closure, on the box and inside the head, and the transition nodes the block rule alone leaves
+/// unpillowable on the coarse side, with how many of them the refined side could pillow without a split
+/// (every refined component a straight disk; shared/notes/two-refinement.md §4 table).
+struct PropagationBreakdown {
+    std::int64_t box_block_only = 0, head_block_only = 0;  ///< splits of the closure without rule (3)
+    std::int64_t box_full = 0, head_full = 0;              ///< splits of the full closure (= the row's propagation)
+    std::int64_t unpillowable_nodes = 0;                   ///< after the block rule alone, coarse side
+    std::int64_t refined_side_pillowable = 0;              ///< of those, pillowable on the refined side
+    std::int64_t unpillowable_in_head = 0;                 ///< of those, nodes inside or on an inside leaf
+    std::array<std::int64_t, 9> unpillowable_by_refined_octants{};  ///< by the number of refined octants
+};
+
 struct ComparisonSetup {
     std::int64_t initial_hexes = 0, initial_vertices = 0, tree_leaves = 0;
+    PropagationBreakdown breakdown;  ///< of the 2-refinement row
     bool head_boundary_manifold = false;  ///< the head mesh (inside leaves) has a closed manifold boundary
     std::vector<ComparisonRow> rows;
 };
@@ -230,6 +245,69 @@ inline ComparisonSetup refinement_comparison(const SurfaceMesh& surface, double 
         std::sort(split_cells.begin(), split_cells.end());
         split_cells.erase(std::unique(split_cells.begin(), split_cells.end()), split_cells.end());
         out.rows.back().head_propagated = static_cast<std::int64_t>(split_cells.size());
+    }
+    {
+        // the breakdown: the closure of the 2-refinement row again, without and with rule (3)
+        Tree<CubeCell> t = base;
+        t.split_leaves(std::span<const std::int32_t>(request));
+        t.balance();
+        const LeafCells cells = detail::tree_leaf_cells(t);
+        const detail::BlockOffsets forced = detail::offsets_by_trial(cells, opt);
+        std::vector<std::uint8_t> is_request(lm.num_leaves(), 0), inside_leaf(lm.num_leaves(), 0);
+        {
+            std::vector<Index> of_handle(lm.num_leaves(), invalid_index);
+            for (Index c = 0; c < lm.num_leaves(); ++c) of_handle[lm.leaf[c]] = c;
+            for (std::int32_t h : request) is_request[of_handle[h]] = 1;
+        }
+        for (Index c = 0; c < lm.num_leaves(); ++c) {
+            Point ctr = Point::Zero();
+            for (Index v : lm.hexes[c]) ctr += lm.points[v];
+            inside_leaf[c] = in_head(ctr / 8.0) ? 1 : 0;
+        }
+        const int L = 2;
+        PropagationBreakdown& b = out.breakdown;
+        for (const bool fix : {false, true}) {
+            detail::BlockOffsets off = forced;
+            detail::RefinementClosure C(cells, off, threads, opt.shifted_blocks, opt.region_offsets);
+            C.fix_nodes = fix;
+            C.lookahead_budget = opt.fix_lookahead_budget;
+            C.run();
+            std::int64_t head = 0;
+            std::vector<GridKey> corners;
+            // lm's keys are on its own finest level, the cells' keys on the tree's
+            const std::int64_t scale = std::int64_t{1} << (cells.max_level - lm.max_level);
+            auto key = [&](Index v) { return GridKey{lm.keys[v][0] * scale, lm.keys[v][1] * scale, lm.keys[v][2] * scale}; };
+            for (Index c = 0; c < lm.num_leaves(); ++c) {
+                const GridKey m = key(lm.hexes[c][0]);
+                if (!C.is_internal(m, L)) continue;
+                if (!is_request[c] && inside_leaf[c]) ++head;
+                if (!fix)
+                    for (Index v : lm.hexes[c]) corners.push_back(key(v));
+            }
+            (fix ? b.box_full : b.box_block_only) = C.total_splits();
+            (fix ? b.head_full : b.head_block_only) = head;
+            if (fix) continue;
+            std::sort(corners.begin(), corners.end());
+            corners.erase(std::unique(corners.begin(), corners.end()), corners.end());
+            const Point o0 = lm.points[lm.hexes[0][0]];
+            const GridKey k0 = key(lm.hexes[0][0]);
+            for (const GridKey& K : corners) {
+                const int p = C.transition_pattern(K, L);
+                if (p < 0 || node_pattern(static_cast<std::uint8_t>(p)).pillowable) continue;
+                ++b.unpillowable_nodes;
+                ++b.unpillowable_by_refined_octants[std::popcount(static_cast<unsigned>(p))];
+                if (node_pattern(static_cast<std::uint8_t>(255u & ~static_cast<unsigned>(p))).pillowable) ++b.refined_side_pillowable;
+                // in the head: one of the 8 leaves around the node is an inside leaf (by its centre)
+                bool near_head = false;
+                for (int q = 0; q < 8 && !near_head; ++q) {
+                    Point ctr;
+                    for (int a = 0; a < 3; ++a)
+                        ctr[a] = o0[a] + lm.unit / static_cast<double>(scale) * static_cast<double>(K[a] - k0[a]) + (((q >> a) & 1) ? 0.5 : -0.5) * e;
+                    near_head = in_head(ctr);
+                }
+                b.unpillowable_in_head += near_head;
+            }
+        }
     }
     add("3-refinement", conform_three_refinement(base, std::span<const std::int32_t>(request), opt));
     head_only(out.rows.back(), three_refinement(head, head_request, opt), false);

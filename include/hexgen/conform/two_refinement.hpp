@@ -189,6 +189,7 @@ inline BlockOffsets offsets_by_trial(const LeafCells& cells, const ConformOption
     auto total = [&](const BlockOffsets& o) {
         BlockOffsets tmp = o;
         RefinementClosure C(cells, tmp, opt.threads, true, opt.region_offsets);
+        C.lookahead_budget = opt.fix_lookahead_budget;
         C.run();
         return C.total_splits();
     };
@@ -493,6 +494,7 @@ struct TwoRefinement {
             {
                 detail::BlockOffsets offsets = it == 0 ? forced : detail::BlockOffsets{};
                 detail::RefinementClosure C(cells, offsets, opt.threads, opt.shifted_blocks, opt.region_offsets);
+                C.lookahead_budget = opt.fix_lookahead_budget;
                 C.run();
                 grid = C.block_grid();
                 rep.pairing_splits += C.pairing_splits;

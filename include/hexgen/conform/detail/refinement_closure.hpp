@@ -99,10 +99,10 @@ public:
     RefinementClosure(const LeafCells& lc, BlockOffsets& offsets, int threads = 1, bool shifted_blocks = true,
                       bool per_region = true)
         : lc_(lc), M_(lc.max_level), lo_(cell_key_box(lc, true)), hi_(cell_key_box(lc, false)),
-          cells_(lo_, hi_, lc.corner.size() + lc.corner.size() / 2 + 16), offsets_(offsets), threads_(threads),
+          cells_(lo_, hi_, lc.corner.size() + lc.corner.size() / 2 + 16), offsets_(&offsets), threads_(threads),
           shifted_(shifted_blocks), per_region_(per_region && shifted_blocks), region_(lo_, hi_, lc.corner.size() / 4 + 16) {
         if (!lc.axis_cubes) throw Error("conform: leaves are not axis-aligned cubes of their level's size (octree cells expected)");
-        if (static_cast<int>(offsets_.size()) < M_ + 1) offsets_.resize(M_ + 1, -1);
+        if (static_cast<int>(offsets_->size()) < M_ + 1) offsets_->resize(M_ + 1, -1);
         internal_by_level_.resize(M_ + 1);
         const Index nc = lc.num_leaves();
         for (Index c = 0; c < nc; ++c) cells_.set(lc.corner[c], lc.level[c], static_cast<std::int32_t>(c));
@@ -122,7 +122,7 @@ public:
                 init_regions(L);
                 continue;
             }
-            if (offsets_[L] < 0) offsets_[L] = static_cast<std::int8_t>(shifted_ ? choose_offset(internal_by_level_[L], L) : 0);
+            if ((*offsets_)[L] < 0) (*offsets_)[L] = static_cast<std::int8_t>(shifted_ ? choose_offset(internal_by_level_[L], L) : 0);
             level_region(L);
         }
     }
@@ -185,7 +185,11 @@ public:
         // the node batches, then touching regions merged (their new block requests drained, their changed nodes
         // checked), until no two regions of a level touch
         for (;;) {
-            check_nodes();
+            if (fix_nodes) check_nodes();
+            else {
+                nodes_.clear();
+                queued_ = GridCellMap<>(lo_, hi_, 16);
+            }
             if (!merge_touching_regions()) break;
             drain();
         }
@@ -209,7 +213,7 @@ public:
             if (largest[L] < 0 || rcells_[r].size() > rcells_[largest[L]].size()) largest[L] = r;
         }
         for (int L = 0; L <= M_; ++L)
-            if (largest[L] >= 0) offsets_[L] = roffset_[largest[L]];
+            if (largest[L] >= 0) (*offsets_)[L] = roffset_[largest[L]];
         std::size_t mixed = 0;
         for (int r = 0; r < static_cast<int>(rparent_.size()); ++r)
             if (rparent_[r] == r && level[rlevel_[r]] == -2) mixed += rcells_[r].size();
@@ -420,8 +424,8 @@ private:
     /// The one region of level L (per_region = false).
     int level_region(int L) {
         if (level_region_[L] < 0) {
-            if (offsets_[L] < 0) offsets_[L] = 0;
-            level_region_[L] = new_region(L, offsets_[L]);
+            if ((*offsets_)[L] < 0) (*offsets_)[L] = 0;
+            level_region_[L] = new_region(L, (*offsets_)[L]);
         }
         return level_region_[L];
     }
@@ -469,13 +473,13 @@ private:
         }
         int largest = -1;
         for (auto& mem : members) {
-            const int off = offsets_[L] >= 0 ? offsets_[L] : choose_offset(mem, L);
+            const int off = (*offsets_)[L] >= 0 ? (*offsets_)[L] : choose_offset(mem, L);
             const int r = new_region(L, off);
             for (const GridKey& m : mem) region_.assign(m, L, r);
             rcells_[r] = std::move(mem);
             if (largest < 0 || rcells_[r].size() > rcells_[largest].size()) largest = r;
         }
-        if (offsets_[L] < 0 && largest >= 0) offsets_[L] = roffset_[largest];
+        if ((*offsets_)[L] < 0 && largest >= 0) (*offsets_)[L] = roffset_[largest];
     }
     /// A region of a split level-L cell near the cell at m (-1 if none; near: see near_offsets).
     int touching_region(const GridKey& m, int L) {
@@ -644,22 +648,43 @@ private:
     }
 
     bool unpillowable(const GridKey& K, int L) const {
+        const int p = transition_pattern(K, L);
+        return p == -2 || (p >= 0 && !node_pattern(static_cast<std::uint8_t>(p)).pillowable);
+    }
+
+public:
+    /// The refined-octant pattern (bit o = octant o split, node_patterns.hpp) of the node with key K on interface L,
+    /// octants outside the domain mirrored; -1 when K is not a transition node of L, -2 when the domain is too thin
+    /// for the mirror rule there (read-only).
+    int transition_pattern(const GridKey& K, int L) const {
         const std::int64_t h = size(L);
         std::array<std::int8_t, 8> st{};
         std::array<GridKey, 8> cell{};
-        if (!node_octants(K, L, st, cell)) return false;
+        if (!node_octants(K, L, st, cell)) return -1;
         unsigned p = 0;
         for (int o = 0; o < 8; ++o) {
             int src = o;
             if (st[o] < 0) {
                 for (int a = 0; a < 3; ++a)
                     if (cell[o][a] < lo_[a] || cell[o][a] + h > hi_[a]) src ^= 1 << a;
-                if (st[src] < 0) return true;  // fix_node reports the error
+                if (st[src] < 0) return -2;  // fix_node reports the error
             }
             if (st[src] == 1) p |= 1u << o;
         }
-        return !node_pattern(static_cast<std::uint8_t>(p)).pillowable;
+        return static_cast<int>(p);
     }
+    /// > 0: unpillowable nodes are fixed with a lookahead (see lookahead()) while the copies it makes stay within
+    /// this many map cells in all (ConformOptions::fix_lookahead_budget); 0: the block-cost estimate alone.
+    /// Set before run().
+    std::int64_t lookahead_budget = 0;
+    /// Node fixes that used the lookahead, and those where it chose differently from the estimate.
+    std::int64_t lookahead_fixes() const { return lookahead_fixes_; }
+    std::int64_t lookahead_changed() const { return lookahead_changed_; }
+    /// false: the closure skips rule (3) (no node is checked; only for measuring what rule (3) costs: the
+    /// result is then not pillowable in general). Set before run().
+    bool fix_nodes = true;
+
+private:
 
     /// Checks the node with key K on interface L; an unpillowable one requests the fewest coarse octants.
     void fix_node(const GridKey& K, int L) {
@@ -718,8 +743,61 @@ private:
             }
         }
         HEXGEN_ASSERT(best != 0, "refining every coarse octant always makes a node pillowable");
+        if (!simulating_ && lookahead_budget > 0) best = lookahead(best, coarse_set, pattern, cell, L, r);
         for (int o = 0; o < 8; ++o)
             if ((best >> o) & 1) stack_.push_back({cell[o], L, Reason::non_manifold, r});
+    }
+
+    /// Lookahead of fix_node (lookahead_budget > 0): every minimal pillowable choice of coarse octants (no
+    /// pillowable proper subset; at most 8, the block-cost estimate's `greedy` choice first) is tried on a copy of
+    /// the closure, which splits it and runs the node rule of the cells it changes to its fixed point with the
+    /// estimate alone; the choice whose cascade needs the fewest splits wins (ties: the estimate's order). The
+    /// estimate sees only the blocks of the node's own octants, so it cannot tell a fix that stops from one that
+    /// makes the next node unpillowable (Fig. 6: a chain of 17 edge touches along a staircase of blocks). The
+    /// copies are charged to lookahead_work_ (cells in the map per copy); past lookahead_budget the estimate
+    /// alone decides.
+    template <class PatternFn>
+    unsigned lookahead(unsigned greedy, unsigned coarse_set, const PatternFn& pattern, const std::array<GridKey, 8>& cell, int L, int r) {
+        std::vector<unsigned> pill;
+        for (unsigned s = coarse_set; s; s = (s - 1) & coarse_set)
+            if (node_pattern(pattern(s)).pillowable) pill.push_back(s);
+        std::vector<unsigned> cand{greedy};
+        std::sort(pill.begin(), pill.end(), [](unsigned a, unsigned b) {
+            return std::popcount(a) != std::popcount(b) ? std::popcount(a) < std::popcount(b) : a < b;
+        });
+        for (unsigned s : pill) {
+            if (s == greedy || cand.size() >= 8) continue;
+            bool minimal = true;
+            for (unsigned t : pill) minimal = minimal && !(t != s && (t & s) == t);
+            if (minimal) cand.push_back(s);
+        }
+        if (cand.size() < 2) return greedy;
+        const std::int64_t per_copy = static_cast<std::int64_t>(cells_.size() + region_.size()) + 1;
+        if (lookahead_work_ + per_copy * static_cast<std::int64_t>(cand.size()) > lookahead_budget) return greedy;
+        unsigned best = greedy;
+        std::int64_t best_splits = INT64_MAX;
+        for (unsigned s : cand) {
+            lookahead_work_ += per_copy;
+            RefinementClosure sim(*this);
+            BlockOffsets own = *offsets_;
+            sim.offsets_ = &own;
+            sim.simulating_ = true;
+            sim.nodes_.clear();
+            sim.queued_ = GridCellMap<>(lo_, hi_, 16);
+            const std::int64_t before = sim.total_splits();
+            for (int o = 0; o < 8; ++o)
+                if ((s >> o) & 1) sim.stack_.push_back({cell[o], L, Reason::non_manifold, r});
+            sim.drain();
+            sim.check_nodes();
+            const std::int64_t n = sim.total_splits() - before;
+            if (n < best_splits) {
+                best_splits = n;
+                best = s;
+            }
+        }
+        ++lookahead_fixes_;
+        if (best != greedy) ++lookahead_changed_;
+        return best;
     }
 
     /// The key box tiled by the cells: lowest corner (low = true) or highest ({0,0,0} when empty).
@@ -737,7 +815,7 @@ private:
     int M_;
     GridKey lo_{}, hi_{};
     CellStateMap cells_;
-    BlockOffsets& offsets_;
+    BlockOffsets* offsets_;
     int threads_;
     bool shifted_ = true, per_region_ = true;
     GridCellMap<INT32_MIN> region_;  ///< region of every split cell (an id; its root is the region)
@@ -750,6 +828,8 @@ private:
     std::vector<NodeRef> nodes_;
     GridCellMap<> queued_{lo_, hi_, 16};  ///< the nodes in nodes_
     bool deeper_ = false;
+    bool simulating_ = false;  ///< a lookahead copy: fixes its nodes by the estimate alone
+    std::int64_t lookahead_work_ = 0, lookahead_fixes_ = 0, lookahead_changed_ = 0;
 };
 
 }  // namespace detail

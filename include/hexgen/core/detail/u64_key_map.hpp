@@ -33,12 +33,37 @@ inline std::uint64_t u64_mix(std::uint64_t x) {
 /// value in one 16-byte slot (one cache line per probe, 1/2 to 1/3 of FlatKeyMap's memory for grid keys).
 /// Raw storage for large hash tables: 2 MB aligned and, on Linux, marked for transparent huge pages when it is
 /// large (a fresh table of 10^6 slots otherwise costs thousands of page faults, measured 10-25% of the conform
-/// stage on a virtual machine). Trivially copyable T only; moves, does not copy.
+/// stage on a virtual machine). Trivially copyable T only; copies are explicit deep copies (the conform
+/// closure's lookahead copies its maps).
 template <class T>
 class TableBuffer {
 public:
     TableBuffer() = default;
-    explicit TableBuffer(std::size_t n, const T& fill) : n_(n) {
+    TableBuffer(TableBuffer&&) noexcept = default;
+    TableBuffer& operator=(TableBuffer&&) noexcept = default;
+    TableBuffer(const TableBuffer& o) : TableBuffer() {
+        if (!o.data_) return;
+        allocate(o.n_);
+        std::memcpy(static_cast<void*>(data_.get()), static_cast<const void*>(o.data_.get()), o.n_ * sizeof(T));
+    }
+    TableBuffer& operator=(const TableBuffer& o) {
+        if (this != &o) {
+            TableBuffer t(o);
+            *this = std::move(t);
+        }
+        return *this;
+    }
+    explicit TableBuffer(std::size_t n, const T& fill) {
+        allocate(n);
+        for (std::size_t i = 0; i < n; ++i) data_[i] = fill;
+    }
+    T& operator[](std::size_t i) { return data_[i]; }
+    const T& operator[](std::size_t i) const { return data_[i]; }
+    std::size_t size() const { return n_; }
+
+private:
+    void allocate(std::size_t n) {
+        n_ = n;
         const std::size_t bytes = n * sizeof(T);
         const bool big = bytes >= (std::size_t{4} << 20);
         const std::size_t align = big ? (std::size_t{2} << 20) : alignof(std::max_align_t);
@@ -48,13 +73,7 @@ public:
         if (big) madvise(p, (bytes + align - 1) / align * align, MADV_HUGEPAGE);
 #endif
         data_.reset(static_cast<T*>(p));
-        for (std::size_t i = 0; i < n; ++i) data_[i] = fill;
     }
-    T& operator[](std::size_t i) { return data_[i]; }
-    const T& operator[](std::size_t i) const { return data_[i]; }
-    std::size_t size() const { return n_; }
-
-private:
     struct Free {
         void operator()(T* p) const { std::free(p); }
     };
