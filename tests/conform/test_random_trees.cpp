@@ -269,3 +269,44 @@ TEST_CASE("block offsets by trial: never more splits than the closure's own choi
     }
     MESSAGE("propagated splits: by trial " << trial_total << ", closure's estimate " << plain_total);
 }
+
+TEST_CASE("fix lookahead: fewer splits in all than the block-cost estimate alone, output valid") {
+    long look_total = 0, plain_total = 0;
+    int changed = 0;
+    for (std::uint32_t seed = 1; seed <= 30; ++seed) {
+        GridForest base = random_forest(seed, 2, 2, 1 + seed % 2, 4, 3, 0.3);
+        base.balance();
+        GridForest g1 = base, g2 = base;
+        ConformOptions with, without;
+        with.offset_trial_budget = without.offset_trial_budget = 0;  // the lookahead alone
+        without.fix_lookahead_budget = 0;
+        const ConformResult r1 = conform_two_refinement(g1, with);
+        const ConformResult r2 = conform_two_refinement(g2, without);
+        look_total += r1.report.propagated_splits();
+        plain_total += r2.report.propagated_splits();
+        changed += r1.report.propagated_splits() != r2.report.propagated_splits();
+        const auto e = g1.extent();
+        const auto c = hexgen_test::check_box_mesh(r1.mesh, Point::Zero(), Point(e[0], e[1], e[2]));
+        CHECK_MESSAGE(c.ok, "seed " << seed << ": " << c.problem);
+        CHECK(c.min_sj >= 0.2);
+        CHECK(c.volume == doctest::Approx(e[0] * e[1] * e[2]).epsilon(1e-12));
+    }
+    CHECK(look_total < plain_total);  // the option does something, and what it does is fewer splits
+    CHECK(changed > 0);
+    MESSAGE("propagated splits: with the lookahead " << look_total << ", estimate alone " << plain_total << " (" << changed
+                                                     << " of 30 trees differ)");
+}
+
+TEST_CASE("fix lookahead: the same tree on 1 and 2 threads gives the same splits") {
+    GridForest base = random_forest(7, 2, 2, 2, 4, 3, 0.3);
+    base.balance();
+    GridForest g1 = base, g2 = base;
+    ConformOptions o1, o2;
+    o1.threads = 1;
+    o2.threads = 2;
+    const ConformResult r1 = conform_two_refinement(g1, o1);
+    const ConformResult r2 = conform_two_refinement(g2, o2);
+    CHECK(r1.report.propagated_splits() == r2.report.propagated_splits());
+    CHECK(r1.mesh.num_hexes() == r2.mesh.num_hexes());
+    CHECK(r1.mesh.points == r2.mesh.points);
+}
