@@ -9,8 +9,11 @@
 // shared machine). The tree is rebuilt outside the timed region each iteration. Target: >= 1e6 output
 // hexes/s on 2 threads.
 //   ./bench/bench_propagation --benchmark_counters_tabular=true
+// HEXGEN_BENCH_FIX_LOOKAHEAD=N sets ConformOptions::fix_lookahead_budget (0: the estimate alone, as before the
+// lookahead) to measure the lookahead's cost on the same binary.
 #include <benchmark/benchmark.h>
 
+#include <cstdlib>
 #include <ctime>
 #include <filesystem>
 #include <memory>
@@ -52,7 +55,9 @@ void run(benchmark::State& state, MakeTree make) {
         state.ResumeTiming();
         const auto t0 = std::chrono::steady_clock::now();
         const double c0 = process_cpu_seconds();
-        ConformResult r = conform_two_refinement(*tree, ConformOptions{.threads = threads});
+        ConformOptions opt{.threads = threads};
+        if (const char* e = std::getenv("HEXGEN_BENCH_FIX_LOOKAHEAD")) opt.fix_lookahead_budget = std::atoll(e);
+        ConformResult r = conform_two_refinement(*tree, opt);
         conform_cpu += process_cpu_seconds() - c0;
         conform_time += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         benchmark::DoNotOptimize(r.mesh.hexes.data());

@@ -54,11 +54,11 @@ struct ConformOptions {
     std::int64_t offset_trial_budget = 1000000;  ///< octree 2-refinement: choose each level's block offset by running
                                      ///< the closure with all 8 (fewest splits) when leaves x (8 x levels + 1) stays
                                      ///< within this; above it (large trees) the closure's estimate is used; 0 = never
-    std::int64_t fix_lookahead_budget = 100000000;  ///< octree 2-refinement: an unpillowable transition node takes
+    std::int64_t fix_lookahead_budget = 1000000;  ///< octree 2-refinement: an unpillowable transition node takes
                                      ///< the fix (minimal set of coarse octants to split) whose cascade of further
-                                     ///< fixes needs the fewest splits, each tried on a copy of the closure, while the
-                                     ///< copies stay within this many cells in all per closure run; beyond it, and
-                                     ///< with 0, the block-cost estimate alone (detail/refinement_closure.hpp)
+                                     ///< fixes needs the fewest splits, each tried and undone in the closure, while
+                                     ///< the tried splits stay within this many per closure run; beyond it, and with
+                                     ///< 0, the block-cost estimate alone (detail/refinement_closure.hpp lookahead())
 };
 
 /// What the stage did.

@@ -55,10 +55,18 @@ public:
     static constexpr std::int32_t empty = INT32_MIN;
     static constexpr std::int32_t internal = -1;  ///< the cell is split
     static constexpr std::int32_t new_leaf = -2;  ///< a leaf made by the closure (>= 0: original leaf index)
+    static constexpr std::int32_t erased = -3;    ///< stored for a cell removed again (reads as empty; the
+                                                  ///< maps have no erase: the lookahead's undo writes this)
     using GridCellMap::GridCellMap;
-    std::int32_t get(const GridKey& m, int L) const { return find(m, L); }
+    std::int32_t get(const GridKey& m, int L) const {
+        const std::int32_t v = find(m, L);
+        return v == erased ? empty : v;
+    }
     /// Sets the state of the level-L cell at m; returns the previous state (empty if it was absent).
-    std::int32_t set(const GridKey& m, int L, std::int32_t v) { return assign(m, L, v); }
+    std::int32_t set(const GridKey& m, int L, std::int32_t v) {
+        const std::int32_t o = assign(m, L, v == empty ? erased : v);
+        return o == erased ? empty : o;
+    }
 };
 
 /// Block offset of one level: bit a = shift along axis a; -1 = undecided.
@@ -141,7 +149,7 @@ public:
             parallel_blocks(cells.size(), blocks, [&](std::size_t lo, std::size_t hi, int b) {
                 for (std::size_t i = lo; i < hi; ++i) {
                     const GridKey& m = cells[i];
-                    const int r = per_region_ ? region_root(region_.find(m, L)) : level_region_[L];
+                    const int r = per_region_ ? region_root(region_at(m, L)) : level_region_[L];
                     const GridKey f = block_first(m, L, roffset_[r]);
                     for (int j = 0; j < 8; ++j) {
                         const GridKey q{f[0] + (j & 1) * h, f[1] + ((j >> 1) & 1) * h, f[2] + ((j >> 2) & 1) * h};
@@ -431,8 +439,17 @@ private:
     }
     void label(const GridKey& m, int L, int r) {
         if (!per_region_) return;  // one region per level: nothing to look up
-        region_.assign(m, L, r);
+        const std::int32_t prev = region_.assign(m, L, r);
         rcells_[r].push_back(m);
+        if (simulating_) {
+            undo_.push_back({m, static_cast<std::int8_t>(L), Undo::region, prev});
+            undo_.push_back({m, static_cast<std::int8_t>(L), Undo::region_cell, r});
+        }
+    }
+    /// The region id of the split level-L cell at m (INT32_MIN: none).
+    std::int32_t region_at(const GridKey& m, int L) const {
+        const std::int32_t v = region_.find(m, L);
+        return v == CellStateMap::erased ? INT32_MIN : v;
     }
     /// Initial regions of level L: the split cells grouped by touching parents, each with its cheapest offset.
     void init_regions(int L) {
@@ -485,7 +502,7 @@ private:
     int touching_region(const GridKey& m, int L) {
         const std::int64_t h = size(L);
         for (const auto& d : near_offsets()) {
-            const std::int32_t v = region_.find(GridKey{m[0] + d[0] * h, m[1] + d[1] * h, m[2] + d[2] * h}, L);
+            const std::int32_t v = region_at(GridKey{m[0] + d[0] * h, m[1] + d[1] * h, m[2] + d[2] * h}, L);
             if (v != INT32_MIN) return find_region(v);
         }
         return -1;
@@ -549,7 +566,7 @@ private:
             const std::int64_t h = size(L);
             for (const GridKey& m : mine)
                 for (const auto& d : near_offsets()) {
-                    const std::int32_t v = region_.find(GridKey{m[0] + d[0] * h, m[1] + d[1] * h, m[2] + d[2] * h}, L);
+                    const std::int32_t v = region_at(GridKey{m[0] + d[0] * h, m[1] + d[1] * h, m[2] + d[2] * h}, L);
                     if (v == INT32_MIN) continue;
                     const int a = find_region(v), b = find_region(r);
                     if (a == b) continue;
@@ -562,7 +579,10 @@ private:
 
     void split(const GridKey& m, int L, Reason why, std::int32_t old, int region) {
         HEXGEN_ASSERT(L < M_, "the closure never splits a finest cell");
-        cells_.set(m, L, CellStateMap::internal);
+        {
+            const std::int32_t prev = cells_.set(m, L, CellStateMap::internal);
+            if (simulating_) undo_.push_back({m, static_cast<std::int8_t>(L), Undo::cell, prev});
+        }
         int r;
         if (!per_region_) {
             r = level_region(L);
@@ -576,7 +596,8 @@ private:
         const std::int64_t h = size(L), c = h / 2;
         for (int j = 0; j < 8; ++j) {
             const GridKey q{m[0] + (j & 1) * c, m[1] + ((j >> 1) & 1) * c, m[2] + ((j >> 2) & 1) * c};
-            cells_.set(q, L + 1, CellStateMap::new_leaf);
+            const std::int32_t prev = cells_.set(q, L + 1, CellStateMap::new_leaf);
+            if (simulating_) undo_.push_back({q, static_cast<std::int8_t>(L + 1), Undo::cell, prev});
         }
         // rule (1): the level-L cells around must exist (children at L+1 see at most level L)
         for (int d = 0; d < 27; ++d)
@@ -673,8 +694,8 @@ public:
         }
         return static_cast<int>(p);
     }
-    /// > 0: unpillowable nodes are fixed with a lookahead (see lookahead()) while the copies it makes stay within
-    /// this many map cells in all (ConformOptions::fix_lookahead_budget); 0: the block-cost estimate alone.
+    /// > 0: unpillowable nodes are fixed with a lookahead (see lookahead()) while the splits it tries stay within
+    /// this many in all (ConformOptions::fix_lookahead_budget); 0: the block-cost estimate alone.
     /// Set before run().
     std::int64_t lookahead_budget = 0;
     /// Node fixes that used the lookahead, and those where it chose differently from the estimate.
@@ -710,7 +731,7 @@ private:
         // the region the new splits join: that of the node's fine cells
         int r = per_region_ ? -1 : level_region(L);
         for (int o = 0; o < 8 && r < 0; ++o)
-            if (st[o] == 1) r = find_region(region_.find(cell[o], L));
+            if (st[o] == 1) r = find_region(region_at(cell[o], L));
         HEXGEN_ASSERT(r >= 0, "a transition node has a split cell around it");
         unsigned coarse_set = 0;
         std::array<GridKey, 8> block{};
@@ -743,21 +764,25 @@ private:
             }
         }
         HEXGEN_ASSERT(best != 0, "refining every coarse octant always makes a node pillowable");
-        if (!simulating_ && lookahead_budget > 0) best = lookahead(best, coarse_set, pattern, cell, L, r);
+        if (simulating_) ++sim_fixes_;
+        else if (lookahead_budget > 0) best = lookahead(best, coarse_set, pattern, cell, L, r);
         for (int o = 0; o < 8; ++o)
             if ((best >> o) & 1) stack_.push_back({cell[o], L, Reason::non_manifold, r});
     }
 
-    /// Lookahead of fix_node (lookahead_budget > 0): every minimal pillowable choice of coarse octants (no
-    /// pillowable proper subset; at most 8, the block-cost estimate's `greedy` choice first) is tried on a copy of
-    /// the closure, which splits it and runs the node rule of the cells it changes to its fixed point with the
-    /// estimate alone; the choice whose cascade needs the fewest splits wins (ties: the estimate's order). The
-    /// estimate sees only the blocks of the node's own octants, so it cannot tell a fix that stops from one that
-    /// makes the next node unpillowable (Fig. 6: a chain of 17 edge touches along a staircase of blocks). The
-    /// copies are charged to lookahead_work_ (cells in the map per copy); past lookahead_budget the estimate
-    /// alone decides.
+    /// Lookahead of fix_node (lookahead_budget > 0): the minimal pillowable choices of coarse octants (no
+    /// pillowable proper subset; at most 8, the block-cost estimate's `greedy` choice first) are tried in turn:
+    /// the closure splits the choice and runs the node rule of the cells it changes to its fixed point (by the
+    /// estimate alone), counts the splits and undoes them (undo_ log: the maps get their old values back); the
+    /// choice with the fewest splits wins (ties: the estimate's order). When the estimate's own choice makes
+    /// no further node unpillowable it is kept without trying the others (its splits are then those of its
+    /// blocks, which the estimate minimised). The estimate sees only the blocks of the node's own octants, so it
+    /// cannot tell a fix that stops from one that makes the next node unpillowable (Fig. 6: a chain of 17
+    /// edge touches along a staircase of blocks). The simulated splits are charged to lookahead_work_; past
+    /// lookahead_budget the estimate alone decides.
     template <class PatternFn>
     unsigned lookahead(unsigned greedy, unsigned coarse_set, const PatternFn& pattern, const std::array<GridKey, 8>& cell, int L, int r) {
+        if (lookahead_work_ >= lookahead_budget) return greedy;
         std::vector<unsigned> pill;
         for (unsigned s = coarse_set; s; s = (s - 1) & coarse_set)
             if (node_pattern(pattern(s)).pillowable) pill.push_back(s);
@@ -772,32 +797,67 @@ private:
             if (minimal) cand.push_back(s);
         }
         if (cand.size() < 2) return greedy;
-        const std::int64_t per_copy = static_cast<std::int64_t>(cells_.size() + region_.size()) + 1;
-        if (lookahead_work_ + per_copy * static_cast<std::int64_t>(cand.size()) > lookahead_budget) return greedy;
         unsigned best = greedy;
         std::int64_t best_splits = INT64_MAX;
-        for (unsigned s : cand) {
-            lookahead_work_ += per_copy;
-            RefinementClosure sim(*this);
-            BlockOffsets own = *offsets_;
-            sim.offsets_ = &own;
-            sim.simulating_ = true;
-            sim.nodes_.clear();
-            sim.queued_ = GridCellMap<>(lo_, hi_, 16);
-            const std::int64_t before = sim.total_splits();
-            for (int o = 0; o < 8; ++o)
-                if ((s >> o) & 1) sim.stack_.push_back({cell[o], L, Reason::non_manifold, r});
-            sim.drain();
-            sim.check_nodes();
-            const std::int64_t n = sim.total_splits() - before;
+        for (std::size_t i = 0; i < cand.size() && lookahead_work_ < lookahead_budget; ++i) {
+            std::int64_t fixes = 0;
+            const std::int64_t n = simulate(cand[i], cell, L, r, fixes);
+            lookahead_work_ += n + 1;
             if (n < best_splits) {
                 best_splits = n;
-                best = s;
+                best = cand[i];
             }
+            if (i == 0 && fixes == 0) break;  // the estimate's choice cascades no further
         }
         ++lookahead_fixes_;
         if (best != greedy) ++lookahead_changed_;
         return best;
+    }
+    /// Splits the octants `choice` of the node's cells and runs the node rule to its fixed point, then restores
+    /// the closure as it was; returns the splits it made, `fixes` the further node fixes.
+    std::int64_t simulate(unsigned choice, const std::array<GridKey, 8>& cell, int L, int r, std::int64_t& fixes) {
+        std::vector<NodeRef> nodes;
+        nodes.swap(nodes_);
+        GridCellMap<> queued = std::move(queued_);
+        queued_ = GridCellMap<>(lo_, hi_, 16);
+        const std::int64_t counts[3] = {balance_splits, pairing_splits, non_manifold_splits};
+        const bool deeper = deeper_;
+        const std::vector<int> level_region = level_region_;
+        const BlockOffsets offsets = *offsets_;
+        const std::size_t regions = rparent_.size();
+        const std::int64_t before = total_splits();
+        simulating_ = true;
+        sim_fixes_ = 0;
+        undo_.clear();
+        for (int o = 0; o < 8; ++o)
+            if ((choice >> o) & 1) stack_.push_back({cell[o], L, Reason::non_manifold, r});
+        drain();
+        check_nodes();
+        const std::int64_t n = total_splits() - before;
+        fixes = sim_fixes_;
+        for (std::size_t i = undo_.size(); i-- > 0;) {
+            const Undo& u = undo_[i];
+            if (u.what == Undo::cell) cells_.set(u.m, u.level, u.old);
+            else if (u.what == Undo::region) region_.assign(u.m, u.level, u.old == INT32_MIN ? CellStateMap::erased : u.old);
+            else rcells_[u.old].pop_back();
+        }
+        undo_.clear();
+        rparent_.resize(regions);
+        roffset_.resize(regions);
+        rlevel_.resize(regions);
+        rcells_.resize(regions);
+        for (std::size_t q = 0; q < regions; ++q) HEXGEN_ASSERT(rparent_[q] < static_cast<std::int32_t>(regions), "the lookahead merges no region");
+        balance_splits = counts[0];
+        pairing_splits = counts[1];
+        non_manifold_splits = counts[2];
+        deeper_ = deeper;
+        level_region_ = level_region;
+        *offsets_ = offsets;
+        nodes_.swap(nodes);
+        queued_ = std::move(queued);
+        stack_.clear();
+        simulating_ = false;
+        return n;
     }
 
     /// The key box tiled by the cells: lowest corner (low = true) or highest ({0,0,0} when empty).
@@ -828,8 +888,16 @@ private:
     std::vector<NodeRef> nodes_;
     GridCellMap<> queued_{lo_, hi_, 16};  ///< the nodes in nodes_
     bool deeper_ = false;
-    bool simulating_ = false;  ///< a lookahead copy: fixes its nodes by the estimate alone
-    std::int64_t lookahead_work_ = 0, lookahead_fixes_ = 0, lookahead_changed_ = 0;
+    bool simulating_ = false;  ///< inside a lookahead trial: fixes its nodes by the estimate alone, logs its writes
+    std::int64_t lookahead_work_ = 0, lookahead_fixes_ = 0, lookahead_changed_ = 0, sim_fixes_ = 0;
+    struct Undo {
+        enum What : std::int8_t { cell, region, region_cell };
+        GridKey m;
+        std::int8_t level;
+        What what;
+        std::int32_t old;  ///< previous state / region id (region_cell: the region whose cell list grew)
+    };
+    std::vector<Undo> undo_;
 };
 
 }  // namespace detail
