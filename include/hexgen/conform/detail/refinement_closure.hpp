@@ -55,10 +55,18 @@ public:
     static constexpr std::int32_t empty = INT32_MIN;
     static constexpr std::int32_t internal = -1;  ///< the cell is split
     static constexpr std::int32_t new_leaf = -2;  ///< a leaf made by the closure (>= 0: original leaf index)
+    static constexpr std::int32_t erased = -3;    ///< stored for a cell removed again (reads as empty; the
+                                                  ///< maps have no erase: the lookahead's undo writes this)
     using GridCellMap::GridCellMap;
-    std::int32_t get(const GridKey& m, int L) const { return find(m, L); }
+    std::int32_t get(const GridKey& m, int L) const {
+        const std::int32_t v = find(m, L);
+        return v == erased ? empty : v;
+    }
     /// Sets the state of the level-L cell at m; returns the previous state (empty if it was absent).
-    std::int32_t set(const GridKey& m, int L, std::int32_t v) { return assign(m, L, v); }
+    std::int32_t set(const GridKey& m, int L, std::int32_t v) {
+        const std::int32_t o = assign(m, L, v == empty ? erased : v);
+        return o == erased ? empty : o;
+    }
 };
 
 /// Block offset of one level: bit a = shift along axis a; -1 = undecided.
@@ -99,10 +107,10 @@ public:
     RefinementClosure(const LeafCells& lc, BlockOffsets& offsets, int threads = 1, bool shifted_blocks = true,
                       bool per_region = true)
         : lc_(lc), M_(lc.max_level), lo_(cell_key_box(lc, true)), hi_(cell_key_box(lc, false)),
-          cells_(lo_, hi_, lc.corner.size() + lc.corner.size() / 2 + 16), offsets_(offsets), threads_(threads),
+          cells_(lo_, hi_, lc.corner.size() + lc.corner.size() / 2 + 16), offsets_(&offsets), threads_(threads),
           shifted_(shifted_blocks), per_region_(per_region && shifted_blocks), region_(lo_, hi_, lc.corner.size() / 4 + 16) {
         if (!lc.axis_cubes) throw Error("conform: leaves are not axis-aligned cubes of their level's size (octree cells expected)");
-        if (static_cast<int>(offsets_.size()) < M_ + 1) offsets_.resize(M_ + 1, -1);
+        if (static_cast<int>(offsets_->size()) < M_ + 1) offsets_->resize(M_ + 1, -1);
         internal_by_level_.resize(M_ + 1);
         const Index nc = lc.num_leaves();
         for (Index c = 0; c < nc; ++c) cells_.set(lc.corner[c], lc.level[c], static_cast<std::int32_t>(c));
@@ -122,7 +130,7 @@ public:
                 init_regions(L);
                 continue;
             }
-            if (offsets_[L] < 0) offsets_[L] = static_cast<std::int8_t>(shifted_ ? choose_offset(internal_by_level_[L], L) : 0);
+            if ((*offsets_)[L] < 0) (*offsets_)[L] = static_cast<std::int8_t>(shifted_ ? choose_offset(internal_by_level_[L], L) : 0);
             level_region(L);
         }
     }
@@ -141,7 +149,7 @@ public:
             parallel_blocks(cells.size(), blocks, [&](std::size_t lo, std::size_t hi, int b) {
                 for (std::size_t i = lo; i < hi; ++i) {
                     const GridKey& m = cells[i];
-                    const int r = per_region_ ? region_root(region_.find(m, L)) : level_region_[L];
+                    const int r = per_region_ ? region_root(region_at(m, L)) : level_region_[L];
                     const GridKey f = block_first(m, L, roffset_[r]);
                     for (int j = 0; j < 8; ++j) {
                         const GridKey q{f[0] + (j & 1) * h, f[1] + ((j >> 1) & 1) * h, f[2] + ((j >> 2) & 1) * h};
@@ -185,7 +193,11 @@ public:
         // the node batches, then touching regions merged (their new block requests drained, their changed nodes
         // checked), until no two regions of a level touch
         for (;;) {
-            check_nodes();
+            if (fix_nodes) check_nodes();
+            else {
+                nodes_.clear();
+                queued_ = GridCellMap<>(lo_, hi_, 16);
+            }
             if (!merge_touching_regions()) break;
             drain();
         }
@@ -209,7 +221,7 @@ public:
             if (largest[L] < 0 || rcells_[r].size() > rcells_[largest[L]].size()) largest[L] = r;
         }
         for (int L = 0; L <= M_; ++L)
-            if (largest[L] >= 0) offsets_[L] = roffset_[largest[L]];
+            if (largest[L] >= 0) (*offsets_)[L] = roffset_[largest[L]];
         std::size_t mixed = 0;
         for (int r = 0; r < static_cast<int>(rparent_.size()); ++r)
             if (rparent_[r] == r && level[rlevel_[r]] == -2) mixed += rcells_[r].size();
@@ -420,15 +432,24 @@ private:
     /// The one region of level L (per_region = false).
     int level_region(int L) {
         if (level_region_[L] < 0) {
-            if (offsets_[L] < 0) offsets_[L] = 0;
-            level_region_[L] = new_region(L, offsets_[L]);
+            if ((*offsets_)[L] < 0) (*offsets_)[L] = 0;
+            level_region_[L] = new_region(L, (*offsets_)[L]);
         }
         return level_region_[L];
     }
     void label(const GridKey& m, int L, int r) {
         if (!per_region_) return;  // one region per level: nothing to look up
-        region_.assign(m, L, r);
+        const std::int32_t prev = region_.assign(m, L, r);
         rcells_[r].push_back(m);
+        if (simulating_) {
+            undo_.push_back({m, static_cast<std::int8_t>(L), Undo::region, prev});
+            undo_.push_back({m, static_cast<std::int8_t>(L), Undo::region_cell, r});
+        }
+    }
+    /// The region id of the split level-L cell at m (INT32_MIN: none).
+    std::int32_t region_at(const GridKey& m, int L) const {
+        const std::int32_t v = region_.find(m, L);
+        return v == CellStateMap::erased ? INT32_MIN : v;
     }
     /// Initial regions of level L: the split cells grouped by touching parents, each with its cheapest offset.
     void init_regions(int L) {
@@ -469,19 +490,19 @@ private:
         }
         int largest = -1;
         for (auto& mem : members) {
-            const int off = offsets_[L] >= 0 ? offsets_[L] : choose_offset(mem, L);
+            const int off = (*offsets_)[L] >= 0 ? (*offsets_)[L] : choose_offset(mem, L);
             const int r = new_region(L, off);
             for (const GridKey& m : mem) region_.assign(m, L, r);
             rcells_[r] = std::move(mem);
             if (largest < 0 || rcells_[r].size() > rcells_[largest].size()) largest = r;
         }
-        if (offsets_[L] < 0 && largest >= 0) offsets_[L] = roffset_[largest];
+        if ((*offsets_)[L] < 0 && largest >= 0) (*offsets_)[L] = roffset_[largest];
     }
     /// A region of a split level-L cell near the cell at m (-1 if none; near: see near_offsets).
     int touching_region(const GridKey& m, int L) {
         const std::int64_t h = size(L);
         for (const auto& d : near_offsets()) {
-            const std::int32_t v = region_.find(GridKey{m[0] + d[0] * h, m[1] + d[1] * h, m[2] + d[2] * h}, L);
+            const std::int32_t v = region_at(GridKey{m[0] + d[0] * h, m[1] + d[1] * h, m[2] + d[2] * h}, L);
             if (v != INT32_MIN) return find_region(v);
         }
         return -1;
@@ -545,7 +566,7 @@ private:
             const std::int64_t h = size(L);
             for (const GridKey& m : mine)
                 for (const auto& d : near_offsets()) {
-                    const std::int32_t v = region_.find(GridKey{m[0] + d[0] * h, m[1] + d[1] * h, m[2] + d[2] * h}, L);
+                    const std::int32_t v = region_at(GridKey{m[0] + d[0] * h, m[1] + d[1] * h, m[2] + d[2] * h}, L);
                     if (v == INT32_MIN) continue;
                     const int a = find_region(v), b = find_region(r);
                     if (a == b) continue;
@@ -558,7 +579,10 @@ private:
 
     void split(const GridKey& m, int L, Reason why, std::int32_t old, int region) {
         HEXGEN_ASSERT(L < M_, "the closure never splits a finest cell");
-        cells_.set(m, L, CellStateMap::internal);
+        {
+            const std::int32_t prev = cells_.set(m, L, CellStateMap::internal);
+            if (simulating_) undo_.push_back({m, static_cast<std::int8_t>(L), Undo::cell, prev});
+        }
         int r;
         if (!per_region_) {
             r = level_region(L);
@@ -572,7 +596,8 @@ private:
         const std::int64_t h = size(L), c = h / 2;
         for (int j = 0; j < 8; ++j) {
             const GridKey q{m[0] + (j & 1) * c, m[1] + ((j >> 1) & 1) * c, m[2] + ((j >> 2) & 1) * c};
-            cells_.set(q, L + 1, CellStateMap::new_leaf);
+            const std::int32_t prev = cells_.set(q, L + 1, CellStateMap::new_leaf);
+            if (simulating_) undo_.push_back({q, static_cast<std::int8_t>(L + 1), Undo::cell, prev});
         }
         // rule (1): the level-L cells around must exist (children at L+1 see at most level L)
         for (int d = 0; d < 27; ++d)
@@ -644,22 +669,43 @@ private:
     }
 
     bool unpillowable(const GridKey& K, int L) const {
+        const int p = transition_pattern(K, L);
+        return p == -2 || (p >= 0 && !node_pattern(static_cast<std::uint8_t>(p)).pillowable);
+    }
+
+public:
+    /// The refined-octant pattern (bit o = octant o split, node_patterns.hpp) of the node with key K on interface L,
+    /// octants outside the domain mirrored; -1 when K is not a transition node of L, -2 when the domain is too thin
+    /// for the mirror rule there (read-only).
+    int transition_pattern(const GridKey& K, int L) const {
         const std::int64_t h = size(L);
         std::array<std::int8_t, 8> st{};
         std::array<GridKey, 8> cell{};
-        if (!node_octants(K, L, st, cell)) return false;
+        if (!node_octants(K, L, st, cell)) return -1;
         unsigned p = 0;
         for (int o = 0; o < 8; ++o) {
             int src = o;
             if (st[o] < 0) {
                 for (int a = 0; a < 3; ++a)
                     if (cell[o][a] < lo_[a] || cell[o][a] + h > hi_[a]) src ^= 1 << a;
-                if (st[src] < 0) return true;  // fix_node reports the error
+                if (st[src] < 0) return -2;  // fix_node reports the error
             }
             if (st[src] == 1) p |= 1u << o;
         }
-        return !node_pattern(static_cast<std::uint8_t>(p)).pillowable;
+        return static_cast<int>(p);
     }
+    /// > 0: unpillowable nodes are fixed with a lookahead (see lookahead()) while the splits it tries stay within
+    /// this many in all (ConformOptions::fix_lookahead_budget); 0: the block-cost estimate alone.
+    /// Set before run().
+    std::int64_t lookahead_budget = 0;
+    /// Node fixes that used the lookahead, and those where it chose differently from the estimate.
+    std::int64_t lookahead_fixes() const { return lookahead_fixes_; }
+    std::int64_t lookahead_changed() const { return lookahead_changed_; }
+    /// false: the closure skips rule (3) (no node is checked; only for measuring what rule (3) costs: the
+    /// result is then not pillowable in general). Set before run().
+    bool fix_nodes = true;
+
+private:
 
     /// Checks the node with key K on interface L; an unpillowable one requests the fewest coarse octants.
     void fix_node(const GridKey& K, int L) {
@@ -685,7 +731,7 @@ private:
         // the region the new splits join: that of the node's fine cells
         int r = per_region_ ? -1 : level_region(L);
         for (int o = 0; o < 8 && r < 0; ++o)
-            if (st[o] == 1) r = find_region(region_.find(cell[o], L));
+            if (st[o] == 1) r = find_region(region_at(cell[o], L));
         HEXGEN_ASSERT(r >= 0, "a transition node has a split cell around it");
         unsigned coarse_set = 0;
         std::array<GridKey, 8> block{};
@@ -718,8 +764,100 @@ private:
             }
         }
         HEXGEN_ASSERT(best != 0, "refining every coarse octant always makes a node pillowable");
+        if (simulating_) ++sim_fixes_;
+        else if (lookahead_budget > 0) best = lookahead(best, coarse_set, pattern, cell, L, r);
         for (int o = 0; o < 8; ++o)
             if ((best >> o) & 1) stack_.push_back({cell[o], L, Reason::non_manifold, r});
+    }
+
+    /// Lookahead of fix_node (lookahead_budget > 0): the minimal pillowable choices of coarse octants (no
+    /// pillowable proper subset; at most 8, the block-cost estimate's `greedy` choice first) are tried in turn:
+    /// the closure splits the choice and runs the node rule of the cells it changes to its fixed point (by the
+    /// estimate alone), counts the splits and undoes them (undo_ log: the maps get their old values back); the
+    /// choice with the fewest splits wins (ties: the estimate's order). When the estimate's own choice makes
+    /// no further node unpillowable it is kept without trying the others (its splits are then those of its
+    /// blocks, which the estimate minimised). The estimate sees only the blocks of the node's own octants, so it
+    /// cannot tell a fix that stops from one that makes the next node unpillowable (Fig. 6: a chain of 17
+    /// edge touches along a staircase of blocks). The simulated splits are charged to lookahead_work_; past
+    /// lookahead_budget the estimate alone decides.
+    template <class PatternFn>
+    unsigned lookahead(unsigned greedy, unsigned coarse_set, const PatternFn& pattern, const std::array<GridKey, 8>& cell, int L, int r) {
+        if (lookahead_work_ >= lookahead_budget) return greedy;
+        std::vector<unsigned> pill;
+        for (unsigned s = coarse_set; s; s = (s - 1) & coarse_set)
+            if (node_pattern(pattern(s)).pillowable) pill.push_back(s);
+        std::vector<unsigned> cand{greedy};
+        std::sort(pill.begin(), pill.end(), [](unsigned a, unsigned b) {
+            return std::popcount(a) != std::popcount(b) ? std::popcount(a) < std::popcount(b) : a < b;
+        });
+        for (unsigned s : pill) {
+            if (s == greedy || cand.size() >= 8) continue;
+            bool minimal = true;
+            for (unsigned t : pill) minimal = minimal && !(t != s && (t & s) == t);
+            if (minimal) cand.push_back(s);
+        }
+        if (cand.size() < 2) return greedy;
+        unsigned best = greedy;
+        std::int64_t best_splits = INT64_MAX;
+        for (std::size_t i = 0; i < cand.size() && lookahead_work_ < lookahead_budget; ++i) {
+            std::int64_t fixes = 0;
+            const std::int64_t n = simulate(cand[i], cell, L, r, fixes);
+            lookahead_work_ += n + 1;
+            if (n < best_splits) {
+                best_splits = n;
+                best = cand[i];
+            }
+            if (i == 0 && fixes == 0) break;  // the estimate's choice cascades no further
+        }
+        ++lookahead_fixes_;
+        if (best != greedy) ++lookahead_changed_;
+        return best;
+    }
+    /// Splits the octants `choice` of the node's cells and runs the node rule to its fixed point, then restores
+    /// the closure as it was; returns the splits it made, `fixes` the further node fixes.
+    std::int64_t simulate(unsigned choice, const std::array<GridKey, 8>& cell, int L, int r, std::int64_t& fixes) {
+        std::vector<NodeRef> nodes;
+        nodes.swap(nodes_);
+        GridCellMap<> queued = std::move(queued_);
+        queued_ = GridCellMap<>(lo_, hi_, 16);
+        const std::int64_t counts[3] = {balance_splits, pairing_splits, non_manifold_splits};
+        const bool deeper = deeper_;
+        const std::vector<int> level_region = level_region_;
+        const BlockOffsets offsets = *offsets_;
+        const std::size_t regions = rparent_.size();
+        const std::int64_t before = total_splits();
+        simulating_ = true;
+        sim_fixes_ = 0;
+        undo_.clear();
+        for (int o = 0; o < 8; ++o)
+            if ((choice >> o) & 1) stack_.push_back({cell[o], L, Reason::non_manifold, r});
+        drain();
+        check_nodes();
+        const std::int64_t n = total_splits() - before;
+        fixes = sim_fixes_;
+        for (std::size_t i = undo_.size(); i-- > 0;) {
+            const Undo& u = undo_[i];
+            if (u.what == Undo::cell) cells_.set(u.m, u.level, u.old);
+            else if (u.what == Undo::region) region_.assign(u.m, u.level, u.old == INT32_MIN ? CellStateMap::erased : u.old);
+            else rcells_[u.old].pop_back();
+        }
+        undo_.clear();
+        rparent_.resize(regions);
+        roffset_.resize(regions);
+        rlevel_.resize(regions);
+        rcells_.resize(regions);
+        for (std::size_t q = 0; q < regions; ++q) HEXGEN_ASSERT(rparent_[q] < static_cast<std::int32_t>(regions), "the lookahead merges no region");
+        balance_splits = counts[0];
+        pairing_splits = counts[1];
+        non_manifold_splits = counts[2];
+        deeper_ = deeper;
+        level_region_ = level_region;
+        *offsets_ = offsets;
+        nodes_.swap(nodes);
+        queued_ = std::move(queued);
+        stack_.clear();
+        simulating_ = false;
+        return n;
     }
 
     /// The key box tiled by the cells: lowest corner (low = true) or highest ({0,0,0} when empty).
@@ -737,7 +875,7 @@ private:
     int M_;
     GridKey lo_{}, hi_{};
     CellStateMap cells_;
-    BlockOffsets& offsets_;
+    BlockOffsets* offsets_;
     int threads_;
     bool shifted_ = true, per_region_ = true;
     GridCellMap<INT32_MIN> region_;  ///< region of every split cell (an id; its root is the region)
@@ -750,6 +888,16 @@ private:
     std::vector<NodeRef> nodes_;
     GridCellMap<> queued_{lo_, hi_, 16};  ///< the nodes in nodes_
     bool deeper_ = false;
+    bool simulating_ = false;  ///< inside a lookahead trial: fixes its nodes by the estimate alone, logs its writes
+    std::int64_t lookahead_work_ = 0, lookahead_fixes_ = 0, lookahead_changed_ = 0, sim_fixes_ = 0;
+    struct Undo {
+        enum What : std::int8_t { cell, region, region_cell };
+        GridKey m;
+        std::int8_t level;
+        What what;
+        std::int32_t old;  ///< previous state / region id (region_cell: the region whose cell list grew)
+    };
+    std::vector<Undo> undo_;
 };
 
 }  // namespace detail
