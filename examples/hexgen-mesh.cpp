@@ -48,6 +48,11 @@ const char* const usage_text =
     "                         default 1)\n"
     "  --topology-miss-reach X  before that, refine up to N levels only around the input points with no core\n"
     "                         within X finest edges (default 0: off)\n"
+    "  --sharp-levels N       levels finer near sharp convex corners and creases, 0..4 (default 0)\n"
+    "  --sharp-convex-only    --sharp-levels: convex corners and creases only\n"
+    "  --sharp-radius X       reach of each finer sharp level, in its cells (default 4)\n"
+    "  --sharp-defect RAD     angle defect above which a convex vertex is a corner (default 1.2)\n"
+    "  --sharp-crease DEG     normal angle above which a convex edge is a crease (default 80)\n"
     "  --thin-local           refine only near thin parts (fewer hexes; transitions reach the surface)\n"
     "  --thin-cells-across X  cells wanted across a thin part (default 4)\n"
     "  --thin-halo X          thin-part refinement reach beyond the thin part, in finest edges (default 4)\n"
@@ -230,6 +235,20 @@ int main(int argc, char** argv) {
                     throw UsageError{"--feature-angle must be in (0, 180)"};
             } else if (a == "--feature-pillow") {
                 opt.features.pillow = true;
+            } else if (a == "--sharp-levels") {
+                opt.sharp_levels = parse_number<int>(a, value());
+                if (opt.sharp_levels < 0 || opt.sharp_levels > 4) throw UsageError{"--sharp-levels must be 0..4"};
+            } else if (a == "--sharp-convex-only") {
+                opt.sharp_concave = false;
+            } else if (a == "--sharp-radius") {
+                opt.sharp_radius = parse_number<double>(a, value());
+                if (!(opt.sharp_radius >= 0 && opt.sharp_radius <= 64)) throw UsageError{"--sharp-radius must be 0..64"};
+            } else if (a == "--sharp-defect") {
+                opt.sharp_corner_defect = parse_number<double>(a, value());
+                if (!(opt.sharp_corner_defect >= 0 && opt.sharp_corner_defect <= 6.3)) throw UsageError{"--sharp-defect must be 0..6.3 (rad)"};
+            } else if (a == "--sharp-crease") {
+                opt.sharp_crease_angle = parse_number<double>(a, value());
+                if (!(opt.sharp_crease_angle > 0 && opt.sharp_crease_angle <= 180)) throw UsageError{"--sharp-crease must be in (0, 180] (deg)"};
             } else if (a == "--thin-local") {
                 opt.thin_local = true;
             } else if (a == "--thin-halo") {

@@ -102,6 +102,14 @@ struct MeshOptions {
     std::vector<Point> refine_points;
     int refine_levels = 0;       ///< levels below the finest level near refine_points (0..6). Default 0.
     double refine_radius = 4.0;  ///< ball radius around refine_points, in finest edges. Default 4.
+    /// Sharp convex corners and creases of the input (tree/criteria_sharp.hpp): the finest cells within
+    /// sharp_radius cells of them are split this many more levels (0..4), graded outward, so that the core
+    /// comes that much closer to a corner the clearance would cut. 0: off. Default 0.
+    int sharp_levels = 0;
+    double sharp_corner_defect = 1.2;  ///< a convex vertex is a corner above this angle defect (rad). Default 1.2.
+    double sharp_crease_angle = 80.0;  ///< a convex edge is a crease above this normal angle (deg). Default 80.
+    bool sharp_concave = true;         ///< concave creases and corners too. Default on.
+    double sharp_radius = 4.0;         ///< ball radius around them in cells of each finer level. Default 4.
     int buffer_layers = 1;    ///< 1 or 2 hex layers between the core and the surface. Default 1.
     bool smoothing = true;    ///< run the quality stage (untangle, geometric flow, optimisation). Default on.
     bool fidelity = true;     ///< measure Hausdorff distance and volume difference for the report. Default on.

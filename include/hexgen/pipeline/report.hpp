@@ -86,6 +86,7 @@ struct MeshReport {
     Index thin_triangles = 0;           ///< surface triangles on a thin part (local_thickness), when thin_parts
     double min_thickness = 0.0;         ///< thinnest part found (2 x medial radius, world), 0 when none
     int thin_extra_levels = 0;          ///< extra band levels the thin parts asked for (uniform mode)
+    std::size_t sharp_points = 0;       ///< sample points at sharp convex corners / creases (MeshOptions::sharp_levels)
     SurfaceDiagnostics input;           ///< diagnostics of the input surface
     SurfaceReport repairs;              ///< what SurfaceIndex repaired
     SurfaceTopology input_topology;     ///< components / Euler characteristics of the input
@@ -352,6 +353,8 @@ inline std::string to_json(const MeshReport& r) {
         p.integer("thin_triangles", r.thin_triangles);
         p.num("min_thickness", r.min_thickness);
         p.integer("thin_extra_levels", r.thin_extra_levels);
+        p.integer("sharp_levels", m.sharp_levels);
+        p.integer("sharp_points", static_cast<long long>(r.sharp_points));
         p.integer("thin_min_levels", m.thin_min_levels);
         p.integer("topology_levels", m.topology_levels);
         p.integer("topology_max_cells", static_cast<long long>(m.topology_max_cells));

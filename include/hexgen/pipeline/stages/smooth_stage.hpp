@@ -59,7 +59,7 @@ struct SmoothStage {
         o.fit.max_seconds = 0;
         return o;
     }();
-    /// With local thin-part refinement (MeshOptions::thin_local) the surface fit puts back the vertices of the
+    /// With local thin-part refinement (MeshOptions::thin_local, and sharp_levels) the surface fit puts back the vertices of the
     /// hexes it leaves inverted for up to this many rounds (a growing local undo) before it would restore the
     /// whole mesh: the folds next to level changes at the boundary made the 4-round fit revert, leaving the
     /// boundary off the surface (bunny --thin-local --thin-max-levels 2: fit kept,
@@ -119,7 +119,8 @@ struct SmoothStage {
             return;
         }
         ImproveOptions io = improve;
-        if (s.options.thin_local) io.fit.restore_rounds = std::max(io.fit.restore_rounds, local_fit_restore_rounds);
+        // local refinement brings level changes to the surface (thin_local, sharp_levels): the same local undo
+        if (s.options.thin_local || s.options.sharp_levels > 0) io.fit.restore_rounds = std::max(io.fit.restore_rounds, local_fit_restore_rounds);
         io.threads = s.options.threads;
         io.progress = s.options.progress;
         if (!s.locked.empty()) {  // feature vertices (feature_lock_stage.hpp) replace the sharp-turn locking

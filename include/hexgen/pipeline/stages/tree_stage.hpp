@@ -13,6 +13,7 @@
 #include "../../boundary/local_thickness.hpp"
 #include "../../core/error.hpp"
 #include "../../tree/criteria.hpp"
+#include "../../tree/criteria_sharp.hpp"
 #include "../../tree/point_halo.hpp"
 #include "../../tree/cube_cell.hpp"
 #include "../../tree/rhombic_cell.hpp"
@@ -185,8 +186,10 @@ struct TreeStage {
         // local refinement around MeshOptions::refine_points (the topology retry): that many levels finer
         const int point_level = s.options.refine_points.empty() ? level
                                                                 : std::min(20, level + std::clamp(s.options.refine_levels, 0, 6));
+        // sharp convex corners and creases (tree/criteria_sharp.hpp): that many levels finer around them
+        const int sharp_level = std::min(20, level + std::clamp(s.options.sharp_levels, 0, 4));
         TreeOptions to;
-        to.max_level = std::max({thin_level, part_level, point_level});
+        to.max_level = std::max({thin_level, part_level, point_level, sharp_level});
         to.max_cells = s.options.max_cells;
         to.progress = s.options.progress;
         to.threads = s.options.threads;
@@ -235,16 +238,30 @@ struct TreeStage {
             point_grid = PointGrid(thin_points(s.options.refine_points, 0.25 * bucket), bucket);
             ph = PointHalo{&point_grid, point_level, radius};
         }
+        PointGrid sharp_grid;
+        SharpHalo sh;
+        if (sharp_level > level) {
+            const double fine = s.report.finest_size / std::ldexp(1.0, sharp_level - level);
+            SharpPointOptions so;
+            so.corner_defect = s.options.sharp_corner_defect;
+            so.crease_angle = s.options.sharp_crease_angle;
+            so.spacing = 0.5 * fine;
+            so.concave = s.options.sharp_concave;
+            auto pts = thin_points(sharp_points(idx.surface(), so), 0.5 * fine);
+            s.report.sharp_points = pts.size();
+            sharp_grid = PointGrid(std::move(pts), s.report.finest_size);
+            sh = SharpHalo{&sharp_grid, level, sharp_level, std::max(0.0, s.options.sharp_radius)};
+        }
         if (parts && folds)
-            err ? tree.refine(any_of(ml, band, ef, tp, tf, ph)) : tree.refine(any_of(ml, band, tp, tf, ph));
+            err ? tree.refine(any_of(ml, band, ef, tp, tf, ph, sh)) : tree.refine(any_of(ml, band, tp, tf, ph, sh));
         else if (parts)
-            err ? tree.refine(any_of(ml, band, ef, tp, ph)) : tree.refine(any_of(ml, band, tp, ph));
+            err ? tree.refine(any_of(ml, band, ef, tp, ph, sh)) : tree.refine(any_of(ml, band, tp, ph, sh));
         else if (folds)
-            tree.refine(any_of(ml, band, ef, tf, ph));
+            tree.refine(any_of(ml, band, ef, tf, ph, sh));
         else if (err)
-            tree.refine(any_of(ml, band, ef, ph));
+            tree.refine(any_of(ml, band, ef, ph, sh));
         else
-            tree.refine(any_of(ml, band, ph));
+            tree.refine(any_of(ml, band, ph, sh));
         tree.balance(Connect::Vertex);
         st.cells = tree.num_leaves();
         if (s.options.stop_after == MeshStage::tree) {
