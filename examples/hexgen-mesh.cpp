@@ -48,6 +48,8 @@ const char* const usage_text =
     "                         default 1)\n"
     "  --topology-miss-reach X  before that, refine up to N levels only around the input points with no core\n"
     "                         within X finest edges (default 0: off)\n"
+    "  --clearance X          buffer-zone clearance, x the largest hex edge at a vertex (default: octree 0.3,\n"
+    "                         rd 0.5)\n"
     "  --sharp-levels N       levels finer near sharp convex corners and creases, 0..4 (default 0)\n"
     "  --sharp-convex-only    --sharp-levels: convex corners and creases only\n"
     "  --sharp-radius X       reach of each finer sharp level, in its cells (default 4)\n"
@@ -235,6 +237,9 @@ int main(int argc, char** argv) {
                     throw UsageError{"--feature-angle must be in (0, 180)"};
             } else if (a == "--feature-pillow") {
                 opt.features.pillow = true;
+            } else if (a == "--clearance") {
+                opt.clearance = parse_number<double>(a, value());
+                if (!(opt.clearance >= 0 && opt.clearance <= 2)) throw UsageError{"--clearance must be 0..2"};
             } else if (a == "--sharp-levels") {
                 opt.sharp_levels = parse_number<int>(a, value());
                 if (opt.sharp_levels < 0 || opt.sharp_levels > 4) throw UsageError{"--sharp-levels must be 0..4"};

@@ -259,6 +259,7 @@ TEST_CASE("topology retry: a hole behind a thin wall stays a hole (the core is b
     o.size = 0.08;
     o.threads = 2;
     o.smoothing = false;  // the topology is decided before the smoothing
+    o.clearance = 0.5;    // the paper's: no clearance attempt (the retry's first) before the refined ones
     o.topology_levels = 0;
     const MeshResult off = try_mesh(s, o);
     INFO(summary_text(off.report));
@@ -319,6 +320,29 @@ TEST_CASE("topology retry: a hole behind a thin wall stays a hole (the core is b
     CHECK(b.report.topology_attempts[0].outcome == "kept (no attempt matched)");
     CHECK(b.report.topology_attempts[0].meshed);
     CHECK(b.report.topology_attempts[1].outcome.rfind("over budget", 0) == 0);
+}
+
+TEST_CASE("topology retry: below the paper's clearance, the paper's is tried first") {
+    const double wall = 0.07;  // the plate of the test above
+    const SurfaceMesh s = voxel_surface({std::vector<double>{0, 0.3, 0.7, 1}, std::vector<double>{0, wall, 0.6, 1},
+                                         std::vector<double>{0, 0.3}},
+                                        [](int i, int j, int) { return !(i == 1 && j == 1); }, 4);
+    MeshOptions o;
+    o.size = 0.08;
+    o.threads = 2;
+    o.smoothing = false;
+    o.clearance = 0.2;
+    const MeshResult r = try_mesh(s, o);
+    INFO(summary_text(r.report));
+    REQUIRE(r.report.ok);
+    CHECK(r.report.topology_matches);
+    if (!r.report.topology_attempts.empty()) {  // the first core mismatched: the paper's clearance next
+        REQUIRE(r.report.topology_attempts.size() >= 2);
+        CHECK(r.report.topology_attempts[1].kind == "clearance");
+    }
+    o.clearance = 0.5;  // at the paper's: no such attempt
+    const MeshResult p = try_mesh(s, o);
+    for (const auto& a : p.report.topology_attempts) CHECK(a.kind != "clearance");
 }
 
 TEST_CASE("thin_min_levels: the whole band that many levels finer, with or without thin parts") {
@@ -389,4 +413,58 @@ TEST_CASE("RD core: the smoothed core boundary is visible from outside, the RD m
     CHECK(f.report.valid);
     CHECK(f.report.topology_matches);
     CHECK(f.report.quality.below_0 == 0);
+}
+
+TEST_CASE("clearance: a smaller factor keeps more core next to the surface; the octree default is CoreStage's") {
+    const SurfaceMesh s = builtin_surface({.shape = BuiltinShape::sphere, .resolution = 12});
+    MeshOptions o;
+    o.size = 0.06;
+    o.threads = 2;
+    o.stop_after = MeshStage::core;
+    const MeshResult d = mesh(s, o);
+    o.clearance = CoreStage{}.eps_octree;
+    const MeshResult same = mesh(s, o);
+    o.clearance = 0.5;  // the paper's
+    const MeshResult paper = mesh(s, o);
+    o.clearance = 0.1;
+    const MeshResult close = mesh(s, o);
+    REQUIRE(d.report.ok);
+    REQUIRE(paper.report.ok);
+    REQUIRE(close.report.ok);
+    CHECK(same.mesh.num_hexes() == d.mesh.num_hexes());
+    CHECK(paper.mesh.num_hexes() < d.mesh.num_hexes());
+    CHECK(d.mesh.num_hexes() < close.mesh.num_hexes());
+    // the whole pipeline at the default clearance: valid, same topology
+    o.clearance = -1;
+    o.stop_after = MeshStage::final;
+    const MeshResult f = mesh(s, o);
+    CHECK(f.report.ok);
+    CHECK(f.report.valid);
+    CHECK(f.report.topology_matches);
+}
+
+TEST_CASE("sharp_levels: finer cells at sharp corners and creases only") {
+    SurfaceMesh tet;
+    tet.points = {Point(0, 0, 0), Point(1, 0, 0), Point(0, 1, 0), Point(0, 0, 1)};
+    tet.triangles = {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}};
+    MeshOptions o;
+    o.size = 0.1;
+    o.threads = 2;
+    o.stop_after = MeshStage::tree;
+    const MeshResult a = mesh(tet, o);
+    o.sharp_levels = 1;
+    const MeshResult b = mesh(tet, o);
+    REQUIRE(a.report.ok);
+    REQUIRE(b.report.ok);
+    CHECK(a.report.sharp_points == 0);
+    CHECK(b.report.sharp_points > 4);
+    CHECK(b.mesh.num_hexes() > a.mesh.num_hexes());
+    // a smooth surface has no sharp feature: the same tree
+    const SurfaceMesh sph = builtin_surface({.shape = BuiltinShape::sphere, .resolution = 12});
+    o.sharp_levels = 0;
+    const MeshResult c = mesh(sph, o);
+    o.sharp_levels = 2;
+    const MeshResult d = mesh(sph, o);
+    CHECK(d.report.sharp_points == 0);
+    CHECK(c.mesh.num_hexes() == d.mesh.num_hexes());
 }

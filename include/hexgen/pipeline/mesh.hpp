@@ -32,6 +32,7 @@
 #pragma once
 #include <cmath>
 #include <optional>
+#include <type_traits>
 
 #include "../boundary/core_misses.hpp"
 #include "../core/error.hpp"
@@ -70,6 +71,9 @@ inline bool core_topology_matches(const MeshReport& rep) {
 /// attempt whose core matches is meshed to the end and kept when it is valid and its final boundary matches
 /// too; otherwise the first run is meshed to the end from its core. At most 2 x topology_levels (<= 12) attempts; report.topology_attempts
 /// lists them all (kind, levels, cells, core chi, final chi, time, outcome).
+/// The paper's buffer-zone clearance (eps_s = 1/2 the largest cell at a vertex), the topology retry's first try.
+inline constexpr double paper_clearance = 0.5;
+
 template <class Policy, class Conform>
 MeshResult run_checked(const SurfaceMesh& surface, const MeshOptions& options, bool retry) {
     using P = DefaultPipeline<Policy, Conform>;
@@ -176,6 +180,18 @@ MeshResult run_checked(const SurfaceMesh& surface, const MeshOptions& options, b
         return f;
     };
     bool over = false;
+    // a clearance below the paper's keeps more core next to the surface, which may bridge two sheets a cell
+    // apart (measured on decimated-max.obj at 0.3: chi 0 against 2): the paper's clearance first, one core
+    const double clearance = options.clearance >= 0 ? options.clearance
+                             : std::is_same_v<Policy, CubeCell> ? CoreStage{}.eps_octree
+                                                                : BufferZoneOptions{}.eps_factor;
+    if (clearance < paper_clearance) {
+        MeshOptions o2 = options;
+        o2.clearance = paper_clearance;
+        TopologyAttempt a;
+        a.kind = "clearance";
+        if (auto f = attempt(o2, a, over)) return keep(std::move(*f), "the paper's buffer-zone clearance (0.5)");
+    }
     if (misses_capped) {  // measured on cheese.off: 1e5+ samples missed, the local tree over the budget
         TopologyAttempt a;
         a.kind = "local";

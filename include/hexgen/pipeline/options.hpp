@@ -110,6 +110,10 @@ struct MeshOptions {
     double sharp_crease_angle = 80.0;  ///< a convex edge is a crease above this normal angle (deg). Default 80.
     bool sharp_concave = true;         ///< concave creases and corners too. Default on.
     double sharp_radius = 4.0;         ///< ball radius around them in cells of each finer level. Default 4.
+    /// Buffer-zone clearance factor (boundary/buffer_zone.hpp eps_factor): vertices less than clearance x the
+    /// largest edge of their hexes inside the surface are cleared with their hexes. -1: the core stage's own
+    /// (CoreStage::eps_octree 0.3 on the octree, the paper's 0.5 on the RD tree). Default -1.
+    double clearance = -1.0;
     int buffer_layers = 1;    ///< 1 or 2 hex layers between the core and the surface. Default 1.
     bool smoothing = true;    ///< run the quality stage (untangle, geometric flow, optimisation). Default on.
     bool fidelity = true;     ///< measure Hausdorff distance and volume difference for the report. Default on.

@@ -40,7 +40,7 @@ struct StageReport {
 /// One attempt of the topology retry (try_mesh): the first run, a local refinement around the input samples
 /// the core missed, or the whole surface band finer.
 struct TopologyAttempt {
-    std::string kind;              ///< "first", "local" (refine_points) or "band" (thin_min_levels)
+    std::string kind;              ///< "first", "clearance" (the paper's), "local" (refine_points) or "band" (thin_min_levels)
     int levels = 0;                ///< levels added (locally or to the whole band)
     std::size_t refine_points = 0; ///< local: input-surface samples refined around (before thinning)
     double miss_distance = 0.0;    ///< local: farthest sample from the core boundary it was built from (world)
@@ -354,6 +354,7 @@ inline std::string to_json(const MeshReport& r) {
         p.num("min_thickness", r.min_thickness);
         p.integer("thin_extra_levels", r.thin_extra_levels);
         p.integer("sharp_levels", m.sharp_levels);
+        p.num("clearance", m.clearance);
         p.integer("sharp_points", static_cast<long long>(r.sharp_points));
         p.integer("thin_min_levels", m.thin_min_levels);
         p.integer("topology_levels", m.topology_levels);

@@ -13,7 +13,12 @@ HEXGEN_NAMESPACE_BEGIN
 
 /// Buffer-zone clearance, then (rhombic-dodecahedral tree) the core boundary smoothed before the projection.
 struct CoreStage {
-    BufferZoneOptions zone{};  ///< threads and progress are taken from MeshOptions
+    BufferZoneOptions zone{};  ///< threads and progress are taken from MeshOptions; eps_factor: RD tree only
+    /// Clearance of an octree core: a vertex is deleted with its hexes when it lies less than eps_octree x the
+    /// largest edge of its hexes inside the surface (BufferZoneOptions::eps_factor; the paper's 1/2). Smaller
+    /// keeps the core closer to the surface, so convex tips and edges the clearance would cut stay nearer it.
+    /// MeshOptions::clearance overrides it. Default 0.3 (see MeshOptions::clearance for the measurements).
+    double eps_octree = 0.3;
     /// Core boundary smoothing of an RD core (its stepped boundary is not visible from the surface:
     /// boundary/core_boundary_smooth.hpp). Default 5 rounds.
     CoreSmoothOptions smooth_rd{};
@@ -35,6 +40,9 @@ struct CoreStage {
     void run(State& s, StageReport& st) const {
         BufferZoneOptions zo = zone;
         zo.threads = s.options.threads;
+        const bool rd = std::is_same_v<typename State::policy_type, RhombicCell>;
+        if (!rd) zo.eps_factor = eps_octree;
+        if (s.options.clearance >= 0) zo.eps_factor = s.options.clearance;
         if (zo.keep_components == 0 && s.report.input.num_components > 0) zo.keep_components = s.report.input.num_components;
         zo.progress = s.options.progress;
         // the fills put back hexes judged inside by the signed distance, whose sign is only a guess on an open
@@ -49,7 +57,6 @@ struct CoreStage {
                         "(finest edge " + detail::general_number(s.report.finest_size, 4) + "; try a smaller --size)");
         s.mesh = std::move(z.core);
         s.report.core_topology = boundary_topology(s.mesh);
-        const bool rd = std::is_same_v<typename State::policy_type, RhombicCell>;
         CoreSmoothOptions so = rd ? smooth_rd : (s.options.thin_local ? smooth_octree_local : smooth_octree);
         // with sharp features the core's edges and corners are where the chains go: its steps stay as they are
         // (the feature stages were measured on unsmoothed cores)
