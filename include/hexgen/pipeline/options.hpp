@@ -104,7 +104,10 @@ struct MeshOptions {
     double refine_radius = 4.0;  ///< ball radius around refine_points, in finest edges. Default 4.
     /// Sharp convex corners and creases of the input (tree/criteria_sharp.hpp): the finest cells within
     /// sharp_radius cells of them are split this many more levels (0..4), graded outward, so that the core
-    /// comes that much closer to a corner the clearance would cut. 0: off. Default 0.
+    /// comes that much closer to a corner the clearance would cut. 0: off. Default 0 (measured at the 0.5
+    /// clearance: tetrahedron 7.25% -> 3.35% (1 level) / 2.38% (2) but min SJ 0.550 -> 0.033 / 0.065 and
+    /// 2.7x / 7.3x the hexes; part 1.45% -> 3.33%, anchor 1.66% -> 3.02% with 2 inverted hexes: where the level
+    /// change crosses the surface the buffer hexes on transition-template faces fold, as with thin_local).
     int sharp_levels = 0;
     double sharp_corner_defect = 1.2;  ///< a convex vertex is a corner above this angle defect (rad). Default 1.2.
     double sharp_crease_angle = 80.0;  ///< a convex edge is a crease above this normal angle (deg). Default 80.
@@ -112,7 +115,17 @@ struct MeshOptions {
     double sharp_radius = 4.0;         ///< ball radius around them in cells of each finer level. Default 4.
     /// Buffer-zone clearance factor (boundary/buffer_zone.hpp eps_factor): vertices less than clearance x the
     /// largest edge of their hexes inside the surface are cleared with their hexes. -1: the core stage's own
-    /// (CoreStage::eps_octree 0.3 on the octree, the paper's 0.5 on the RD tree). Default -1.
+    /// (CoreStage::eps_octree 0.2 on the octree for closed manifold inputs, else the paper's 0.5). Default -1. Measured on the 18
+    /// closed models (default options otherwise), Hausdorff % / min SJ at 0.5 -> 0.3 -> 0.2: igea 1.01/0.457 ->
+    /// 1.04/0.442 -> 0.83/0.460, fertility 1.45/0.330 -> 0.81/0.314 -> 0.87/0.421, fandisk 0.96/0.300 ->
+    /// 0.86/0.404 -> 0.66/0.492, anchor 1.66/0.385 -> 0.82/0.437 -> 1.01/0.478, part 1.45/0.157 -> 1.03/0.309 ->
+    /// 0.96/0.482, pinion 1.49/0.302 -> 1.36/0.347 -> 0.78/0.450, joint 0.93 -> 0.82 -> 0.60, lever 0.46/0.217 ->
+    /// 0.43/0.350 -> 0.36/0.354, hook 2.53/0.164 -> 1.94/0.235 -> 1.92/0.167, cheese 6.02/0.181 -> 5.92/0.299 ->
+    /// 6.18/0.353, bunny 4.98/0.317 -> 4.62/0.350 -> 4.42/0.301, tetrahedron 7.25/0.550 -> 7.25/0.550 ->
+    /// 6.01/0.525; worse: armadillo 4.90/0.304 -> 5.06/0.267 -> 5.37/0.317, spot 1.04/0.504 -> 0.90/0.493 ->
+    /// 1.31/0.500, decimated-max 1.38/0.317 -> (core chi 0: the paper's clearance kept by the topology
+    /// retry) -> 1.41/0.298; hex counts +1..5%. A core whose topology differs is built again at the paper's
+    /// clearance first (pipeline/mesh.hpp).
     double clearance = -1.0;
     int buffer_layers = 1;    ///< 1 or 2 hex layers between the core and the surface. Default 1.
     bool smoothing = true;    ///< run the quality stage (untangle, geometric flow, optimisation). Default on.

@@ -17,8 +17,8 @@ struct CoreStage {
     /// Clearance of an octree core: a vertex is deleted with its hexes when it lies less than eps_octree x the
     /// largest edge of its hexes inside the surface (BufferZoneOptions::eps_factor; the paper's 1/2). Smaller
     /// keeps the core closer to the surface, so convex tips and edges the clearance would cut stay nearer it.
-    /// MeshOptions::clearance overrides it. Default 0.3 (see MeshOptions::clearance for the measurements).
-    double eps_octree = 0.3;
+    /// Closed manifold inputs only (else eps_factor). MeshOptions::clearance overrides it. Default 0.2 (see MeshOptions::clearance for the measurements).
+    double eps_octree = 0.2;
     /// Core boundary smoothing of an RD core (its stepped boundary is not visible from the surface:
     /// boundary/core_boundary_smooth.hpp). Default 5 rounds.
     CoreSmoothOptions smooth_rd{};
@@ -41,7 +41,10 @@ struct CoreStage {
         BufferZoneOptions zo = zone;
         zo.threads = s.options.threads;
         const bool rd = std::is_same_v<typename State::policy_type, RhombicCell>;
-        if (!rd) zo.eps_factor = eps_octree;
+        // on an open or non-manifold input the inside is the winding number's guess: the paper's clearance there
+        // (measured at 0.2 on elephant-with-holes: min SJ 0.149 -> 0.006)
+        const bool closed_manifold = s.report.input_topology.closed && s.report.input_topology.manifold;
+        if (!rd && closed_manifold) zo.eps_factor = eps_octree;
         if (s.options.clearance >= 0) zo.eps_factor = s.options.clearance;
         if (zo.keep_components == 0 && s.report.input.num_components > 0) zo.keep_components = s.report.input.num_components;
         zo.progress = s.options.progress;
