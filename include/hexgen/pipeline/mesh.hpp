@@ -182,9 +182,10 @@ MeshResult run_checked(const SurfaceMesh& surface, const MeshOptions& options, b
     bool over = false;
     // a clearance below the paper's keeps more core next to the surface, which may bridge two sheets a cell
     // apart (measured on decimated-max.obj at 0.3: chi 0 against 2): the paper's clearance first, one core
+    const bool own_clearance = std::is_same_v<Policy, CubeCell> && options.features.mode == MeshOptions::Features::Mode::none;
     const double clearance = options.clearance >= 0 ? options.clearance
-                             : std::is_same_v<Policy, CubeCell> ? CoreStage{}.eps_octree
-                                                                : BufferZoneOptions{}.eps_factor;
+                             : own_clearance        ? CoreStage{}.eps_octree
+                                                    : BufferZoneOptions{}.eps_factor;
     if (clearance < paper_clearance) {
         MeshOptions o2 = options;
         o2.clearance = paper_clearance;

@@ -115,7 +115,7 @@ struct MeshOptions {
     double sharp_radius = 4.0;         ///< ball radius around them in cells of each finer level. Default 4.
     /// Buffer-zone clearance factor (boundary/buffer_zone.hpp eps_factor): vertices less than clearance x the
     /// largest edge of their hexes inside the surface are cleared with their hexes. -1: the core stage's own
-    /// (CoreStage::eps_octree 0.2 on the octree for closed manifold inputs, else the paper's 0.5). Default -1. Measured on the 18
+    /// (CoreStage::eps_octree 0.2 on the octree for closed manifold inputs without features, else the paper's 0.5). Default -1. Measured on the 18
     /// closed models (default options otherwise), Hausdorff % / min SJ at 0.5 -> 0.3 -> 0.2: igea 1.01/0.457 ->
     /// 1.04/0.442 -> 0.83/0.460, fertility 1.45/0.330 -> 0.81/0.314 -> 0.87/0.421, fandisk 0.96/0.300 ->
     /// 0.86/0.404 -> 0.66/0.492, anchor 1.66/0.385 -> 0.82/0.437 -> 1.01/0.478, part 1.45/0.157 -> 1.03/0.309 ->

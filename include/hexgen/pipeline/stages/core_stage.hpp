@@ -17,7 +17,7 @@ struct CoreStage {
     /// Clearance of an octree core: a vertex is deleted with its hexes when it lies less than eps_octree x the
     /// largest edge of its hexes inside the surface (BufferZoneOptions::eps_factor; the paper's 1/2). Smaller
     /// keeps the core closer to the surface, so convex tips and edges the clearance would cut stay nearer it.
-    /// Closed manifold inputs only (else eps_factor). MeshOptions::clearance overrides it. Default 0.2 (see MeshOptions::clearance for the measurements).
+    /// Closed manifold inputs without sharp features only (else eps_factor). MeshOptions::clearance overrides it. Default 0.2 (see MeshOptions::clearance for the measurements).
     double eps_octree = 0.2;
     /// Core boundary smoothing of an RD core (its stepped boundary is not visible from the surface:
     /// boundary/core_boundary_smooth.hpp). Default 5 rounds.
@@ -42,9 +42,12 @@ struct CoreStage {
         zo.threads = s.options.threads;
         const bool rd = std::is_same_v<typename State::policy_type, RhombicCell>;
         // on an open or non-manifold input the inside is the winding number's guess: the paper's clearance there
-        // (measured at 0.2 on elephant-with-holes: min SJ 0.149 -> 0.006)
+        // (measured at 0.2 on elephant-with-holes: min SJ 0.149 -> 0.006); with sharp features too (measured at
+        // 0.2 on fandisk --features auto: Hausdorff 1.31% -> 0.49%, min SJ 0.246 -> 0.487, but curves within
+        // 0.2% 23 -> 12 of 35, corners matched 23 -> 20: the feature stages were tuned on the paper's core)
         const bool closed_manifold = s.report.input_topology.closed && s.report.input_topology.manifold;
-        if (!rd && closed_manifold) zo.eps_factor = eps_octree;
+        const bool features = s.options.features.mode != MeshOptions::Features::Mode::none;
+        if (!rd && closed_manifold && !features) zo.eps_factor = eps_octree;
         if (s.options.clearance >= 0) zo.eps_factor = s.options.clearance;
         if (zo.keep_components == 0 && s.report.input.num_components > 0) zo.keep_components = s.report.input.num_components;
         zo.progress = s.options.progress;
