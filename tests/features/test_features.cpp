@@ -167,6 +167,7 @@ TEST_CASE("pipeline with features off: the feature stage does nothing") {
 TEST_CASE("pipeline with detected features on a turned box: edges become mesh edge chains, corners mesh vertices") {
     MeshOptions o = box_options();
     o.core_smooth_rounds = 0;  // as with features on: the same core for both runs
+    o.clearance = 0.5;         // the clearance features use (CoreStage): the same core for both runs
     const MeshResult plain = mesh(turned_box(), o);
     o.features.mode = MeshOptions::Features::Mode::detect;
     const MeshResult r = mesh(turned_box(), o);

@@ -158,8 +158,14 @@ TEST_CASE("thin-part sizing: a slab under three finest cells thick gets a core a
     o.size = 0.05;
     o.threads = 2;
     o.thin_parts = false;
+    o.clearance = 0.5;  // the paper's clearance: no core in 2.7 cells
     const MeshResult off = try_mesh(s, o);
     CHECK_FALSE(off.report.ok);
+    o.clearance = -1;  // the octree's own (0.2): a core, valid, without the thin-part sizing
+    const MeshResult near = try_mesh(s, o);
+    CHECK(near.report.ok);
+    CHECK(near.report.valid);
+    CHECK(near.report.topology_matches);
     o.thin_parts = true;
     const MeshResult r = try_mesh(s, o);
     INFO(summary_text(r.report));
@@ -171,7 +177,7 @@ TEST_CASE("thin-part sizing: a slab under three finest cells thick gets a core a
     CHECK(r.report.topology_matches);
     CHECK(r.report.quality.below_0 == 0);
     // measured 0.64% on the unsmoothed core, 1.36% with the octree core boundary smoothing (default since
-    // 2026-12-22): the slab's rim corners (README "Known gaps")
+    // 2026-12-22): the slab's rim corners (README "Known gaps"); 0.90% at the octree clearance 0.2
     CHECK(r.report.fidelity.hausdorff_relative < 0.015);
     MESSAGE("slab: " << r.mesh.num_hexes() << " hexes, Hausdorff " << r.report.fidelity.hausdorff_relative);
 }
