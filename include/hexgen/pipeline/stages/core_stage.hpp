@@ -1,11 +1,13 @@
 // hexgen/pipeline/stages/core_stage.hpp
 // CoreStage: buffer-zone clearance (boundary/buffer_zone.hpp).
 #pragma once
+#include <cstdlib>
 #include <string>
 #include <type_traits>
 
 #include "../../boundary/buffer_zone.hpp"
 #include "../../boundary/core_boundary_smooth.hpp"
+#include "../../boundary/surface_topology.hpp"
 #include "../../tree/rhombic_cell.hpp"
 #include "../pipeline_state.hpp"
 
@@ -27,6 +29,13 @@ struct CoreStage {
     /// Sweep of the 18 closed models against no smoothing (min SJ after the whole pipeline): igea 0.211 -> 0.484,
     /// spot 0.350 -> 0.456, fertility 0.282 -> 0.497, fandisk 0.121 -> 0.320, anchor 0.231 -> 0.403, hook 0.079
     /// -> 0.264, pinion 0.170 -> 0.303; bunny 0.307 -> 0.244 (README "Measured results" has the whole table).
+    /// Its thin_rise stays -1 (vertices where the core is one cell thick do not move). Measured on 7 models (min SJ
+    /// after the whole pipeline, base hook .164 lever .217 bunny .317 part .157 fertility .330 armadillo .304
+    /// cheese .181), thin_rise 0.25: .170 .238 .296 .118 .331 .304 (Hausdorff 4.89%); 0.5: .175 .374 .300 .106 .493
+    /// (Hausdorff 1.45 -> 0.96%) .300 (Hausdorff 4.90 -> 6.50%: fingers). The same rise per move instead of from
+    /// the start, 0: .188 .217 .302 .114 .330 .280 cheese .263; 0.25: .115 (a thin tip pulled in) .376 .306 .196 .311
+    /// .309 .276. The minimum moves from place to place by up to 0.2 with any change of the core: no setting was
+    /// better on every model (branch quality4, 2026-12-22).
     CoreSmoothOptions smooth_octree{.rounds = 10};
     /// The same for an octree core with local thin-part refinement (MeshOptions::thin_local), whose boundary
     /// crosses level changes: the 2-refinement template faces there are smoothed before the projection.
@@ -57,12 +66,36 @@ struct CoreStage {
         if (!s.report.input_topology.manifold) zo.fill_pinches = zo.fill_tunnels = false;
         st.cells = s.mesh.hexes.size();
         BufferZoneResult z = clear_buffer_zone(s.mesh, *s.index, zo);
+        SurfaceTopology topo = boundary_topology(z.core);
+        // MeshOptions::topology_restore: a core whose boundary differs from a closed manifold input's is cleared
+        // again from the same mesh with the topology restoration (rule 6), kept when it is at least as close
+        const SurfaceTopology& in = s.report.input_topology;
+        auto off = [&](const SurfaceTopology& t) {
+            return std::abs(static_cast<std::int64_t>(t.components) - static_cast<std::int64_t>(in.components)) +
+                   std::abs(t.euler_total() - in.euler_total());
+        };
+        if (s.options.topology_restore && !zo.restore_topology && in.closed && in.manifold && !z.core.hexes.empty() &&
+            off(topo) > 0) {
+            BufferZoneOptions zr = zo;
+            zr.restore_topology = true;
+            BufferZoneResult z2 = clear_buffer_zone(s.mesh, *s.index, zr);
+            SurfaceTopology t2 = boundary_topology(z2.core);
+            s.report.core_euler_plain = topo.euler_total();
+            if (!z2.core.hexes.empty() && t2.closed && t2.manifold && off(t2) <= off(topo) && z2.report.restored_kept > 0) {
+                z = std::move(z2);
+                topo = std::move(t2);
+                s.report.core_restored = true;
+            }
+        }
         s.report.buffer_zone = z.report;
         if (z.core.hexes.empty())
             throw Error("no hex lies inside the surface: it encloses nothing, or it is thinner than the cells "
                         "(finest edge " + detail::general_number(s.report.finest_size, 4) + "; try a smaller --size)");
         s.mesh = std::move(z.core);
-        s.report.core_topology = boundary_topology(s.mesh);
+        s.report.core_topology = std::move(topo);
+        if (s.report.core_restored)
+            st.message = "topology restoration: " + std::to_string(s.report.buffer_zone.restored_kept) + " hexes kept as bridges (core chi " +
+                         std::to_string(s.report.core_euler_plain) + " -> " + std::to_string(s.report.core_topology.euler_total()) + ")";
         CoreSmoothOptions so = rd ? smooth_rd : (s.options.thin_local ? smooth_octree_local : smooth_octree);
         // with sharp features the core's edges and corners are where the chains go: its steps stay as they are
         // (the feature stages were measured on unsmoothed cores)
@@ -71,7 +104,7 @@ struct CoreStage {
         // the octree core's smoothing is distance-guarded (it keeps thin parts and corners within reach);
         // the RD core's is not: its boundary must turn toward the surface to be visible from it
         const CoreSmoothReport cs = rd ? smooth_core_boundary(s.mesh, so) : smooth_core_boundary(s.mesh, so, *s.index);
-        if (cs.rounds > 0) st.message = std::to_string(cs.moves) + " core boundary vertex moves in " + std::to_string(cs.rounds) + " rounds";
+        if (cs.rounds > 0) st.message += (st.message.empty() ? "" : "; ") + std::to_string(cs.moves) + " core boundary vertex moves in " + std::to_string(cs.rounds) + " rounds";
     }
 };
 
