@@ -40,7 +40,7 @@ struct StageReport {
 /// One attempt of the topology retry (try_mesh): the first run, a local refinement around the input samples
 /// the core missed, or the whole surface band finer.
 struct TopologyAttempt {
-    std::string kind;              ///< "first", "local" (refine_points), "band" (thin_min_levels) or "restore" (topology_restore)
+    std::string kind;              ///< "first", "clearance" (the paper's), "local" (refine_points), "band" (thin_min_levels) or "restore" (topology_restore)
     int levels = 0;                ///< levels added (locally or to the whole band)
     std::size_t refine_points = 0; ///< local: input-surface samples refined around (before thinning)
     double miss_distance = 0.0;    ///< local: farthest sample from the core boundary it was built from (world)
@@ -88,6 +88,7 @@ struct MeshReport {
     Index thin_triangles = 0;           ///< surface triangles on a thin part (local_thickness), when thin_parts
     double min_thickness = 0.0;         ///< thinnest part found (2 x medial radius, world), 0 when none
     int thin_extra_levels = 0;          ///< extra band levels the thin parts asked for (uniform mode)
+    std::size_t sharp_points = 0;       ///< sample points at sharp convex corners / creases (MeshOptions::sharp_levels)
     SurfaceDiagnostics input;           ///< diagnostics of the input surface
     SurfaceReport repairs;              ///< what SurfaceIndex repaired
     SurfaceTopology input_topology;     ///< components / Euler characteristics of the input
@@ -358,6 +359,9 @@ inline std::string to_json(const MeshReport& r) {
         p.integer("thin_triangles", r.thin_triangles);
         p.num("min_thickness", r.min_thickness);
         p.integer("thin_extra_levels", r.thin_extra_levels);
+        p.integer("sharp_levels", m.sharp_levels);
+        p.num("clearance", m.clearance);
+        p.integer("sharp_points", static_cast<long long>(r.sharp_points));
         p.integer("thin_min_levels", m.thin_min_levels);
         p.integer("topology_levels", m.topology_levels);
         p.integer("topology_max_cells", static_cast<long long>(m.topology_max_cells));

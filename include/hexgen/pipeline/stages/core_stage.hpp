@@ -17,7 +17,12 @@ HEXGEN_NAMESPACE_BEGIN
 
 /// Buffer-zone clearance, then (rhombic-dodecahedral tree) the core boundary smoothed before the projection.
 struct CoreStage {
-    BufferZoneOptions zone{};  ///< threads and progress are taken from MeshOptions
+    BufferZoneOptions zone{};  ///< threads and progress are taken from MeshOptions; eps_factor: RD tree only
+    /// Clearance of an octree core: a vertex is deleted with its hexes when it lies less than eps_octree x the
+    /// largest edge of its hexes inside the surface (BufferZoneOptions::eps_factor; the paper's 1/2). Smaller
+    /// keeps the core closer to the surface, so convex tips and edges the clearance would cut stay nearer it.
+    /// Closed manifold inputs without sharp features only (else eps_factor). MeshOptions::clearance overrides it. Default 0.2 (see MeshOptions::clearance for the measurements).
+    double eps_octree = 0.2;
     /// Core boundary smoothing of an RD core (its stepped boundary is not visible from the surface:
     /// boundary/core_boundary_smooth.hpp). Default 5 rounds.
     CoreSmoothOptions smooth_rd{};
@@ -59,6 +64,15 @@ struct CoreStage {
     void run(State& s, StageReport& st) const {
         BufferZoneOptions zo = zone;
         zo.threads = s.options.threads;
+        const bool rd = std::is_same_v<typename State::policy_type, RhombicCell>;
+        // on an open or non-manifold input the inside is the winding number's guess: the paper's clearance there
+        // (measured at 0.2 on elephant-with-holes: min SJ 0.149 -> 0.006); with sharp features too (measured at
+        // 0.2 on fandisk --features auto: Hausdorff 1.31% -> 0.49%, min SJ 0.246 -> 0.487, but curves within
+        // 0.2% 23 -> 12 of 35, corners matched 23 -> 20: the feature stages were tuned on the paper's core)
+        const bool closed_manifold = s.report.input_topology.closed && s.report.input_topology.manifold;
+        const bool features = s.options.features.mode != MeshOptions::Features::Mode::none;
+        if (!rd && closed_manifold && !features) zo.eps_factor = eps_octree;
+        if (s.options.clearance >= 0) zo.eps_factor = s.options.clearance;
         if (zo.keep_components == 0 && s.report.input.num_components > 0) zo.keep_components = s.report.input.num_components;
         zo.progress = s.options.progress;
         // the fills put back hexes judged inside by the signed distance, whose sign is only a guess on an open
@@ -97,7 +111,6 @@ struct CoreStage {
         if (s.report.core_restored)
             st.message = "topology restoration: " + std::to_string(s.report.buffer_zone.restored_kept) + " hexes kept as bridges (core chi " +
                          std::to_string(s.report.core_euler_plain) + " -> " + std::to_string(s.report.core_topology.euler_total()) + ")";
-        const bool rd = std::is_same_v<typename State::policy_type, RhombicCell>;
         CoreSmoothOptions so = rd ? smooth_rd : (s.options.thin_local ? smooth_octree_local : smooth_octree);
         // with sharp features the core's edges and corners are where the chains go: the vertices near them are
         // held (slide along the curves, corners fixed)
