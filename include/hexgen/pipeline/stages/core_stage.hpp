@@ -114,8 +114,8 @@ struct CoreStage {
         CoreSmoothOptions so = rd ? smooth_rd : (s.options.thin_local ? smooth_octree_local : smooth_octree);
         // with sharp features the core's edges and corners are where the chains go: the vertices near them are
         // held (slide along the curves, corners fixed)
-        const bool features = !rd && s.options.features.mode != MeshOptions::Features::Mode::none;
-        if (features) so.rounds = feature_rounds;
+        const bool feature_core = !rd && features;
+        if (feature_core) so.rounds = feature_rounds;
         if (s.options.core_smooth_rounds >= 0) so.rounds = s.options.core_smooth_rounds;
         // the octree core's smoothing is distance-guarded (it keeps thin parts and corners within reach);
         // the RD core's is not: its boundary must turn toward the surface to be visible from it
@@ -123,7 +123,7 @@ struct CoreStage {
         std::string held;
         if (rd) {
             cs = smooth_core_boundary(s.mesh, so);
-        } else if (features && so.rounds > 0) {
+        } else if (feature_core && so.rounds > 0) {
             const FeatureSet fs = FeatureStage::feature_set_of(*s.surface, s.options);
             FeatureCoreConstraintOptions fo = feature_constraint;
             const FeatureCoreConstraint c(s.mesh, *s.index, fs, s.report.finest_size, fo);
