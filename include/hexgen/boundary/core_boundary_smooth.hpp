@@ -12,7 +12,8 @@
 //
 // Input:  a HexMesh whose `boundary` lists the boundary quads (as clear_buffer_zone leaves it).
 // Output: the points of its boundary vertices moved in place; CoreSmoothReport { moves, rounds }.
-// Sequential (Gauss-Seidel, vertex order): deterministic and independent of the thread count.
+// Gauss-Seidel over colour classes of the movable vertices (greedy, vertex order; two vertices of one class share
+// no hex), each class in parallel: deterministic and independent of the thread count.
 //
 // Usage:
 //   CoreSmoothReport r = smooth_core_boundary(core, {.rounds = 5});
@@ -25,6 +26,7 @@
 
 #include "../core/error.hpp"
 #include "../core/hex_mesh.hpp"
+#include "../core/parallel.hpp"
 #include "detail/hex_adjacency.hpp"
 
 HEXGEN_NAMESPACE_BEGIN
@@ -37,6 +39,7 @@ struct CoreSmoothOptions {
     /// boundary edge lengths from the closest point of its starting position (a core tip or corner would slide
     /// back along a thin sheet while its distance to the sheet stays the same). Default 0.5.
     double max_slide = 0.5;
+    int threads = 1;  ///< threads for the distance queries and the moves (the result does not depend on it). Default 1.
 };
 
 struct CoreSmoothReport {
@@ -66,69 +69,104 @@ CoreSmoothReport smooth_core_boundary(HexMesh& m, const CoreSmoothOptions& opt =
     std::sort(e.begin(), e.end());
     e.erase(std::unique(e.begin(), e.end()), e.end());
     std::vector<Index> verts;
+    std::vector<std::size_t> first;  // verts[k]'s neighbours are e[first[k]] .. e[first[k + 1] - 1]
     for (std::size_t i = 0; i < e.size(); ++i)
-        if (i == 0 || e[i].first != e[i - 1].first) verts.push_back(e[i].first);
+        if (i == 0 || e[i].first != e[i - 1].first) {
+            verts.push_back(e[i].first);
+            first.push_back(i);
+        }
+    first.push_back(e.size());
     const VertexHexes vh = vertex_hexes(m);
     // guarded: only vertices with an interior vertex in a hex around them move (where the core is one cell
     // thin, at thin parts and slab rims, every move shortens what the buffer layer has to reach across)
     std::vector<std::uint8_t> on_boundary(m.points.size(), 0), thick(m.points.size(), 1);
     if constexpr (guarded) {
         for (Index v : verts) on_boundary[v] = 1;
-        for (Index v : verts) {
+        parallel_for(verts.size(), opt.threads, [&](std::size_t k) {
+            const Index v = verts[k];
             bool any = false;
             for (Index h : vh.of(v))
                 for (Index w : m.hexes[h]) any = any || !on_boundary[w];
             thick[v] = any;
-        }
+        }, 4096);
     }
     std::vector<double> dist;  // guarded: current distance to the surface per point (boundary vertices only)
     std::vector<Point> foot;   // guarded: the closest surface point of the starting position
     if constexpr (guarded) {
         dist.assign(m.points.size(), 0.0);
         foot.assign(m.points.size(), Point::Zero());
-        for (Index v : verts) {
+        parallel_for_dynamic(verts.size(), opt.threads, [&](std::size_t k) {
+            const Index v = verts[k];
             const auto c = surface.closest_point(m.points[v]);
             dist[v] = c.distance;
             foot[v] = c.point;
+        }, 256);
+    }
+    // The vertices that may move (three or more boundary neighbours; guarded: the core is thick there), in
+    // colour classes: two vertices of one class share no hex, so neither reads what the other writes (its
+    // target, distance guard and quality check), and each class moves in parallel with a result independent of
+    // the thread count. Greedy colouring in vertex order; classes keep the vertex order.
+    std::vector<std::size_t> movers;
+    for (std::size_t k = 0; k < verts.size(); ++k)
+        if (first[k + 1] - first[k] >= 3 && thick[verts[k]]) movers.push_back(k);
+    std::vector<std::vector<std::size_t>> classes;
+    {
+        std::vector<int> colour(m.points.size(), -1);
+        std::vector<std::uint8_t> taken;
+        for (std::size_t k : movers) {
+            const Index v = verts[k];
+            taken.assign(classes.size() + 1, 0);
+            for (Index h : vh.of(v))
+                for (Index w : m.hexes[h])
+                    if (colour[w] >= 0) taken[static_cast<std::size_t>(colour[w])] = 1;
+            std::size_t c = 0;
+            while (taken[c]) ++c;
+            if (c == classes.size()) classes.emplace_back();
+            classes[c].push_back(k);
+            colour[v] = static_cast<int>(c);
         }
     }
+    std::vector<std::uint8_t> moved_flag(verts.size(), 0);
+    // one vertex's move (Gauss-Seidel over the classes): true when taken
+    auto move = [&](std::size_t k) {
+        const Index v = verts[k];
+        Point mean = Point::Zero();
+        double reach = guarded ? dist[v] : 0.0;  // the farthest of v and its neighbours from the surface
+        double edge = 0;                          // the sum of its boundary edge lengths
+        const std::size_t n = first[k + 1] - first[k];
+        for (std::size_t j = first[k]; j < first[k + 1]; ++j) {
+            mean += m.points[e[j].second];
+            if constexpr (guarded) {
+                reach = std::max(reach, dist[e[j].second]);
+                edge += (m.points[e[j].second] - m.points[v]).norm();
+            }
+        }
+        mean /= static_cast<double>(n);
+        const Point old = m.points[v];
+        const Point target = old + opt.step * (mean - old);
+        if ((target - old).squaredNorm() < 1e-24 * (1 + old.squaredNorm())) return false;
+        double d_target = 0;
+        if constexpr (guarded) {
+            const auto c = surface.closest_point(target);
+            if (c.distance > reach || (c.point - foot[v]).norm() > opt.max_slide * edge / static_cast<double>(n)) return false;
+            d_target = c.distance;
+        }
+        const double before = worst_scaled_jacobian_around(m, vh, v);
+        m.points[v] = target;
+        const double after = worst_scaled_jacobian_around(m, vh, v);
+        if (after >= std::min(opt.min_quality, before) && after > 0) {
+            if constexpr (guarded) dist[v] = d_target;
+            return true;
+        }
+        m.points[v] = old;
+        return false;
+    };
     for (int r = 0; r < opt.rounds; ++r) {
         ++rep.rounds;
         Index moved = 0;
-        std::size_t i = 0;
-        for (Index v : verts) {
-            while (i < e.size() && e[i].first < v) ++i;
-            Point mean = Point::Zero();
-            int n = 0;
-            double reach = guarded ? dist[v] : 0.0;  // the farthest of v and its neighbours from the surface
-            double edge = 0;                          // the sum of its boundary edge lengths
-            for (std::size_t j = i; j < e.size() && e[j].first == v; ++j, ++n) {
-                mean += m.points[e[j].second];
-                if constexpr (guarded) {
-                    reach = std::max(reach, dist[e[j].second]);
-                    edge += (m.points[e[j].second] - m.points[v]).norm();
-                }
-            }
-            if (n < 3 || !thick[v]) continue;
-            mean /= n;
-            const Point old = m.points[v];
-            const Point target = old + opt.step * (mean - old);
-            if ((target - old).squaredNorm() < 1e-24 * (1 + old.squaredNorm())) continue;
-            double d_target = 0;
-            if constexpr (guarded) {
-                const auto c = surface.closest_point(target);
-                if (c.distance > reach || (c.point - foot[v]).norm() > opt.max_slide * edge / n) continue;
-                d_target = c.distance;
-            }
-            const double before = worst_scaled_jacobian_around(m, vh, v);
-            m.points[v] = target;
-            const double after = worst_scaled_jacobian_around(m, vh, v);
-            if (after >= std::min(opt.min_quality, before) && after > 0) {
-                ++moved;
-                if constexpr (guarded) dist[v] = d_target;
-            } else {
-                m.points[v] = old;
-            }
+        for (const auto& cls : classes) {
+            parallel_for_dynamic(cls.size(), opt.threads, [&](std::size_t i) { moved_flag[cls[i]] = move(cls[i]) ? 1 : 0; }, 64);
+            for (std::size_t k : cls) moved += moved_flag[k];
         }
         rep.moves += moved;
         if (moved == 0) break;

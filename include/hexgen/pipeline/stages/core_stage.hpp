@@ -55,6 +55,7 @@ struct CoreStage {
         // (the feature stages were measured on unsmoothed cores)
         if (!rd && s.options.features.mode != MeshOptions::Features::Mode::none) so.rounds = 0;
         if (s.options.core_smooth_rounds >= 0) so.rounds = s.options.core_smooth_rounds;
+        so.threads = s.options.threads;
         // the octree core's smoothing is distance-guarded (it keeps thin parts and corners within reach);
         // the RD core's is not: its boundary must turn toward the surface to be visible from it
         const CoreSmoothReport cs = rd ? smooth_core_boundary(s.mesh, so) : smooth_core_boundary(s.mesh, so, *s.index);
