@@ -113,3 +113,39 @@ TEST_CASE("core boundary smoothing with a surface: no vertex ends farther than i
     HexMesh plain = before;
     CHECK(smooth_core_boundary(plain, {.rounds = 10}).moves > r.moves);
 }
+
+TEST_CASE("core boundary smoothing: the same points on 1 and 2 threads (levels run in parallel), plain and guarded") {
+    // a staircase big enough for the threads to split its levels (several thousand movable vertices)
+    HexMesh g = uniform_grid(Point(0, 0, 0), 1.0, {32, 32, 32});
+    HexMesh m;
+    m.points = g.points;
+    for (int k = 0; k < 32; ++k)
+        for (int j = 0; j < 32; ++j)
+            for (int i = 0; i < 32; ++i)
+                if (i + j + k < 48) m.hexes.push_back(g.hexes[i + 32 * (j + 32 * k)]);
+    compute_boundary(m);
+    struct Plane {  // x + y + z = 48.5, beside the steps
+        struct Foot {
+            Point point;
+            double distance;
+        };
+        Vec3 n = Vec3(1, 1, 1).normalized();
+        Foot closest_point(const Point& p) const {
+            const double s = p.dot(n) - 48.5 / std::sqrt(3.0);
+            return {p - s * n, std::abs(s)};
+        }
+    } plane;
+    for (const bool guarded : {false, true}) {
+        HexMesh a = m, b = m;
+        const CoreSmoothOptions o1{.rounds = 6, .threads = 1}, o2{.rounds = 6, .threads = 2};
+        const CoreSmoothReport r1 = guarded ? smooth_core_boundary(a, o1, plane) : smooth_core_boundary(a, o1);
+        const CoreSmoothReport r2 = guarded ? smooth_core_boundary(b, o2, plane) : smooth_core_boundary(b, o2);
+        CHECK(r1.moves > 1000);
+        CHECK(r1.moves == r2.moves);
+        CHECK(r1.rounds == r2.rounds);
+        bool same = true;
+        for (std::size_t v = 0; v < a.points.size(); ++v) same = same && a.points[v] == b.points[v];
+        CHECK(same);
+        CHECK(worst(b) >= 0.2 - 1e-12);
+    }
+}

@@ -124,7 +124,7 @@ inline SeparateContactsReport separate_boundary_contacts(HexMesh& mesh, const st
     std::vector<std::uint8_t> on_boundary;
     auto build_adjacency = [&] {
         if (!on_boundary.empty()) return;
-        vh = detail::vertex_hexes(mesh);
+        vh = detail::vertex_hexes(mesh, opt.threads);
         on_boundary.assign(mesh.points.size(), 0);
         for (const auto& q : mesh.boundary)
             for (Index v : q.nodes) on_boundary[v] = 1;

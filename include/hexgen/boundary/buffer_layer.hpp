@@ -478,6 +478,7 @@ struct SnapOptions {
     /// When a vertex cannot move alone, move it with its interior edge neighbours dragged along by
     /// drag_fraction of its displacement (the buffer hex under it keeps its height). Default 0.5; 0: off.
     double drag_fraction = 0.5;
+    int threads = 1;  ///< threads for the closest points (the result does not depend on it). Default 1.
 };
 
 struct SnapReport {
@@ -495,7 +496,7 @@ SnapReport snap_to_surface(HexMesh& mesh, const Surface& surface, const SnapOpti
     if (mesh.hexes.empty()) return r;
     if (mesh.boundary.empty()) compute_boundary(mesh);
     const double tol = opt.tolerance > 0 ? opt.tolerance : 1e-6 * mesh.bounding_box().diagonal();
-    const detail::VertexHexes vh = detail::vertex_hexes(mesh);
+    const detail::VertexHexes vh = detail::vertex_hexes(mesh, opt.threads);
     std::vector<Index> bv;
     for (const auto& q : mesh.boundary)
         for (Index v : q.nodes) bv.push_back(v);
@@ -507,12 +508,16 @@ SnapReport snap_to_surface(HexMesh& mesh, const Surface& surface, const SnapOpti
     std::vector<Index> inner;
     std::vector<Point> saved;
     auto worst_around = [&](Index v) { return detail::worst_scaled_jacobian_around(mesh, vh, v); };
+    // a boundary vertex moves only when its turn comes (the dragged neighbours are interior vertices), so the
+    // closest points of a round can all be taken at its start, in parallel
+    std::vector<Point> closest(bv.size());
     for (int round = 0; round < std::max(1, opt.rounds); ++round) {
         Index still = 0;
+        parallel_for_dynamic(bv.size(), opt.threads, [&](std::size_t i) { closest[i] = surface.closest_point(mesh.points[bv[i]]).point; }, 256);
         for (std::size_t i = 0; i < bv.size(); ++i) {
             const Index v = bv[i];
             const Point p = mesh.points[v];
-            const Point c = surface.closest_point(p).point;
+            const Point c = closest[i];
             if ((c - p).norm() <= tol) {
                 off[i] = 0;
                 continue;

@@ -211,7 +211,7 @@ BufferZoneResult clear_buffer_zone(const HexMesh& mesh, const Surface& surface, 
     rep.input_hexes = nh;
     opt.progress.report("buffer_zone", 0.0);
 
-    const VertexHexes vh = vertex_hexes(mesh);
+    const VertexHexes vh = vertex_hexes(mesh, opt.threads);
     const std::vector<Index> nb = face_neighbors(mesh, vh, opt.threads);
     std::vector<double> size(nh);
     parallel_for(nh, opt.threads, [&](std::size_t h) { size[h] = hex_size(mesh, static_cast<Index>(h)); });
@@ -239,16 +239,22 @@ BufferZoneResult clear_buffer_zone(const HexMesh& mesh, const Surface& surface, 
     std::vector<std::uint8_t> keep(nh, 0);
     std::vector<Index> need_centre;
     std::vector<std::uint8_t> centre_out(nh, 0);  // deleted because the centroid is outside
-    for (Index h = 0; h < nh; ++h) {
-        bool ok = true, certified = false;
-        const Point c = hex_centroid(mesh, h);
-        for (Index v : mesh.hexes[h]) {
-            ok = ok && !near[v];
-            // the ball of radius |d(v)| around an inside vertex is inside: it certifies the centroid
-            certified = certified || (-dist[v] > (mesh.points[v] - c).norm());
-        }
-        keep[h] = ok;
-        if (ok && !certified) need_centre.push_back(h);
+    {
+        std::vector<std::uint8_t> uncertain(nh, 0);
+        parallel_for(nh, opt.threads, [&](std::size_t hh) {
+            const Index h = static_cast<Index>(hh);
+            bool ok = true, certified = false;
+            const Point c = hex_centroid(mesh, h);
+            for (Index v : mesh.hexes[h]) {
+                ok = ok && !near[v];
+                // the ball of radius |d(v)| around an inside vertex is inside: it certifies the centroid
+                certified = certified || (-dist[v] > (mesh.points[v] - c).norm());
+            }
+            keep[h] = ok;
+            uncertain[h] = ok && !certified;
+        }, 4096);
+        for (Index h = 0; h < nh; ++h)
+            if (uncertain[h]) need_centre.push_back(h);
     }
     if (!need_centre.empty()) {
         std::vector<Point> cs(need_centre.size());
@@ -488,6 +494,15 @@ BufferZoneResult clear_buffer_zone(const HexMesh& mesh, const Surface& surface, 
     // compact
     std::vector<Index> new_point(np, invalid_index), new_hex(nh, invalid_index);
     HexMesh& core = res.core;
+    {
+        std::size_t kept_hexes = 0;
+        for (Index h = 0; h < nh; ++h) kept_hexes += keep[h] != 0;
+        res.hex_origin.reserve(kept_hexes);
+        core.hexes.reserve(kept_hexes);
+        const std::size_t point_guess = std::min(np, kept_hexes + kept_hexes / 4 + 64);  // about one point per hex
+        res.point_origin.reserve(point_guess);
+        core.points.reserve(point_guess);
+    }
     for (Index h = 0; h < nh; ++h) {
         if (!keep[h]) continue;
         new_hex[h] = static_cast<Index>(res.hex_origin.size());

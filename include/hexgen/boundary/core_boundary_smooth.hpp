@@ -12,14 +12,15 @@
 //
 // Input:  a HexMesh whose `boundary` lists the boundary quads (as clear_buffer_zone leaves it).
 // Output: the points of its boundary vertices moved in place; CoreSmoothReport { moves, rounds }.
-// Gauss-Seidel over colour classes of the movable vertices (greedy, vertex order; two vertices of one class share
-// no hex), each class in parallel: deterministic and independent of the thread count.
+// Gauss-Seidel in vertex order, run in parallel by levels of movable vertices that share no hex (see the level
+// comment in the code): the same result as the sequential sweep, on any thread count.
 //
 // Usage:
 //   CoreSmoothReport r = smooth_core_boundary(core, {.rounds = 5});
 //   CoreSmoothReport r = smooth_core_boundary(core, {.rounds = 10}, surface_index);  // distance-guarded
 #pragma once
 #include <algorithm>
+#include <exception>
 #include <cstdint>
 #include <type_traits>
 #include <vector>
@@ -76,7 +77,7 @@ CoreSmoothReport smooth_core_boundary(HexMesh& m, const CoreSmoothOptions& opt =
             first.push_back(i);
         }
     first.push_back(e.size());
-    const VertexHexes vh = vertex_hexes(m);
+    const VertexHexes vh = vertex_hexes(m, opt.threads);
     // guarded: only vertices with an interior vertex in a hex around them move (where the core is one cell
     // thin, at thin parts and slab rims, every move shortens what the buffer layer has to reach across)
     std::vector<std::uint8_t> on_boundary(m.points.size(), 0), thick(m.points.size(), 1);
@@ -103,31 +104,36 @@ CoreSmoothReport smooth_core_boundary(HexMesh& m, const CoreSmoothOptions& opt =
         }, 256);
     }
     // The vertices that may move (three or more boundary neighbours; guarded: the core is thick there), in
-    // colour classes: two vertices of one class share no hex, so neither reads what the other writes (its
-    // target, distance guard and quality check), and each class moves in parallel with a result independent of
-    // the thread count. Greedy colouring in vertex order; classes keep the vertex order.
+    // vertex order, and their levels: level(v) = 1 + the highest level of the movers before v that share a hex
+    // with v (0 when none). A mover reads and writes only the points (and distances) of vertices sharing a hex
+    // with it, so running the levels in turn, the movers of one level in parallel, gives every mover the
+    // positions the sequential sweep gives it (the movers before it that it sees have moved, those after it
+    // have not): the same result as the sequential Gauss-Seidel sweep, on any thread count.
     std::vector<std::size_t> movers;
     for (std::size_t k = 0; k < verts.size(); ++k)
         if (first[k + 1] - first[k] >= 3 && thick[verts[k]]) movers.push_back(k);
-    std::vector<std::vector<std::size_t>> classes;
+    std::vector<std::size_t> by_level, level_start;  // movers sorted by (level, vertex)
     {
-        std::vector<int> colour(m.points.size(), -1);
-        std::vector<std::uint8_t> taken;
+        std::vector<int> level(m.points.size(), -1);
+        int levels = 0;
         for (std::size_t k : movers) {
             const Index v = verts[k];
-            taken.assign(classes.size() + 1, 0);
+            int l = 0;
             for (Index h : vh.of(v))
                 for (Index w : m.hexes[h])
-                    if (colour[w] >= 0) taken[static_cast<std::size_t>(colour[w])] = 1;
-            std::size_t c = 0;
-            while (taken[c]) ++c;
-            if (c == classes.size()) classes.emplace_back();
-            classes[c].push_back(k);
-            colour[v] = static_cast<int>(c);
+                    if (w != v) l = std::max(l, level[w] + 1);
+            level[v] = l;
+            levels = std::max(levels, l + 1);
         }
+        level_start.assign(static_cast<std::size_t>(levels) + 1, 0);
+        for (std::size_t k : movers) ++level_start[static_cast<std::size_t>(level[verts[k]]) + 1];
+        for (std::size_t l = 1; l < level_start.size(); ++l) level_start[l] += level_start[l - 1];
+        by_level.resize(movers.size());
+        std::vector<std::size_t> fill(level_start.begin(), level_start.end() - 1);
+        for (std::size_t k : movers) by_level[fill[static_cast<std::size_t>(level[verts[k]])]++] = k;
     }
     std::vector<std::uint8_t> moved_flag(verts.size(), 0);
-    // one vertex's move (Gauss-Seidel over the classes): true when taken
+    // one mover's move: true when taken
     auto move = [&](std::size_t k) {
         const Index v = verts[k];
         Point mean = Point::Zero();
@@ -161,12 +167,43 @@ CoreSmoothReport smooth_core_boundary(HexMesh& m, const CoreSmoothOptions& opt =
         m.points[v] = old;
         return false;
     };
+    const int team = std::min<int>(resolve_threads(opt.threads), static_cast<int>(movers.size() / 512 + 1));
     for (int r = 0; r < opt.rounds; ++r) {
         ++rep.rounds;
         Index moved = 0;
-        for (const auto& cls : classes) {
-            parallel_for_dynamic(cls.size(), opt.threads, [&](std::size_t i) { moved_flag[cls[i]] = move(cls[i]) ? 1 : 0; }, 64);
-            for (std::size_t k : cls) moved += moved_flag[k];
+        if (team <= 1) {
+            for (std::size_t k : movers) moved += move(k) ? 1 : 0;
+        } else {
+            // one team per round; the threads split each level and meet after it; a run of small levels (fewer
+            // than 32 movers each) is done by one thread, and the team meets once after the run
+            SpinBarrier sync(team);
+            std::vector<std::exception_ptr> failed(static_cast<std::size_t>(team));  // kept until every level ran (the barrier)
+            parallel_blocks(static_cast<std::size_t>(team), team, [&](std::size_t b, std::size_t, int) {
+                const std::size_t t = static_cast<std::size_t>(team), nl = level_start.size() - 1;
+                auto run = [&](std::size_t from, std::size_t to) {
+                    try {
+                        for (std::size_t i = from; i < to; ++i) moved_flag[by_level[i]] = move(by_level[i]) ? 1 : 0;
+                    } catch (...) {
+                        if (!failed[b]) failed[b] = std::current_exception();
+                    }
+                };
+                for (std::size_t l = 0; l < nl;) {
+                    const std::size_t lo = level_start[l], n = level_start[l + 1] - lo;
+                    if (n >= 32) {
+                        run(lo + n * b / t, lo + n * (b + 1) / t);
+                        ++l;
+                    } else {
+                        std::size_t l2 = l + 1;
+                        while (l2 < nl && level_start[l2 + 1] - level_start[l2] < 32) ++l2;
+                        if (b == 0) run(lo, level_start[l2]);
+                        l = l2;
+                    }
+                    sync.wait();
+                }
+            }, 1);
+            for (const auto& f : failed)
+                if (f) std::rethrow_exception(f);
+            for (std::size_t k : movers) moved += moved_flag[k];
         }
         rep.moves += moved;
         if (moved == 0) break;

@@ -167,7 +167,7 @@ inline ReachReport reach_surface_points(HexMesh& mesh, const SurfaceIndex& surfa
             for (double x : sj) mesh_min = std::min(mesh_min, x);
             floor = std::max(floor, mesh_min);
         }
-        vh = detail::vertex_hexes(mesh);
+        vh = detail::vertex_hexes(mesh, opt.threads);
         on_boundary.assign(mesh.points.size(), 0);
         for (const auto& q : mesh.boundary)
             for (Index v : q.nodes) on_boundary[v] = 1;

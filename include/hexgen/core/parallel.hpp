@@ -97,4 +97,34 @@ void parallel_for_dynamic(std::size_t n, int threads, Body&& body, std::size_t c
         if (e) std::rethrow_exception(e);
 }
 
+/// A barrier for a team of `n` threads that meet often for short phases (a few microseconds of work each):
+/// waiting spins (a waking futex costs tens of microseconds on a virtual machine), then yields the core
+/// after a few thousand polls so a loaded machine is not held up. wait() returns once all n have arrived.
+class SpinBarrier {
+public:
+    explicit SpinBarrier(int n) : n_(n), count_(n) {}
+    void wait() {
+        const unsigned g = generation_.load(std::memory_order_acquire);
+        if (count_.fetch_sub(1, std::memory_order_acq_rel) == 1) {
+            count_.store(n_, std::memory_order_relaxed);
+            generation_.fetch_add(1, std::memory_order_release);
+            return;
+        }
+        for (int i = 0; generation_.load(std::memory_order_acquire) == g; ++i) {
+            if (i < 4096) {
+#if defined(__x86_64__) || defined(__i386__)
+                __builtin_ia32_pause();
+#endif
+            } else {
+                std::this_thread::yield();
+            }
+        }
+    }
+
+private:
+    const int n_;
+    std::atomic<int> count_;
+    std::atomic<unsigned> generation_{0};
+};
+
 HEXGEN_NAMESPACE_END

@@ -26,16 +26,53 @@ struct VertexHexes {
     }
 };
 
-inline VertexHexes vertex_hexes(const HexMesh& m) {
+/// threads > 1: the hexes in one contiguous block per thread, counted per block and placed after the
+/// earlier blocks' (the same lists, ascending, as the sequential build; one extra count array per thread).
+inline VertexHexes vertex_hexes(const HexMesh& m, int threads = 1) {
     VertexHexes r;
-    r.offset.assign(m.points.size() + 1, 0);
-    for (const Hex& h : m.hexes)
-        for (Index v : h) ++r.offset[v + 1];
+    const std::size_t np = m.points.size(), nh = m.hexes.size();
+    const int t = std::min<int>(resolve_threads(threads), static_cast<int>(nh / 65536 + 1));
+    if (t <= 1) {
+        r.offset.assign(np + 1, 0);
+        for (const Hex& h : m.hexes)
+            for (Index v : h) ++r.offset[v + 1];
+        for (std::size_t i = 1; i < r.offset.size(); ++i) r.offset[i] += r.offset[i - 1];
+        r.hexes.resize(r.offset.back());
+        std::vector<Index> fill(r.offset.begin(), r.offset.end() - 1);
+        for (Index h = 0; h < m.num_hexes(); ++h)
+            for (Index v : m.hexes[h]) r.hexes[fill[v]++] = h;
+        return r;
+    }
+    const std::size_t nb = static_cast<std::size_t>(t);
+    std::vector<std::vector<Index>> count(nb);
+    auto blocks = [&](auto&& body) {  // body(block, first hex, end hex)
+        parallel_blocks(nb, t, [&](std::size_t b, std::size_t, int) { body(b, nh * b / nb, nh * (b + 1) / nb); }, 1);
+    };
+    blocks([&](std::size_t b, std::size_t lo, std::size_t hi) {
+        count[b].assign(np, 0);
+        for (std::size_t h = lo; h < hi; ++h)
+            for (Index v : m.hexes[h]) ++count[b][v];
+    });
+    r.offset.assign(np + 1, 0);
+    parallel_for(np, t, [&](std::size_t v) {
+        Index n = 0;
+        for (std::size_t b = 0; b < nb; ++b) n += count[b][v];
+        r.offset[v + 1] = n;
+    }, 65536);
     for (std::size_t i = 1; i < r.offset.size(); ++i) r.offset[i] += r.offset[i - 1];
+    parallel_for(np, t, [&](std::size_t v) {  // count[b][v] becomes block b's first slot for v
+        Index at = r.offset[v];
+        for (std::size_t b = 0; b < nb; ++b) {
+            const Index n = count[b][v];
+            count[b][v] = at;
+            at += n;
+        }
+    }, 65536);
     r.hexes.resize(r.offset.back());
-    std::vector<Index> fill(r.offset.begin(), r.offset.end() - 1);
-    for (Index h = 0; h < m.num_hexes(); ++h)
-        for (Index v : m.hexes[h]) r.hexes[fill[v]++] = h;
+    blocks([&](std::size_t b, std::size_t lo, std::size_t hi) {
+        for (std::size_t h = lo; h < hi; ++h)
+            for (Index v : m.hexes[h]) r.hexes[count[b][v]++] = static_cast<Index>(h);
+    });
     return r;
 }
 

@@ -103,9 +103,11 @@ struct SnapStage {
         const bool keep = keep_smoothed_minimum && s.report.smoothing_ran && !s.report.smoothing.steps.empty() &&
                           s.report.smoothing.steps.back().min > so.min_scaled_jacobian;
         if (keep) so.min_scaled_jacobian = s.report.smoothing.steps.back().min;
+        so.threads = s.options.threads;
         SnapReport r = snap_to_surface(s.mesh, *s.index, so);
         if (keep && r.off_after > 0 && far_fraction > 0) {  // the far ones with the plain floor
             SnapOptions far = snap;
+            far.threads = s.options.threads;
             far.tolerance = far_fraction * s.mesh.bounding_box().diagonal();
             const SnapReport r2 = snap_to_surface(s.mesh, *s.index, far);
             r.snapped += r2.snapped;
