@@ -8,7 +8,8 @@
 // With a surface (anything with unsigned_distance(Point)), a move is also refused when it takes the vertex
 // farther from the surface than the farthest of itself and its boundary neighbours: the steps are flattened
 // without the core shrinking away from thin parts, tips and corners, which the buffer layer then cannot reach;
-// and a vertex moves only where the core is more than one cell thick (a hex around it has an interior vertex).
+// and a vertex moves only where the core is more than one cell thick (a hex around it has an interior vertex), or,
+// with CoreSmoothOptions::thin_rise >= 0, where it stays within a band above its starting distance.
 //
 // Input:  a HexMesh whose `boundary` lists the boundary quads (as clear_buffer_zone leaves it).
 // Output: the points of its boundary vertices moved in place; CoreSmoothReport { moves, rounds }.
@@ -40,6 +41,12 @@ struct CoreSmoothOptions {
     /// boundary edge lengths from the closest point of its starting position (a core tip or corner would slide
     /// back along a thin sheet while its distance to the sheet stays the same). Default 0.5.
     double max_slide = 0.5;
+    /// With a surface, where the core is one cell thick (no hex around the vertex has an interior vertex: thin
+    /// parts, slab rims, ear tips): a move may leave the vertex at most this many of its mean boundary edge lengths
+    /// farther from the surface than its starting position (a band above the start, over all rounds: the thin
+    /// part's boundary may flatten, its rims and tips are not pulled in by more than the band). Negative: such
+    /// vertices do not move (the rule before; the default, CoreStage keeps it: see its smooth_octree).
+    double thin_rise = -1;
     int threads = 1;  ///< threads for the distance queries and the moves (the result does not depend on it). Default 1.
 };
 
@@ -50,10 +57,19 @@ struct CoreSmoothReport {
 
 namespace detail {
 struct NoSurfaceGuard {};
+/// No move constraint (see `constraint` below).
+struct NoCoreMoveConstraint {
+    bool adjust(Index, const Point&, Point&) const { return true; }
+};
 }  // namespace detail
 
-template <class Surface = detail::NoSurfaceGuard>
-CoreSmoothReport smooth_core_boundary(HexMesh& m, const CoreSmoothOptions& opt = {}, const Surface& surface = {}) {
+/// `constraint` (optional): anything with bool adjust(Index v, const Point& old, Point& target) const, asked before
+/// every move: false keeps v where it is, otherwise it may change the target (sharp features:
+/// features/feature_core_constraint.hpp). The guards above apply to the adjusted target. With a constraint the
+/// sweep runs on one thread (adjust may read anything, so the levels' independence is not known).
+template <class Surface = detail::NoSurfaceGuard, class Constraint = detail::NoCoreMoveConstraint>
+CoreSmoothReport smooth_core_boundary(HexMesh& m, const CoreSmoothOptions& opt = {}, const Surface& surface = {},
+                                      const Constraint& constraint = {}) {
     constexpr bool guarded = !std::is_same_v<Surface, detail::NoSurfaceGuard>;
     using namespace detail;
     CoreSmoothReport rep;
@@ -93,6 +109,7 @@ CoreSmoothReport smooth_core_boundary(HexMesh& m, const CoreSmoothOptions& opt =
     }
     std::vector<double> dist;  // guarded: current distance to the surface per point (boundary vertices only)
     std::vector<Point> foot;   // guarded: the closest surface point of the starting position
+    std::vector<double> dist0; // guarded: the distance of the starting position
     if constexpr (guarded) {
         dist.assign(m.points.size(), 0.0);
         foot.assign(m.points.size(), Point::Zero());
@@ -102,6 +119,7 @@ CoreSmoothReport smooth_core_boundary(HexMesh& m, const CoreSmoothOptions& opt =
             dist[v] = c.distance;
             foot[v] = c.point;
         }, 256);
+        dist0 = dist;
     }
     // The vertices that may move (three or more boundary neighbours; guarded: the core is thick there), in
     // vertex order, and their levels: level(v) = 1 + the highest level of the movers before v that share a hex
@@ -111,7 +129,7 @@ CoreSmoothReport smooth_core_boundary(HexMesh& m, const CoreSmoothOptions& opt =
     // have not): the same result as the sequential Gauss-Seidel sweep, on any thread count.
     std::vector<std::size_t> movers;
     for (std::size_t k = 0; k < verts.size(); ++k)
-        if (first[k + 1] - first[k] >= 3 && thick[verts[k]]) movers.push_back(k);
+        if (first[k + 1] - first[k] >= 3 && (thick[verts[k]] || (guarded && opt.thin_rise >= 0))) movers.push_back(k);
     std::vector<std::size_t> by_level, level_start;  // movers sorted by (level, vertex)
     {
         std::vector<int> level(m.points.size(), -1);
@@ -149,12 +167,14 @@ CoreSmoothReport smooth_core_boundary(HexMesh& m, const CoreSmoothOptions& opt =
         }
         mean /= static_cast<double>(n);
         const Point old = m.points[v];
-        const Point target = old + opt.step * (mean - old);
+        Point target = old + opt.step * (mean - old);
+        if (!constraint.adjust(v, old, target)) return false;
         if ((target - old).squaredNorm() < 1e-24 * (1 + old.squaredNorm())) return false;
         double d_target = 0;
         if constexpr (guarded) {
             const auto c = surface.closest_point(target);
             if (c.distance > reach || (c.point - foot[v]).norm() > opt.max_slide * edge / static_cast<double>(n)) return false;
+            if (!thick[v] && c.distance > dist0[v] + opt.thin_rise * edge / static_cast<double>(n)) return false;
             d_target = c.distance;
         }
         const double before = worst_scaled_jacobian_around(m, vh, v);
@@ -167,7 +187,9 @@ CoreSmoothReport smooth_core_boundary(HexMesh& m, const CoreSmoothOptions& opt =
         m.points[v] = old;
         return false;
     };
-    const int team = std::min<int>(resolve_threads(opt.threads), static_cast<int>(movers.size() / 512 + 1));
+    const int team = std::is_same_v<Constraint, detail::NoCoreMoveConstraint>
+                         ? std::min<int>(resolve_threads(opt.threads), static_cast<int>(movers.size() / 512 + 1))
+                         : 1;
     for (int r = 0; r < opt.rounds; ++r) {
         ++rep.rounds;
         Index moved = 0;
