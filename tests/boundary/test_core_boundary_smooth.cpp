@@ -148,6 +148,7 @@ TEST_CASE("core boundary smoothing: the same points on 1 and 2 threads (levels r
         CHECK(same);
         CHECK(worst(b) >= 0.2 - 1e-12);
     }
+}
 
 namespace {
 /// A one-cell-thick stepped sheet: the cells (i, j, k) of an 8 x 8 x 8 grid with 11 <= i + j + k <= 12. No
