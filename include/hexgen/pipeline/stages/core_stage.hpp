@@ -117,6 +117,7 @@ struct CoreStage {
         const bool feature_core = !rd && features;
         if (feature_core) so.rounds = feature_rounds;
         if (s.options.core_smooth_rounds >= 0) so.rounds = s.options.core_smooth_rounds;
+        so.threads = s.options.threads;
         // the octree core's smoothing is distance-guarded (it keeps thin parts and corners within reach);
         // the RD core's is not: its boundary must turn toward the surface to be visible from it
         CoreSmoothReport cs;
