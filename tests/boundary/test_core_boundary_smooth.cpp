@@ -12,18 +12,20 @@ using namespace hexgen;
 using namespace hexgen_test;
 
 namespace {
-/// A staircase: the cells (i, j, k) of an 8 x 8 x 8 grid with i + j + k < 12, boundary computed.
-HexMesh staircase() {
-    HexMesh g = uniform_grid(Point(0, 0, 0), 1.0, {8, 8, 8});
+/// The cells (i, j, k) of an n x n x n unit grid with lo <= i + j + k <= hi, boundary computed.
+HexMesh diagonal_band(int n, int lo, int hi) {
+    HexMesh g = uniform_grid(Point(0, 0, 0), 1.0, {n, n, n});
     HexMesh m;
     m.points = g.points;
-    for (int k = 0; k < 8; ++k)
-        for (int j = 0; j < 8; ++j)
-            for (int i = 0; i < 8; ++i)
-                if (i + j + k < 12) m.hexes.push_back(g.hexes[i + 8 * (j + 8 * k)]);
+    for (int k = 0; k < n; ++k)
+        for (int j = 0; j < n; ++j)
+            for (int i = 0; i < n; ++i)
+                if (i + j + k >= lo && i + j + k <= hi) m.hexes.push_back(g.hexes[i + n * (j + n * k)]);
     compute_boundary(m);
     return m;
 }
+/// A staircase: the cells (i, j, k) of an 8 x 8 x 8 grid with i + j + k < 12, boundary computed.
+HexMesh staircase() { return diagonal_band(8, 0, 11); }
 /// Sum over boundary edges of 1 - cos(angle between the normals of the two boundary quads at the edge).
 double roughness(const HexMesh& m) {
     std::map<std::pair<Index, Index>, std::vector<Vec3>> at;
@@ -116,14 +118,7 @@ TEST_CASE("core boundary smoothing with a surface: no vertex ends farther than i
 
 TEST_CASE("core boundary smoothing: the same points on 1 and 2 threads (levels run in parallel), plain and guarded") {
     // a staircase big enough for the threads to split its levels (several thousand movable vertices)
-    HexMesh g = uniform_grid(Point(0, 0, 0), 1.0, {32, 32, 32});
-    HexMesh m;
-    m.points = g.points;
-    for (int k = 0; k < 32; ++k)
-        for (int j = 0; j < 32; ++j)
-            for (int i = 0; i < 32; ++i)
-                if (i + j + k < 48) m.hexes.push_back(g.hexes[i + 32 * (j + 32 * k)]);
-    compute_boundary(m);
+    const HexMesh m = diagonal_band(32, 0, 47);
     struct Plane {  // x + y + z = 48.5, beside the steps
         struct Foot {
             Point point;
@@ -153,17 +148,7 @@ TEST_CASE("core boundary smoothing: the same points on 1 and 2 threads (levels r
 namespace {
 /// A one-cell-thick stepped sheet: the cells (i, j, k) of an 8 x 8 x 8 grid with 11 <= i + j + k <= 12. No
 /// vertex has all eight cells around it, so no hex has an interior vertex: the whole core is "one cell thick".
-HexMesh stepped_sheet() {
-    HexMesh g = uniform_grid(Point(0, 0, 0), 1.0, {8, 8, 8});
-    HexMesh m;
-    m.points = g.points;
-    for (int k = 0; k < 8; ++k)
-        for (int j = 0; j < 8; ++j)
-            for (int i = 0; i < 8; ++i)
-                if (i + j + k >= 11 && i + j + k <= 12) m.hexes.push_back(g.hexes[i + 8 * (j + 8 * k)]);
-    compute_boundary(m);
-    return m;
-}
+HexMesh stepped_sheet() { return diagonal_band(8, 11, 12); }
 }  // namespace
 
 TEST_CASE("core boundary smoothing with a surface: a one-cell-thick core moves only within thin_rise of its distance") {

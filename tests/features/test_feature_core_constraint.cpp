@@ -9,41 +9,28 @@
 #include <hexgen/geometry/surface_index.hpp>
 #include <hexgen/quality/scaled_jacobian.hpp>
 
+#include "../boundary/analytic_surfaces.hpp"
+#include "box_triangles.hpp"
+
 using namespace hexgen;
 
 namespace {
 // the unit box [0,1]^3 as 12 outward triangles
-SurfaceMesh unit_box() {
-    SurfaceMesh s;
-    for (int i = 0; i < 8; ++i) s.points.push_back(Point(i & 1, (i >> 1) & 1, (i >> 2) & 1));
-    const int q[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
-    for (auto& f : q) {
-        s.triangles.push_back({f[0], f[1], f[2]});
-        s.triangles.push_back({f[0], f[2], f[3]});
-    }
-    for (Index t = 0; t < 12; ++t) s.source_polygon.push_back(t);
-    return s;
-}
+SurfaceMesh unit_box() { return hexgen_test::box_triangles(1, 1, 1); }
 constexpr int n = 6;
 constexpr double lo = 0.1, h = 0.8 / n;
 // an n^3 grid of hexes over [lo, 1-lo]^3 (a core inside the box), every point jittered by up to 0.1 h
 // (deterministically), boundary computed
 HexMesh jittered_core() {
-    HexMesh m;
-    auto id = [](int i, int j, int k) { return static_cast<Index>(i + (n + 1) * (j + (n + 1) * k)); };
+    HexMesh m = hexgen_test::uniform_grid(Point(lo, lo, lo), h, {n, n, n});
     for (int k = 0; k <= n; ++k)
         for (int j = 0; j <= n; ++j)
             for (int i = 0; i <= n; ++i) {
                 const double a = 0.1 * h * std::sin(12.9898 * i + 78.233 * j + 37.719 * k);
                 const double b = 0.1 * h * std::sin(4.1414 * i + 17.17 * j + 93.31 * k);
                 const double c = 0.1 * h * std::sin(63.7 * i + 2.718 * j + 11.1 * k);
-                m.points.push_back(Point(lo + i * h + a, lo + j * h + b, lo + k * h + c));
+                m.points[i + (n + 1) * (j + (n + 1) * k)] += Point(a, b, c);
             }
-    for (int k = 0; k < n; ++k)
-        for (int j = 0; j < n; ++j)
-            for (int i = 0; i < n; ++i)
-                m.hexes.push_back({id(i, j, k), id(i + 1, j, k), id(i + 1, j + 1, k), id(i, j + 1, k), id(i, j, k + 1),
-                                   id(i + 1, j, k + 1), id(i + 1, j + 1, k + 1), id(i, j + 1, k + 1)});
     compute_boundary(m);
     return m;
 }

@@ -5,21 +5,14 @@
 #include <hexgen/features/detect_features.hpp>
 #include <hexgen/features/feature_pillow.hpp>
 
+#include "../boundary/analytic_surfaces.hpp"
+
 using namespace hexgen;
 
 namespace {
 // n x n x n unit cubes, VTK corner order, boundary computed
 HexMesh grid(int n) {
-    HexMesh m;
-    auto id = [&](int i, int j, int k) { return static_cast<Index>(i + (n + 1) * (j + (n + 1) * k)); };
-    for (int k = 0; k <= n; ++k)
-        for (int j = 0; j <= n; ++j)
-            for (int i = 0; i <= n; ++i) m.points.push_back(Point(i, j, k));
-    for (int k = 0; k < n; ++k)
-        for (int j = 0; j < n; ++j)
-            for (int i = 0; i < n; ++i)
-                m.hexes.push_back({id(i, j, k), id(i + 1, j, k), id(i + 1, j + 1, k), id(i, j + 1, k), id(i, j, k + 1),
-                                   id(i + 1, j, k + 1), id(i + 1, j + 1, k + 1), id(i, j + 1, k + 1)});
+    HexMesh m = hexgen_test::uniform_grid(Point(0, 0, 0), 1.0, {n, n, n});
     compute_boundary(m);
     return m;
 }

@@ -12,23 +12,13 @@
 #include <hexgen/io/read_surface.hpp>
 #include <hexgen/pipeline/mesh.hpp>
 
+#include "box_triangles.hpp"
 #include "test_support.hpp"
 
 using namespace hexgen;
 
 namespace {
-// axis-aligned box [0,a]x[0,b]x[0,c] as 12 outward triangles
-SurfaceMesh box_surface(double a = 1, double b = 2, double c = 3) {
-    SurfaceMesh s;
-    for (int i = 0; i < 8; ++i) s.points.push_back(Point((i & 1) * a, ((i >> 1) & 1) * b, ((i >> 2) & 1) * c));
-    const int q[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
-    for (auto& f : q) {
-        s.triangles.push_back({f[0], f[1], f[2]});
-        s.triangles.push_back({f[0], f[2], f[3]});
-    }
-    for (Index t = 0; t < 12; ++t) s.source_polygon.push_back(t);
-    return s;
-}
+SurfaceMesh box_surface(double a = 1, double b = 2, double c = 3) { return hexgen_test::box_triangles(a, b, c); }
 std::string write_text(const std::string& name, const std::string& text) {
     const std::string p = hexgen_test::tmp_file(name).string();
     std::ofstream(p) << text;
