@@ -77,15 +77,16 @@ TEST_CASE("core boundary smoothing: only boundary vertices move, hexes stay abov
 }
 
 namespace {
-/// A stand-in surface for the guard: the plane x + y + z = 12.5 (beside the staircase's steps).
+/// A stand-in surface for the guard: the plane x + y + z = level (12.5: beside the 8-grid staircase's steps).
 struct DiagonalPlane {
     struct Foot {
         Point point;
         double distance;
     };
     Vec3 n = Vec3(1, 1, 1).normalized();
+    double level = 12.5;
     Foot closest_point(const Point& p) const {
-        const double s = p.dot(n) - 12.5 / std::sqrt(3.0);
+        const double s = p.dot(n) - level / std::sqrt(3.0);
         return {p - s * n, std::abs(s)};
     }
 };
@@ -119,17 +120,7 @@ TEST_CASE("core boundary smoothing with a surface: no vertex ends farther than i
 TEST_CASE("core boundary smoothing: the same points on 1 and 2 threads (levels run in parallel), plain and guarded") {
     // a staircase big enough for the threads to split its levels (several thousand movable vertices)
     const HexMesh m = diagonal_band(32, 0, 47);
-    struct Plane {  // x + y + z = 48.5, beside the steps
-        struct Foot {
-            Point point;
-            double distance;
-        };
-        Vec3 n = Vec3(1, 1, 1).normalized();
-        Foot closest_point(const Point& p) const {
-            const double s = p.dot(n) - 48.5 / std::sqrt(3.0);
-            return {p - s * n, std::abs(s)};
-        }
-    } plane;
+    const DiagonalPlane plane{.level = 48.5};  // beside the steps
     for (const bool guarded : {false, true}) {
         HexMesh a = m, b = m;
         const CoreSmoothOptions o1{.rounds = 6, .threads = 1}, o2{.rounds = 6, .threads = 2};
