@@ -247,3 +247,48 @@ TEST_CASE("surface_topology counts components, Euler characteristic and defects"
     CHECK_FALSE(t.closed);
     CHECK(t.euler == std::vector<std::int64_t>{2, 1});
 }
+
+namespace {
+/// Inside = below the plane z = top (signed distance z - top).
+struct BelowPlane {
+    double top = 0;
+    double signed_distance(const Point& p) const { return p.z() - top; }
+};
+}  // namespace
+
+TEST_CASE("buffer zone: thin transition-template hexes take the clearance of their level's plain cells") {
+    // unit cubes, except three slabs 0.05 thick at x in [2, 2.15] (a template column seen from the side: its
+    // middle slab has vertices that only thin hexes share); the surface is the plane z = 2.75, so the plain
+    // vertices at z = 2 (0.75 inside) are within eps = 0.8 x 1 of it and go, the thin-only ones (mean edge 0.68,
+    // eps 0.55) would stay as a fin unless the slabs count as cells of their level
+    HexMesh m = uniform_grid(Point(0, 0, 0), 1.0, {6, 2, 4});
+    const double xs[7] = {0, 1, 2, 2.05, 2.1, 2.15, 3.15};
+    for (Point& p : m.points) p.x() = xs[static_cast<int>(std::lround(p.x()))];
+    auto& tr = m.cell_attributes["transition"];
+    m.cell_attributes["level"].assign(m.hexes.size(), 3);
+    tr.assign(m.hexes.size(), 0);
+    for (Index h = 0; h < m.num_hexes(); ++h) {
+        double cx = 0;
+        for (Index v : m.hexes[h]) cx += m.points[v].x() / 8;
+        if (cx > 2 && cx < 2.15) tr[h] = 1;
+    }
+    const BelowPlane plane{2.75};
+    auto top_of = [](const BufferZoneResult& z) {
+        double t = -1;
+        for (const Point& p : z.core.points) t = std::max(t, p.z());
+        return t;
+    };
+    BufferZoneOptions o{.eps_factor = 0.8};
+    const BufferZoneResult with = clear_buffer_zone(m, plane, o);
+    CHECK(top_of(with) == doctest::Approx(1.0));  // the whole layer z in [1, 2] went, thin column too
+    check_core_is_manifold(with);
+    o.transition_level_size = false;
+    const BufferZoneResult without = clear_buffer_zone(m, plane, o);
+    CHECK(top_of(without) == doctest::Approx(2.0));  // the middle slab's column is left standing
+    // a level without plain hexes keeps the template sizes (nothing to compare with)
+    std::vector<double> size(m.hexes.size(), 0.5);
+    HexMesh all = m;
+    all.cell_attributes["transition"].assign(m.hexes.size(), 1);
+    detail::transition_sizes_from_level(all, size);
+    for (double s : size) CHECK(s == 0.5);
+}

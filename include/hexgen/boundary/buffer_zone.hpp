@@ -79,6 +79,13 @@ struct BufferZoneOptions {
     Index keep_components = 0;
     /// ... plus any component with at least this fraction of the largest one's hexes. Default 0.25.
     double keep_fraction = 0.25;
+    /// Rule 1 on transition-template hexes (the mesh has "transition" and "level" cell attributes): the size of
+    /// a template hex is at least that of a plain hex of its tree level (the coarse cell it was cut from), so
+    /// the vertices of a template take the clearance of the coarse cell. Template hexes are thin (the pillow is
+    /// half a coarse edge deep, split in up to three layers); with their own mean edge the template column
+    /// where a level change crosses the surface kept vertices the fine and coarse cells beside it lost, and
+    /// stuck out of the core boundary as a fin whose side faces the projection folds. Default true.
+    bool transition_level_size = true;
     /// Rounds of rule 1b (transition templates on the core boundary are deleted). Default 0 (off: measured
     /// on bunny with a one-level-finer thin part, the stepped core boundary folds more buffer hexes: 364
     /// instead of 102, 182 inverted after smoothing instead of 3).
@@ -213,6 +220,27 @@ inline std::int64_t added_euler(const HexMesh& m, const VertexHexes& vh, const s
     return d;
 }
 
+/// BufferZoneOptions::transition_level_size: a transition-template hex gets at least the largest size of the
+/// plain (non-template) hexes of its level; levels without plain hexes are left as they are.
+inline void transition_sizes_from_level(const HexMesh& m, std::vector<double>& size) {
+    const auto t = m.cell_attributes.find("transition");
+    const auto l = m.cell_attributes.find("level");
+    const std::size_t nh = size.size();
+    if (t == m.cell_attributes.end() || l == m.cell_attributes.end() || t->second.size() != nh || l->second.size() != nh) return;
+    std::vector<double> plain;  // per level: largest plain hex size
+    for (std::size_t h = 0; h < nh; ++h) {
+        if (t->second[h] != 0 || l->second[h] < 0) continue;
+        const auto lev = static_cast<std::size_t>(l->second[h]);
+        if (lev >= plain.size()) plain.resize(lev + 1, 0.0);
+        plain[lev] = std::max(plain[lev], size[h]);
+    }
+    for (std::size_t h = 0; h < nh; ++h) {
+        if (t->second[h] == 0 || l->second[h] < 0) continue;
+        const auto lev = static_cast<std::size_t>(l->second[h]);
+        if (lev < plain.size()) size[h] = std::max(size[h], plain[lev]);
+    }
+}
+
 }  // namespace detail
 
 /// Buffer-zone clearance of a conforming hex mesh against a surface (see the header comment).
@@ -231,6 +259,7 @@ BufferZoneResult clear_buffer_zone(const HexMesh& mesh, const Surface& surface, 
     const std::vector<Index> nb = face_neighbors(mesh, vh, opt.threads);
     std::vector<double> size(nh);
     parallel_for(nh, opt.threads, [&](std::size_t h) { size[h] = hex_size(mesh, static_cast<Index>(h)); });
+    if (opt.transition_level_size) detail::transition_sizes_from_level(mesh, size);
 
     // rule 1: distances of the vertices; the rules compare them with eps_s(v) and the distances to the
     // centroids of v's hexes and use only the sign beyond those: exact within a band over both, the sign
