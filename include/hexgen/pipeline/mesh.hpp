@@ -284,7 +284,8 @@ MeshResult run_with_conform(const SurfaceMesh& surface, const MeshOptions& optio
 
 /// Runs the default pipeline; a meshing failure is reported in result.report (ok = false, message), not thrown.
 /// When the thin-part sizing refined the band (report.thin_extra_levels > 0) and the result has inverted hexes
-/// or failed, the surface is meshed again without it and the better result is returned (with a warning).
+/// or failed, the surface is meshed again without it and the better result is returned (with a warning); with
+/// the local mode (MeshOptions::thin_local) the uniform band is tried first.
 /// With features locked for the smoothing (MeshOptions::features.lock) and an invalid result, each of those
 /// runs is repeated with the lock off first (the better result is kept, with a warning).
 /// When the core's boundary topology differs from a closed manifold input's, other cores are built right
@@ -331,6 +332,20 @@ inline MeshResult try_mesh(const SurfaceMesh& surface, const MeshOptions& option
     MeshResult r = run(options, true);
     // thin-part fallback: when the finer band the thin parts asked for ends with inverted hexes (or fails),
     // mesh again without it (no topology retry) and keep that result if it is better (valid / fewer inverted hexes)
+    // local thin-part fallback: the local mode (thin_local) refines the thin parts only, and where its level
+    // changes cross the surface the buffer hexes may fold (measured: fertility --thin-local, 9 inverted); mesh
+    // again with the uniform band and keep that result when it is better
+    if (options.thin_parts && options.thin_local && is_bad(r)) {
+        MeshOptions o2 = options;
+        o2.thin_local = false;
+        MeshResult r2 = run(o2, true);
+        if (is_better(r2, r)) {
+            r2.report.warnings.push_back("local thin-part refinement gave " + describe_problem(r.report) +
+                                         ": meshed with the uniform thin-part band instead");
+            r2.report.seconds += r.report.seconds;
+            r = std::move(r2);
+        }
+    }
     const bool thin_used = r.report.finest_level > 0 && r.report.thin_extra_levels > 0;
     if (thin_used && is_bad(r)) {
         MeshOptions o2 = options;
