@@ -282,9 +282,9 @@ TEST_CASE("feature-lock stage: features placed before the smoothing stay where t
     std::vector<Point> where;
     std::size_t moved = 99;
     Pipeline<CubeCell, IndexStage, TreeStage, ConformStage<TwoRefinement>, CoreStage, BufferStage, FeatureLockStage, LockProbe,
-             SmoothStage, LockCheck, SnapStage, FeatureStage>
+             SmoothStage, LockCheck, SnapStage, FeatureStage, InteriorSmoothStage>
         p{IndexStage{}, TreeStage{}, ConformStage<TwoRefinement>{}, CoreStage{}, BufferStage{}, FeatureLockStage{},
-          LockProbe{&ids, &where}, SmoothStage{}, LockCheck{&ids, &where, &moved}, SnapStage{}, FeatureStage{}};
+          LockProbe{&ids, &where}, SmoothStage{}, LockCheck{&ids, &where, &moved}, SnapStage{}, FeatureStage{}, InteriorSmoothStage{}};
     const MeshResult r = p.run(turned_box(), o);
     REQUIRE(r.report.ok);
     MESSAGE("turned box: " << ids.size() << " feature vertices locked for the smoothing, min SJ " << r.report.quality.min

@@ -1,6 +1,7 @@
 // Mean ascent of the middling hexes (quality/mean_ascent.hpp) and its step in improve_quality.
 #include <hexgen/quality/improve.hpp>
 #include <hexgen/quality/mean_ascent.hpp>
+#include <hexgen/pipeline/stages/interior_smooth_stage.hpp>
 
 #include <doctest/doctest.h>
 
@@ -163,4 +164,49 @@ TEST_CASE("raise_mean: hold_boundary_hexes keeps every vertex of a hex with a bo
         if (touches)
             for (Index v : m.hexes[h]) CHECK(m.points[v] == before[v]);
     }
+}
+
+TEST_CASE("InteriorSmoothStage: moves interior vertices next to the boundary too, never a boundary vertex; minimum and floor kept") {
+    HexMesh a = shaken_grid(7, 0.25);
+    detail::ensure_boundary(a);
+    HexMesh b = a;
+    const std::vector<Point> before = a.points;
+    const QualityStats s0 = stats(a);
+    REQUIRE(s0.inverted == 0);
+    const InteriorSmoothStage stage;
+    CHECK_FALSE(stage.mean.move_boundary);
+    CHECK_FALSE(stage.max_min.move_boundary);
+    CHECK_FALSE(stage.mean.hold_boundary_hexes);
+    const InteriorSmoothStage::Result res = stage.apply(a, 1);
+    const MeanAscentReport& r = res.mean;
+    stage.apply(b, 2);
+    CHECK(a.points == b.points);  // same mesh on any thread count
+    const QualityStats s1 = stats(a);
+    CHECK(r.vertices_moved > 0);
+    CHECK(res.max_min.vertices_moved > 0);
+    CHECK(res.max_min_kept);
+    CHECK(s1.mean > s0.mean + 0.005);
+    CHECK(s1.min >= s0.min);
+    const detail::SmoothTopology t = detail::build_topology(a);
+    Index moved_next_to_boundary = 0;
+    for (Index v = 0; v < a.num_points(); ++v) {
+        if (t.on_boundary[v]) {
+            CHECK(a.points[v] == before[v]);
+            continue;
+        }
+        bool touches = false;  // a vertex of a hex with a boundary vertex: held by the smoothing's own mean step
+        for (Index k = t.v2h_offset[v]; k < t.v2h_offset[v + 1]; ++k)
+            for (Index u : a.hexes[t.v2h[k]]) touches |= t.on_boundary[u] != 0;
+        if (touches && a.points[v] != before[v]) ++moved_next_to_boundary;
+    }
+    CHECK(moved_next_to_boundary > 0);
+    // locked vertices stay
+    HexMesh c = shaken_grid(7, 0.25);
+    std::vector<std::uint8_t> locked(c.points.size(), 1);
+    const std::vector<Point> cb = c.points;
+    const InteriorSmoothStage::Result rc = stage.apply(c, 1, locked);
+    CHECK(rc.max_min.vertices_moved == 0);
+    CHECK_FALSE(rc.max_min_kept);
+    CHECK(rc.mean.vertices_moved == 0);
+    CHECK(c.points == cb);
 }

@@ -15,6 +15,8 @@
 //   snap     boundary vertices left off the surface are moved onto it where the hexes allow, input vertices
 //            the boundary does not reach pull a boundary vertex, touching boundary sheets are separated
 //   features sharp-feature chains, remaining moves and the report, when MeshOptions::features
+//   interior-smooth  max-min and mean ascent of the interior vertices, the boundary final
+//            (stages/interior_smooth_stage.hpp), when MeshOptions::smoothing
 // MeshOptions::stop_after ends the run after tree, conform, core or final (all stages).
 // Bad input: open, self-intersecting or inconsistently oriented surfaces are meshed where the winding
 // number says "inside", with a warning in the report; a surface that encloses nothing or an exceeded cell
@@ -43,6 +45,7 @@
 #include "stages/feature_lock_stage.hpp"
 #include "stages/feature_stage.hpp"
 #include "stages/index_stage.hpp"
+#include "stages/interior_smooth_stage.hpp"
 #include "stages/smooth_stage.hpp"
 #include "stages/snap_stage.hpp"
 #include "stages/tree_stage.hpp"
@@ -54,7 +57,7 @@ HEXGEN_NAMESPACE_BEGIN
 namespace detail {
 template <class Policy, class Conform>
 using DefaultPipeline = Pipeline<Policy, IndexStage, TreeStage, ConformStage<Conform>, CoreStage, BufferStage, FeatureLockStage,
-                                 SmoothStage, SnapStage, FeatureStage>;
+                                 SmoothStage, SnapStage, FeatureStage, InteriorSmoothStage>;
 
 inline bool core_topology_matches(const MeshReport& rep) {
     return rep.core_topology.components == rep.input_topology.components && rep.core_topology.euler == rep.input_topology.euler;

@@ -147,7 +147,8 @@ struct MeshReport {
     // --- quality stage (pipeline/stages/smooth_stage.hpp, quality/improve.hpp) --------------------------
     /// Scaled-Jacobian quality after each step of the smoothing stage (issue 7 item 6).
     struct SmoothingStep {
-        std::string name;          ///< "before", "pillow", "untangle", "fit", "flow", "optimize", "max_min", "patch", "polish", "mean", "repair"
+        std::string name;          ///< "before", "pillow", "untangle", "fit", "flow", "optimize", "max_min", "patch", "polish", "mean", "repair",
+                                   ///< then "interior" (InteriorSmoothStage, after the snap and feature stages)
         bool ran = false;          ///< false: skipped (quality as after the previous step)
         double min = 0.0;          ///< minimum scaled Jacobian after the step
         double mean = 0.0;         ///< mean scaled Jacobian after the step
