@@ -29,6 +29,7 @@
 #include "../core/error.hpp"
 #include "../core/hex_mesh.hpp"
 #include "../core/parallel.hpp"
+#include "../quality/scaled_jacobian.hpp"
 #include "detail/hex_adjacency.hpp"
 
 HEXGEN_NAMESPACE_BEGIN
@@ -151,6 +152,15 @@ CoreSmoothReport smooth_core_boundary(HexMesh& m, const CoreSmoothOptions& opt =
         for (std::size_t k : movers) by_level[fill[static_cast<std::size_t>(level[verts[k]])]++] = k;
     }
     std::vector<std::uint8_t> moved_flag(verts.size(), 0);
+    // the scaled Jacobian of every hex (-1 when degenerate), kept up to date by the accepted moves: a move reads
+    // its hexes' values before it from here instead of computing them again (the same values: a hex changes only
+    // when one of its vertices moves, and movers of one level share no hex, so no one else writes them meanwhile)
+    auto hex_value = [&](Index h) {
+        const HexJacobian J = hex_jacobian(m.corners(h));
+        return J.degenerate ? -1.0 : J.scaled_jacobian;
+    };
+    std::vector<double> hq(m.hexes.size());
+    parallel_for(m.hexes.size(), opt.threads, [&](std::size_t h) { hq[h] = hex_value(static_cast<Index>(h)); }, 4096);
     // one mover's move: true when taken
     auto move = [&](std::size_t k) {
         const Index v = verts[k];
@@ -177,15 +187,27 @@ CoreSmoothReport smooth_core_boundary(HexMesh& m, const CoreSmoothOptions& opt =
             if (!thick[v] && c.distance > dist0[v] + opt.thin_rise * edge / static_cast<double>(n)) return false;
             d_target = c.distance;
         }
-        const double before = worst_scaled_jacobian_around(m, vh, v);
+        // taken when the worst hex around v stays >= min(min_quality, its value before) and > 0
+        // (as worst_scaled_jacobian_around: min(1, the values), a NaN value ignored); stops at the first hex below
+        double before = 1;
+        for (Index h : vh.of(v)) before = std::min(before, hq[h]);
+        const double bound = std::min(opt.min_quality, before);
+        if (!(bound <= 1)) return false;
         m.points[v] = target;
-        const double after = worst_scaled_jacobian_around(m, vh, v);
-        if (after >= std::min(opt.min_quality, before) && after > 0) {
-            if constexpr (guarded) dist[v] = d_target;
-            return true;
+        thread_local std::vector<double> after;
+        after.clear();
+        for (Index h : vh.of(v)) {
+            const double x = hex_value(h);
+            if (x < bound || x <= 0) {
+                m.points[v] = old;
+                return false;
+            }
+            after.push_back(x);
         }
-        m.points[v] = old;
-        return false;
+        std::size_t i = 0;
+        for (Index h : vh.of(v)) hq[h] = after[i++];
+        if constexpr (guarded) dist[v] = d_target;
+        return true;
     };
     const int team = std::is_same_v<Constraint, detail::NoCoreMoveConstraint>
                          ? std::min<int>(resolve_threads(opt.threads), static_cast<int>(movers.size() / 512 + 1))
