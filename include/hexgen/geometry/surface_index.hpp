@@ -344,8 +344,20 @@ private:
         return r;
     }
 
+    // One query: the previous answer of this thread on this index is the search's first bound (consecutive
+    // queries of a thread are mostly near each other: a vertex and its trial positions, a quad's samples); the
+    // result does not depend on it (closest_leaf returns the minimum of (squared distance, leaf)).
     ClosestPoint closest_within(const Point& p, double bound2) const {
-        return result_of(p, closest_leaf(p, bound2, -1));
+        thread_local const SurfaceIndex* last_index = nullptr;
+        thread_local std::int32_t last_leaf = -1;
+        const std::int32_t seed =
+            last_index == this && last_leaf >= 0 && static_cast<std::size_t>(last_leaf) < bvh_.corners.size() ? last_leaf : -1;
+        const std::int32_t leaf = closest_leaf(p, bound2, seed);
+        if (leaf >= 0) {
+            last_index = this;
+            last_leaf = leaf;
+        }
+        return result_of(p, leaf);
     }
 
     /// Runs body(i, previous_leaf) for every point, visiting large batches in Morton order of the points so that
