@@ -12,6 +12,7 @@
 #include "../core/surface_mesh.hpp"
 #include "../features/feature_set.hpp"
 #include "../geometry/surface_index.hpp"
+#include "../quality/curve_slide.hpp"
 #include "../tree/tree.hpp"
 #include "options.hpp"
 #include "report.hpp"
@@ -36,6 +37,8 @@ struct PipelineState {
     MeshReport report;
     std::vector<std::uint8_t> locked;  ///< per mesh vertex, 1 = the smoothing never moves it (feature vertices
                                        ///< put there by FeatureLockStage); empty = none
+    CurveSlide feature_slide;          ///< the locked chain nodes that slide along their curve in the smoothing
+                                       ///< (FeatureLockStage, quality/curve_slide.hpp); empty = none
     FeatureChains feature_chains;      ///< the chains FeatureLockStage placed (mesh vertex ids), which the final
                                        ///< FeatureStage keeps; empty = none
     // progress of a run in steps (Pipeline::start / advance / finish)

@@ -39,6 +39,7 @@ struct GeometricFlowOptions {
     int threads = 0;                  ///< worker threads (<= 0: all hardware threads); results do not depend on it
     double max_seconds = 60.0;        ///< safety-net time budget (<= 0: none)
     std::vector<std::uint8_t> locked; ///< per vertex, 1 = never move
+    const CurveSlide* slide = nullptr; ///< locked vertices it lists slide along their curve (curve_slide.hpp). Default none.
 };
 
 struct GeometricFlowReport {
@@ -60,7 +61,7 @@ GeometricFlowReport geometric_flow(HexMesh& mesh, const Surface& surface, const 
     detail::LocalContext ctx{mesh, t};
     const detail::Deadline deadline = detail::Deadline::in_seconds(opt.max_seconds);
     constexpr bool has_surface = !std::is_same_v<Surface, detail::NoSurface>;
-    std::vector<detail::VertexMode> mode = detail::vertex_modes(mesh, t, opt.locked, has_surface && opt.move_boundary);
+    std::vector<detail::VertexMode> mode = detail::vertex_modes(mesh, t, opt.locked, has_surface && opt.move_boundary, opt.slide);
 
     std::vector<double> q;
     detail::all_hex_quality(mesh, q, opt.threads);
@@ -84,7 +85,8 @@ GeometricFlowReport geometric_flow(HexMesh& mesh, const Surface& surface, const 
         // a boundary vertex's move comes from its boundary quads, so its hexes are gathered only when it moves far
         // enough (ctx.edge_length is star.edge_length: the same sums in the same order)
         thread_local detail::VertexStar star;
-        const bool bnd = mode[v] == detail::VertexMode::on_surface;
+        const bool on_curve = mode[v] == detail::VertexMode::on_curve;  // slides along opt.slide's curve
+        const bool bnd = mode[v] == detail::VertexMode::on_surface || on_curve;
         if (!bnd) star.gather_points(mesh, t, v);
         const Point x = mesh.points[v];
         const double L = bnd ? ctx.edge_length(v) : star.edge_length();
@@ -110,6 +112,7 @@ GeometricFlowReport geometric_flow(HexMesh& mesh, const Surface& surface, const 
             if (n.squaredNorm() == 0) return false;
             d = c / w - x;
             d -= d.dot(n) * n;
+            if (on_curve) d = opt.slide->along(v, x, d);
         } else {
             Point c = Point::Zero();
             double w = 0.0;
@@ -133,7 +136,7 @@ GeometricFlowReport geometric_flow(HexMesh& mesh, const Surface& surface, const 
         detail::HexMinima cur;
         for (Index k = t.v2h_offset[v]; k < t.v2h_offset[v + 1]; ++k) cur.add(q[t.v2h[k]]);
         const detail::LocalEval before = cur.plain(star.items.size());
-        const bool check_dev = bnd && opt.max_deviation < std::numeric_limits<double>::infinity();
+        const bool check_dev = bnd && !on_curve && opt.max_deviation < std::numeric_limits<double>::infinity();
         // deviation(y) <= max(bound, deviation(x)); deviation(x) (closest-point queries) only when y exceeds the bound
         double dev_x = -1.0;
         auto within_deviation = [&](const Point& y) {
@@ -145,7 +148,11 @@ GeometricFlowReport geometric_flow(HexMesh& mesh, const Surface& surface, const 
         double lam = opt.relaxation;
         for (int k = 0; k < 3; ++k, lam *= 0.5) {
             Point y = x + lam * d;
-            if (bnd) {
+            if (on_curve) {
+                const Point p = opt.slide->project(v, y);
+                if ((p - y).norm() > 0.5 * L) continue;
+                y = p;
+            } else if (bnd) {
                 const Point p = detail::surface_point(surface, y);
                 if ((p - y).norm() > 0.5 * L) continue;
                 y = p;

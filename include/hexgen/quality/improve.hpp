@@ -95,6 +95,8 @@ struct ImproveOptions {
                                                    ///< mean.threshold (mean_ascent.hpp); the pipeline turns it on
     MeanAscentOptions mean{};                      ///< its budgets
     std::vector<std::uint8_t> locked;              ///< per input vertex, 1 = never move
+    const CurveSlide* slide = nullptr;             ///< locked vertices it lists slide along their curve in every
+                                                   ///< pass (curve_slide.hpp; the fit and re-projection keep them). Default none.
     int threads = 0;                               ///< worker threads (<= 0: all hardware threads)
     double max_seconds = 120.0;                    ///< safety-net budget for the whole stage (<= 0: none)
     Progress progress{};                           ///< progress / cancellation callback
@@ -218,6 +220,7 @@ ImproveReport improve_quality(HexMesh& mesh, const Surface& surface, const Impro
         UntangleOptions uo = opt.untangle;
         uo.threads = opt.threads;
         uo.locked = locked;
+        uo.slide = opt.slide;
         uo.max_seconds = left();
         r.untangle_report = untangle(mesh, surface, uo, &topo);
         r.untangle.ran = r.untangle_report.inverted_before > 0;
@@ -261,6 +264,7 @@ ImproveReport improve_quality(HexMesh& mesh, const Surface& surface, const Impro
         const double c0 = cpu_now();
         o.threads = opt.threads;
         o.locked = opt.smooth_moves_sharp ? caller_locks() : locked;
+        o.slide = opt.slide;
         o.max_seconds = opt.max_seconds > 0 ? share * left() : 0.0;
         o.max_deviation = dev_limit;
         auto rep = call(o);
@@ -335,6 +339,7 @@ ImproveReport improve_quality(HexMesh& mesh, const Surface& surface, const Impro
             UntangleOptions uo = opt.untangle;
             uo.threads = opt.threads;
             uo.locked = locked;
+            uo.slide = opt.slide;
             uo.max_seconds = left();
             r.repair_report = untangle(mesh, surface, uo, &topo);
             r.time_budget_hit |= r.repair_report.time_budget_hit;

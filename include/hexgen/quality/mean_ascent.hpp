@@ -58,6 +58,7 @@ struct MeanAscentOptions {
     int threads = 0;                  ///< worker threads (<= 0: all hardware threads); results do not depend on it
     double max_seconds = 0.0;         ///< safety-net time budget (<= 0: none)
     std::vector<std::uint8_t> locked; ///< per vertex, 1 = never move
+    const CurveSlide* slide = nullptr; ///< locked vertices it lists slide along their curve (curve_slide.hpp). Default none.
 };
 
 struct MeanAscentReport {
@@ -138,7 +139,7 @@ MeanAscentReport raise_mean(HexMesh& mesh, const Surface& surface, const MeanAsc
     detail::LocalContext ctx{mesh, t};
     const detail::Deadline deadline = detail::Deadline::in_seconds(opt.max_seconds);
     constexpr bool has_surface = !std::is_same_v<Surface, detail::NoSurface>;
-    const std::vector<detail::VertexMode> mode = detail::vertex_modes(mesh, t, opt.locked, has_surface && opt.move_boundary);
+    const std::vector<detail::VertexMode> mode = detail::vertex_modes(mesh, t, opt.locked, has_surface && opt.move_boundary, opt.slide);
     const bool bounded_dev = opt.max_deviation < std::numeric_limits<double>::infinity();
 
     std::vector<double> q;
@@ -181,6 +182,7 @@ MeanAscentReport raise_mean(HexMesh& mesh, const Surface& surface, const MeanAsc
                 g[d] = (detail::eval_mean_star(star, a, T, F, false).soft_mean - cur.soft_mean) / h;
             }
             if (on_surface) g -= g.dot(n) * n;
+            if (md == detail::VertexMode::on_curve) g = opt.slide->along(v, x, g);
             const double gl = g.norm();
             if (!(gl > 1e-12)) break;
             const Vec3 dir = g / gl;
@@ -188,8 +190,8 @@ MeanAscentReport raise_mean(HexMesh& mesh, const Surface& surface, const MeanAsc
             double a = step;
             for (int ls = 0; ls < opt.line_search && !accepted; ++ls, a *= 0.5) {
                 Point y = x + a * dir;
-                if (on_surface) {
-                    const Point yp = detail::surface_point(surface, y);
+                if (on_surface || md == detail::VertexMode::on_curve) {
+                    const Point yp = on_surface ? detail::surface_point(surface, y) : opt.slide->project(v, y);
                     if ((yp - y).norm() > opt.max_projection_jump * L) continue;
                     y = yp;
                 }

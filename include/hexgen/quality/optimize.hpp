@@ -46,6 +46,7 @@ struct OptimizeOptions {
     int threads = 0;                  ///< worker threads (<= 0: all hardware threads); results do not depend on it
     double max_seconds = 60.0;        ///< safety-net time budget (<= 0: none)
     std::vector<std::uint8_t> locked; ///< per vertex, 1 = never move
+    const CurveSlide* slide = nullptr; ///< locked vertices it lists slide along their curve (curve_slide.hpp). Default none.
 };
 
 struct OptimizeReport {
@@ -66,7 +67,8 @@ OptimizeReport optimize_worst(HexMesh& mesh, const Surface& surface, const Optim
     detail::LocalContext ctx{mesh, t};
     const detail::Deadline deadline = detail::Deadline::in_seconds(opt.max_seconds);
     constexpr bool has_surface = !std::is_same_v<Surface, detail::NoSurface>;
-    std::vector<detail::VertexMode> mode = detail::vertex_modes(mesh, t, opt.locked, has_surface && opt.move_boundary);
+    std::vector<detail::VertexMode> mode = detail::vertex_modes(mesh, t, opt.locked, has_surface && opt.move_boundary, opt.slide);
+    ctx.slide = opt.slide;
     detail::LocalOptParams lp;
     lp.temperature = opt.temperature;
     lp.max_steps = opt.steps_per_visit;

@@ -59,6 +59,7 @@ struct PatchOptimizeOptions {
     int threads = 0;                  ///< for the quality evaluation only; results do not depend on it
     double max_seconds = 0.0;         ///< safety-net time budget (<= 0: none)
     std::vector<std::uint8_t> locked; ///< per vertex, 1 = never move
+    const CurveSlide* slide = nullptr; ///< locked vertices it lists slide along their curve (curve_slide.hpp). Default none.
 };
 
 struct PatchOptimizeReport {
@@ -114,7 +115,7 @@ PatchOptimizeReport optimize_patches(HexMesh& mesh, const Surface& surface, cons
     const detail::Deadline deadline = detail::Deadline::in_seconds(opt.max_seconds);
     constexpr bool has_surface = !std::is_same_v<Surface, detail::NoSurface>;
     const std::vector<detail::VertexMode> mode =
-        detail::vertex_modes(mesh, t, opt.locked, has_surface && opt.move_boundary);
+        detail::vertex_modes(mesh, t, opt.locked, has_surface && opt.move_boundary, opt.slide);
     const bool check_dev = opt.max_deviation < std::numeric_limits<double>::infinity();
 
     std::vector<double> q;
@@ -234,6 +235,7 @@ PatchOptimizeReport optimize_patches(HexMesh& mesh, const Surface& surface, cons
                     pv[d] = keep;
                 }
                 if (mode[p.verts[i]] == detail::VertexMode::on_surface && !off_surface) g[i] -= g[i].dot(normal[i]) * normal[i];
+                if (mode[p.verts[i]] == detail::VertexMode::on_curve) g[i] = opt.slide->along(p.verts[i], x[i], g[i]);
                 gmax = std::max(gmax, g[i].norm());
             }
             if (!(gmax > 1e-12)) break;
@@ -246,7 +248,11 @@ PatchOptimizeReport optimize_patches(HexMesh& mesh, const Surface& surface, cons
                     if (frozen[i] || g[i].squaredNorm() == 0) continue;
                     Point y = x[i] + (a / gmax) * g[i];
                     bool admissible = true;
-                    if (mode[p.verts[i]] == detail::VertexMode::on_surface) {
+                    if (mode[p.verts[i]] == detail::VertexMode::on_curve) {  // back onto its curve, never off it
+                        const Point yp = opt.slide->project(p.verts[i], y);
+                        if ((yp - y).norm() > opt.max_projection_jump * L) admissible = false;
+                        y = yp;
+                    } else if (mode[p.verts[i]] == detail::VertexMode::on_surface) {
                         const Point yp = detail::surface_point(surface, y);
                         if (off_surface) {  // off the surface, bounded
                             const double d = (yp - y).norm();

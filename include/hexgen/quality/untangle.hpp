@@ -37,6 +37,8 @@ struct UntangleOptions {
     int threads = 0;                  ///< worker threads (<= 0: all hardware threads); results do not depend on it
     double max_seconds = 60.0;        ///< safety-net time budget (<= 0: none); normal runs stop on the pass budget
     std::vector<std::uint8_t> locked; ///< per vertex, 1 = never move (may be empty or shorter than the point count)
+    const CurveSlide* slide = nullptr; ///< locked vertices it lists slide along their curve (curve_slide.hpp;
+                                       ///< not in phase 0). Default none.
 };
 
 struct UntangleReport {
@@ -119,7 +121,8 @@ UntangleReport untangle(HexMesh& mesh, const Surface& surface, const UntangleOpt
     if (inverted.empty()) return r;
 
     constexpr bool has_surface = !std::is_same_v<Surface, detail::NoSurface>;
-    std::vector<detail::VertexMode> mode = detail::vertex_modes(mesh, t, opt.locked, has_surface);
+    std::vector<detail::VertexMode> mode = detail::vertex_modes(mesh, t, opt.locked, has_surface, opt.slide);
+    ctx.slide = opt.slide;
     std::vector<std::uint8_t> moved(mesh.points.size(), 0), mark;
     detail::LocalOptParams lp;
     lp.temperature = opt.temperature;
@@ -161,6 +164,8 @@ UntangleReport untangle(HexMesh& mesh, const Surface& surface, const UntangleOpt
         for (std::size_t i = 0; i < mode.size(); ++i)
             if (base_mode[i] == detail::VertexMode::on_surface)
                 mode[i] = phase == 0 ? detail::VertexMode::fixed : phase == 1 ? detail::VertexMode::on_surface : detail::VertexMode::near_surface;
+            else if (base_mode[i] == detail::VertexMode::on_curve)
+                mode[i] = phase == 0 ? detail::VertexMode::fixed : detail::VertexMode::on_curve;
         int rings = 0;
         Index best = static_cast<Index>(inverted.size());
         int stall = 0;

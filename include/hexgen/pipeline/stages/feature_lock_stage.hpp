@@ -42,6 +42,8 @@ struct FeatureLockStage {
     double unlock_below = 0.2;  ///< feature vertices of hexes below this scaled Jacobian (and unlock_rings - 1 hex
                                 ///< rings around them) are not locked (0: lock all). Default 0.2.
     int unlock_rings = 1;       ///< see unlock_below. Default 1.
+    bool slide = true;  ///< locked chain nodes (not corners) slide along their curve in the smoothing instead of
+                        ///< staying fixed (PipelineState::feature_slide, quality/curve_slide.hpp). Default on.
     bool fit_first = true;  ///< untangle and fit the boundary to the surface (as the smoothing does first) before
                             ///< placing the features. Default on.
     /// Feature pillowing (features/feature_pillow.hpp): a pillow layer around the hexes in which a chain turns.
@@ -67,6 +69,7 @@ struct FeatureLockStage {
     void run(State& s, StageReport& st) const {
         st.cells = s.mesh.hexes.size();
         s.locked.clear();
+        s.feature_slide = {};
         s.feature_chains = {};
         if (s.options.features.mode == MeshOptions::Features::Mode::none || !s.options.smoothing || !s.options.features.lock) {
             st.message = "off";
@@ -200,9 +203,22 @@ struct FeatureLockStage {
             for (const Index v : clash)
                 if (s.locked[v]) s.locked[v] = 0, ++n_freed, --n_locked;
         }
+        // the locked chain nodes slide along their curve in the smoothing (corners stay)
+        Index n_slide = 0;
+        if (slide) {
+            CurveSlide cs;
+            for (const FeatureCurve& c : fs.curves) cs.add_curve(c.points.size() >= 2 ? c.points : std::vector<Point>(2, c.points.empty() ? Point(Point::Zero()) : c.points.front()));
+            std::vector<std::uint8_t> corner(s.mesh.points.size(), 0);
+            for (const Index v : r.corner_nodes)
+                if (v != invalid_index) corner[v] = 1;
+            for (Index v = 0; v < s.mesh.num_points(); ++v)
+                if (s.locked[v] && !corner[v] && r.constraint[v] == VertexConstraint::curve && r.curve_of_vertex[v] != invalid_index)
+                    cs.set(v, r.curve_of_vertex[v]), ++n_slide;
+            s.feature_slide = std::move(cs);
+        }
         s.feature_chains = chains_of(r);
         if (s.mesh.boundary.empty()) compute_boundary(s.mesh);
-        st.message = fp_msg + std::to_string(undone) + " vertices put back (boundary contacts), " + std::to_string(n_freed) + " freed near poor hexes, " + std::to_string(n_locked) + " of " + std::to_string(n_feature) + " feature vertices locked, " +
+        st.message = fp_msg + std::to_string(undone) + " vertices put back (boundary contacts), " + std::to_string(n_freed) + " freed near poor hexes, " + std::to_string(n_locked) + " of " + std::to_string(n_feature) + " feature vertices locked (" + std::to_string(n_slide) + " sliding), " +
                      std::to_string(r.curves_preserved) + " of " + std::to_string(r.curves_found) + " curves" +
                      "; fit " + detail::general_number(seconds_fit, 3) + " s, chains " + detail::general_number(r.seconds_match, 3) +
                      " s, move " + detail::general_number(r.seconds_move, 3) + " s, quality " + detail::general_number(r.seconds_improve, 3) + " s";

@@ -126,6 +126,7 @@ struct SmoothStage {
         if (!s.locked.empty()) {  // feature vertices (feature_lock_stage.hpp) replace the sharp-turn locking
             io.locked = s.locked;
             io.feature_angle_deg = 180.0;
+            if (!s.feature_slide.empty()) io.slide = &s.feature_slide;  // chain nodes slide along their curve
         }
         // smooth_moves_sharp guard: sharp-turn vertices that slide may bring two sheets of the boundary into
         // contact (a boundary vertex on another boundary quad: measured on part.off at a concave crease); then

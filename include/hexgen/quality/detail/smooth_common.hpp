@@ -27,6 +27,7 @@
 #include "../../core/hex_mesh.hpp"
 #include "../../core/hex_topology.hpp"
 #include "../../core/parallel.hpp"
+#include "../curve_slide.hpp"
 #include "../scaled_jacobian.hpp"
 
 HEXGEN_NAMESPACE_BEGIN
@@ -333,7 +334,8 @@ enum class VertexMode : std::uint8_t {
     fixed,        ///< does not move
     free,         ///< moves in 3D
     on_surface,   ///< boundary vertex: moves in its tangent plane and is re-projected
-    near_surface  ///< boundary vertex: moves in 3D, at most max_offset (x local edge length) off the surface
+    near_surface, ///< boundary vertex: moves in 3D, at most max_offset (x local edge length) off the surface
+    on_curve      ///< locked vertex with a CurveSlide curve: moves along its curve's tangent and is put back on it
 };
 
 struct LocalOptParams {
@@ -512,6 +514,7 @@ inline double max_surface_deviation(const Ctx& ctx, const Surface& s, int thread
 struct LocalContext {
     HexMesh& m;
     const SmoothTopology& t;
+    const CurveSlide* slide = nullptr;  ///< the curves of the on_curve vertices (curve_slide.hpp)
 
     /// Evaluates vertex v placed at x over its incident hexes.
     /// Samples above `clip` count as `clip` in the soft minimum (not in min / mean). With jac_scale > 0 the
@@ -621,6 +624,11 @@ struct LocalContext {
                 out = x;
                 return (surface_point(s, x) - x).norm() <= p.max_offset * L;
             }
+            case VertexMode::on_curve: {
+                if (!slide) return false;
+                out = slide->project(v, x);
+                return (out - x).norm() <= p.max_projection_jump * L;
+            }
         }
         return false;
     }
@@ -683,6 +691,7 @@ struct LocalContext {
                 }
             }
             if (mode == VertexMode::on_surface) g -= g.dot(n) * n;
+            if (mode == VertexMode::on_curve) g = slide ? slide->along(v, x, g) : Vec3::Zero();
             const double gl = g.norm();
             if (!(gl > 1e-12)) break;
             const Vec3 dir = g / gl;
@@ -785,12 +794,14 @@ inline std::vector<Index> dilate(const HexMesh& m, const SmoothTopology& t, cons
 }
 
 /// Movement modes of the vertices: fixed when locked (or unused), on_surface on the boundary (fixed when no
-/// surface is given), free inside.
+/// surface is given), free inside; a locked vertex that `slide` lists (and that has a surface) is on_curve.
 inline std::vector<VertexMode> vertex_modes(const HexMesh& m, const SmoothTopology& t, const std::vector<std::uint8_t>& locked,
-                                            bool have_surface) {
+                                            bool have_surface, const CurveSlide* slide = nullptr) {
     std::vector<VertexMode> mode(m.points.size(), VertexMode::free);
     for (Index v = 0; v < m.num_points(); ++v) {
-        if (t.valence(v) == 0 || (v < static_cast<Index>(locked.size()) && locked[v])) mode[v] = VertexMode::fixed;
+        if (t.valence(v) == 0) mode[v] = VertexMode::fixed;
+        else if (v < static_cast<Index>(locked.size()) && locked[v])
+            mode[v] = have_surface && slide && slide->slides(v) ? VertexMode::on_curve : VertexMode::fixed;
         else if (t.on_boundary[v]) mode[v] = have_surface ? VertexMode::on_surface : VertexMode::fixed;
     }
     return mode;
