@@ -75,6 +75,8 @@ struct PreserveOptions {
     int move_passes = 2;            ///< guarded-move passes over the feature nodes per round. Default 2.
     int move_rounds = 2;            ///< rounds of (passes, locked quality stage). Default 2.
     bool improve = true;            ///< run improve_quality afterwards with feature nodes locked (no pillowing). Default on.
+    bool slide = false;             ///< in that quality stage the chain nodes already on their curve slide along it
+                                    ///< (quality/curve_slide.hpp) instead of staying fixed; their targets follow. Default off.
     int hausdorff_samples = 4;      ///< samples per segment (both polylines) for the Hausdorff distance. Default 4.
     int threads = 0;                ///< threads for the quality calls (<= 0: all hardware threads). Default 0.
     double max_seconds = 20.0;      ///< safety-net time budget of each untangle / quality call (<= 0: none). Default 20.
@@ -632,7 +634,22 @@ inline FeatureReport preserve_features(HexMesh& mesh, const SurfaceIndex& surfac
         io.optimize.max_passes = opt.optimize_passes;
         io.threads = opt.threads;
         io.max_seconds = opt.max_seconds;
+        // chain nodes on their curve slide along it (not corners, not the nodes still short of it)
+        CurveSlide cs;
+        if (opt.slide) {
+            for (const FeatureCurve& c : fs.curves)
+                cs.add_curve(c.points.size() >= 2 ? c.points : std::vector<Point>(2, c.points.empty() ? Point(Point::Zero()) : c.points.front()));
+            for (const Index v : order_nodes)
+                if (r.constraint[v] == VertexConstraint::curve && r.curve_of_vertex[v] != invalid_index &&
+                    (mesh.points[v] - target[v]).norm() <= eps)
+                    cs.set(v, r.curve_of_vertex[v]);
+            if (!cs.empty()) io.slide = &cs;
+        }
         improve_quality(mesh, surface, io);
+        // a node that slid keeps its new place on the curve: it is its target from now on
+        if (io.slide)
+            for (Index v = 0; v < np; ++v)
+                if (cs.slides(v)) target[v] = mesh.points[v];
     };
     double t_improve = 0;
     for (int round = 0; round < std::max(1, opt.move_rounds); ++round) {

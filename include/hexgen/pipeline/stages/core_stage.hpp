@@ -56,7 +56,11 @@ struct CoreStage {
     /// radius 2, 3 rounds: 239 curves but min SJ anchor 0.135, part 0.078, hook 0.045.
     /// The minimum rises on most models, but fewer chain nodes reach their curve (the final feature stage's
     /// guard holds every hex at the higher mesh minimum), so it is not the default.
-    int feature_rounds = 0;
+    /// With the feature chain nodes sliding in the smoothing (FeatureLockStage::slide), both are on: the octree
+    /// clearance with sharp features too, and 10 rounds of the feature-constrained core smoothing (measured: README,
+    /// "Sharp features", features5).
+    int feature_rounds = 10;
+    bool features_octree_clearance = true;  ///< eps_octree also with sharp features (off: eps_factor). Default on.
     static const char* name() { return "core"; }
     static MeshStage completes() { return MeshStage::core; }
     static bool is_prefix() { return false; }
@@ -71,7 +75,7 @@ struct CoreStage {
         // 0.2% 23 -> 12 of 35, corners matched 23 -> 20: the feature stages were tuned on the paper's core)
         const bool closed_manifold = s.report.input_topology.closed && s.report.input_topology.manifold;
         const bool features = s.options.features.mode != MeshOptions::Features::Mode::none;
-        if (!rd && closed_manifold && !features) zo.eps_factor = eps_octree;
+        if (!rd && closed_manifold && (!features || features_octree_clearance)) zo.eps_factor = eps_octree;
         if (s.options.clearance >= 0) zo.eps_factor = s.options.clearance;
         if (zo.keep_components == 0 && s.report.input.num_components > 0) zo.keep_components = s.report.input.num_components;
         zo.progress = s.options.progress;

@@ -36,6 +36,7 @@ struct FeatureLockStage {
         PreserveOptions o = FeatureStage{}.preserve;
         o.quality_floor = 0.1;
         o.floor_everywhere = true;
+        o.slide = false;  // measured with it: fandisk 35 -> 34, anchor 41 -> 40 curves within 0.2% (features5)
         return o;
     }();
     bool pillow = true;  ///< boundary pillow layer first when some hex has >= 2 boundary faces. Default on.
@@ -44,6 +45,14 @@ struct FeatureLockStage {
     int unlock_rings = 1;       ///< see unlock_below. Default 1.
     bool slide = true;  ///< locked chain nodes (not corners) slide along their curve in the smoothing instead of
                         ///< staying fixed (PipelineState::feature_slide, quality/curve_slide.hpp). Default on.
+    bool slide_freed = true;  ///< with slide: the chain nodes on their curve next to poor hexes (unlock_below) stay
+                              ///< locked and slide instead of being freed (SmoothStage::release_below frees those
+                              ///< still next to poor hexes after the smoothing). Default on.
+    bool force_onto_curve = false;  ///< with slide: the chain nodes the guarded placement left short are put onto
+                                    ///< their curve (closest point) and untangled with the chain sliding; the nodes of
+                                    ///< hexes still inverted go back (up to 4 rounds, else all). Default off: measured
+                                    ///< (clearance 0.2, core smoothing 10, no release) fandisk 35/35 and anchor 41/43
+                                    ///< curves either way, part 3 -> 0 of 5, pinion 109 -> 106 of 122 and 10.4 -> 20.4 CPU-s.
     bool fit_first = true;  ///< untangle and fit the boundary to the surface (as the smoothing does first) before
                             ///< placing the features. Default on.
     /// Feature pillowing (features/feature_pillow.hpp): a pillow layer around the hexes in which a chain turns.
@@ -101,6 +110,7 @@ struct FeatureLockStage {
         const double seconds_fit = detail::pipeline_seconds(t_fit);
         PreserveOptions po = preserve;
         po.threads = s.options.threads;
+        const bool slide_freed_on = slide && slide_freed, force_on = slide && force_onto_curve;
         std::string fp_msg;
         auto pillow_turns = [&](const FeatureReport& fr) {
             const std::vector<std::uint8_t> set = curve_turn_hexes(s.mesh, fr);
@@ -141,6 +151,38 @@ struct FeatureLockStage {
             s.mesh = before;
             st.message = "reverted (" + std::to_string(FeatureStage::count_inverted(s.mesh)) + " inverted hexes); nothing locked";
             return;
+        }
+        std::size_t n_forced = 0;
+        if (force_on) {  // every chain node onto its curve, then untangled with the chain sliding
+            const double tol0 = 1e-9 * (s.index->diagonal() > 0 ? s.index->diagonal() : 1.0);
+            const std::vector<Point> prev = s.mesh.points;
+            std::vector<std::uint8_t> forced(s.mesh.points.size(), 0), lk(s.mesh.points.size(), 0);
+            CurveSlide cs;
+            for (const FeatureCurve& c : fs.curves)
+                cs.add_curve(c.points.size() >= 2 ? c.points : std::vector<Point>(2, c.points.empty() ? Point(Point::Zero()) : c.points.front()));
+            for (const Index v : r.corner_nodes)
+                if (v != invalid_index) lk[v] = 1;
+            for (Index v = 0; v < s.mesh.num_points(); ++v) {
+                if (r.constraint[v] != VertexConstraint::curve || r.curve_of_vertex[v] == invalid_index || lk[v]) continue;
+                lk[v] = 1;
+                cs.set(v, r.curve_of_vertex[v]);
+                const CurvePoint cp = closest_point_on_polyline(s.mesh.points[v], fs.curves[static_cast<std::size_t>(r.curve_of_vertex[v])].points);
+                if (cp.distance > tol0) s.mesh.points[v] = cp.point, forced[v] = 1, ++n_forced;
+            }
+            for (int round = 0; round < 4 && n_forced > 0; ++round) {
+                UntangleOptions uo;
+                uo.threads = s.options.threads;
+                uo.max_seconds = 0;
+                uo.locked = lk;
+                uo.slide = &cs;
+                untangle(s.mesh, *s.index, uo);
+                if (FeatureStage::count_inverted(s.mesh) <= inverted_before) break;
+                for (Index h = 0; h < s.mesh.num_hexes(); ++h)
+                    if (scaled_jacobian(s.mesh.corners(h)) <= 0)
+                        for (const Index v : s.mesh.hexes[h])
+                            if (forced[v]) s.mesh.points[v] = prev[v], forced[v] = 0, --n_forced;
+            }
+            if (FeatureStage::count_inverted(s.mesh) > inverted_before) s.mesh.points = prev, n_forced = 0;
         }
         if (turn_pillow == TurnPillow::after_moves) {
             const Index np_before = s.mesh.num_points();
@@ -187,7 +229,7 @@ struct FeatureLockStage {
                 }
             }
             for (std::size_t v = 0; v < near.size(); ++v)
-                if (near[v] && s.locked[v]) s.locked[v] = 0, ++n_freed, --n_locked;
+                if (near[v] && s.locked[v] && !(slide_freed_on && r.constraint[v] == VertexConstraint::curve)) s.locked[v] = 0, ++n_freed, --n_locked;
         }
         // two locked vertices at one position (chain nodes of two curves projected onto a shared end) could
         // never be separated by the smoothing: neither is locked
@@ -211,14 +253,15 @@ struct FeatureLockStage {
             std::vector<std::uint8_t> corner(s.mesh.points.size(), 0);
             for (const Index v : r.corner_nodes)
                 if (v != invalid_index) corner[v] = 1;
-            for (Index v = 0; v < s.mesh.num_points(); ++v)
+            for (Index v = 0; v < s.mesh.num_points(); ++v) {
                 if (s.locked[v] && !corner[v] && r.constraint[v] == VertexConstraint::curve && r.curve_of_vertex[v] != invalid_index)
                     cs.set(v, r.curve_of_vertex[v]), ++n_slide;
+            }
             s.feature_slide = std::move(cs);
         }
         s.feature_chains = chains_of(r);
         if (s.mesh.boundary.empty()) compute_boundary(s.mesh);
-        st.message = fp_msg + std::to_string(undone) + " vertices put back (boundary contacts), " + std::to_string(n_freed) + " freed near poor hexes, " + std::to_string(n_locked) + " of " + std::to_string(n_feature) + " feature vertices locked (" + std::to_string(n_slide) + " sliding), " +
+        st.message = fp_msg + std::to_string(undone) + " vertices put back (boundary contacts), " + std::to_string(n_freed) + " freed near poor hexes, " + std::to_string(n_locked) + " of " + std::to_string(n_feature) + " feature vertices locked (" + std::to_string(n_slide) + " sliding, " + std::to_string(n_forced) + " forced), " +
                      std::to_string(r.curves_preserved) + " of " + std::to_string(r.curves_found) + " curves" +
                      "; fit " + detail::general_number(seconds_fit, 3) + " s, chains " + detail::general_number(r.seconds_match, 3) +
                      " s, move " + detail::general_number(r.seconds_move, 3) + " s, quality " + detail::general_number(r.seconds_improve, 3) + " s";

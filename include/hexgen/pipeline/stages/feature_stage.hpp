@@ -33,6 +33,7 @@ struct FeatureStage {
     PreserveOptions preserve = [] {  ///< threads are taken from MeshOptions
         PreserveOptions o;
         o.max_seconds = 10;
+        o.slide = true;  // chain nodes on their curve slide in the locked quality passes (measured: see the README)
         return o;
     }();
     double tolerance = 0.002;  ///< distance target curve <-> chain, relative to the diagonal (report only). Default 0.2%.

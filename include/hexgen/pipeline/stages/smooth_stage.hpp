@@ -35,6 +35,11 @@ struct SmoothStage {
     /// as much as a crease). Measured at default options: see the README sweep (fandisk 0.036 -> 0.112,
     /// decimated-max 0.197 -> 0.300; unlocking them for the untangling and the fit as well made bunny 0.297 ->
     /// 0.065 and pinion 0.118 -> 0.001: the fit then fails and is reverted).
+    /// With sliding feature vertices (PipelineState::feature_slide): the sliding vertices of hexes still below this
+    /// scaled Jacobian after the smoothing (and release_rings - 1 rings of hexes around them) are freed and the
+    /// smoothing runs once more (0: off). Default 0.3.
+    double release_below = 0.3;
+    int release_rings = 1;  ///< see release_below. Default 1.
     ImproveOptions improve = [] {
         ImproveOptions o;
         o.fit_to_surface = true;
@@ -157,6 +162,34 @@ struct SmoothStage {
                 }
             }
         }
+        // sliding feature vertices that still hold poor hexes: freed (with release_rings - 1 rings of hexes around),
+        // then the smoothing runs once more with the others still sliding
+        std::size_t n_released = 0;
+        if (io.slide && release_below > 0) {
+            std::vector<std::uint8_t> near(s.mesh.points.size(), 0);
+            for (Index h = 0; h < s.mesh.num_hexes(); ++h)
+                if (scaled_jacobian(s.mesh.corners(h)) < release_below)
+                    for (const Index v : s.mesh.hexes[h]) near[v] = 1;
+            for (int ring = 1; ring < release_rings; ++ring)
+                for (Index h = 0; h < s.mesh.num_hexes(); ++h) {
+                    bool touch = false;
+                    for (const Index v : s.mesh.hexes[h]) touch = touch || near[v] == ring;
+                    if (touch)
+                        for (const Index v : s.mesh.hexes[h]) near[v] = near[v] ? near[v] : static_cast<std::uint8_t>(ring + 1);
+                }
+            CurveSlide kept = s.feature_slide;
+            std::vector<std::uint8_t> lk = io.locked;
+            for (std::size_t v = 0; v < lk.size() && v < near.size(); ++v)
+                if (near[v] && lk[v] && kept.slides(static_cast<Index>(v))) lk[v] = 0, kept.set(static_cast<Index>(v), invalid_index), ++n_released;
+            if (n_released > 0) {
+                ImproveOptions io2 = io;
+                io2.locked = std::move(lk);
+                io2.slide = &kept;
+                const QualityStats first = r.before;
+                r = improve_quality(s.mesh, *s.index, io2);
+                r.before = first;
+            }
+        }
         s.report.smoothing_ran = true;
         s.report.smoothing_status = to_string(r.status);
         fill_report(r, s.report.smoothing);
@@ -173,7 +206,8 @@ struct SmoothStage {
                      " CPU-s in all; min SJ " +
                      detail::general_number(r.before.min, 3) + " -> " + detail::general_number(r.after.min, 3) + "; " +
                      std::to_string(r.hexes_pillowed) + " hexes pillowed, " + std::to_string(r.off_surface_vertices) +
-                     " boundary vertices off the surface";
+                     " boundary vertices off the surface" +
+                     (n_released > 0 ? "; again with " + std::to_string(n_released) + " sliding feature vertices of poor hexes freed" : std::string());
         if (r.time_budget_hit) s.report.warnings.push_back("smoothing stopped on its time budget (results depend on timing)");
         if (r.status == ImproveStatus::inverted_remaining)
             s.report.warnings.push_back(std::to_string(r.inverted_remaining) + " inverted hexes remain after smoothing");
