@@ -62,12 +62,15 @@ const char* const usage_text =
     "  --thin-halo X          thin-part refinement reach beyond the thin part, in finest edges (default 4)\n"
     "  --thin-margin X        --thin-local: depth of each finer level below the surface, in its cells (default 3)\n"
     "  --core-smooth N        rounds of core boundary smoothing before the projection (default: octree 10,\n"
-    "                         with --features vertices near curves slide along them, near corners stay;\n"
+    "                         with --features 0, with --feature-slide 10: vertices near curves slide along\n"
+    "                         them, near corners stay;\n"
     "                         octree --thin-local 10, rd 5)\n"
     "  --no-smoothing         skip the quality improvement stage\n"
     "  --features none|auto|FILE  sharp features: none, detected, or a feature file (default none)\n"
     "  --feature-angle DEG    detection: dihedral angle away from flat that makes an edge sharp (default 30)\n"
     "  --feature-pillow       pillow the hexes in which a feature chain turns (default off)\n"
+    "  --feature-slide        feature chain nodes slide along their curves in the smoothing, octree clearance\n"
+    "                         and core smoothing with features (default off)\n"
     "  --stage tree|conform|core|final   stop after this stage (default final)\n"
     "  --threads N            worker threads (default: all cores)\n"
     "  --max-cells N          tree cell budget (default 20000000)\n"
@@ -242,6 +245,8 @@ int main(int argc, char** argv) {
                     throw UsageError{"--feature-angle must be in (0, 180)"};
             } else if (a == "--feature-pillow") {
                 opt.features.pillow = true;
+            } else if (a == "--feature-slide") {
+                opt.features.slide = true;
             } else if (a == "--clearance") {
                 opt.clearance = parse_number<double>(a, value());
                 if (!(opt.clearance >= 0 && opt.clearance <= 2)) throw UsageError{"--clearance must be 0..2"};

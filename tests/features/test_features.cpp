@@ -156,8 +156,8 @@ TEST_CASE("pipeline with features off: the feature stage does nothing") {
 
 TEST_CASE("pipeline with detected features on a turned box: edges become mesh edge chains, corners mesh vertices") {
     MeshOptions o = box_options();
-    o.core_smooth_rounds = 0;  // as with features on: the same core for both runs
-    o.clearance = 0.5;         // the clearance features use (CoreStage): the same core for both runs
+    o.core_smooth_rounds = 0;  // no core smoothing and the paper's clearance, so that both runs have the same core
+    o.clearance = 0.5;         // (features alone would use the octree clearance and the feature-constrained smoothing)
     const MeshResult plain = mesh(turned_box(), o);
     o.features.mode = MeshOptions::Features::Mode::detect;
     const MeshResult r = mesh(turned_box(), o);
@@ -269,13 +269,18 @@ struct LockCheck {
     static bool is_prefix() { return false; }
     template <class State>
     void run(State& s, StageReport&) const {
+        // a fixed feature vertex (corner) must not move; a sliding one (chain node) must still be on its curve
         *moved = 0;
-        for (std::size_t i = 0; i < ids->size(); ++i) *moved += s.mesh.points[(*ids)[i]] != (*where)[i] ? 1 : 0;
+        for (std::size_t i = 0; i < ids->size(); ++i) {
+            const Index v = (*ids)[i];
+            if (!s.feature_slide.slides(v)) *moved += s.mesh.points[v] != (*where)[i] ? 1 : 0;
+            else *moved += closest_point_on_polyline(s.mesh.points[v], s.feature_slide.curve(s.feature_slide.curve_of(v))).distance > 1e-9 ? 1 : 0;
+        }
     }
 };
 }  // namespace
 
-TEST_CASE("feature-lock stage: features placed before the smoothing stay where they are through it") {
+TEST_CASE("feature-lock stage: features placed before the smoothing stay on their curves (corners where they are) through it") {
     MeshOptions o = box_options();
     o.features.mode = MeshOptions::Features::Mode::detect;
     std::vector<Index> ids;
@@ -290,7 +295,7 @@ TEST_CASE("feature-lock stage: features placed before the smoothing stay where t
     MESSAGE("turned box: " << ids.size() << " feature vertices locked for the smoothing, min SJ " << r.report.quality.min
                            << ", " << r.report.features.curves_within_tolerance << "/12 curves within 0.2%");
     CHECK(ids.size() > 20);  // corners and chain nodes reached their curve before the smoothing
-    CHECK(moved == 0);       // and the smoothing left them there
+    CHECK(moved == 0);       // and the smoothing left them there (chain nodes: on their curve)
     CHECK(r.report.quality.below_0 == 0);
     CHECK(r.report.valid);
     // every locked vertex is on the surface's edges: at distance 0 from the input box's feature curves

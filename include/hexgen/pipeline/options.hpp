@@ -159,6 +159,13 @@ struct MeshOptions {
                                     ///< layer before the smoothing (FeatureLockStage::TurnPillow::after_moves when
                                     ///< the stage's own setting is off; needs `lock`). Default off (measured on
                                     ///< fandisk: no turn hexes left, but fewer curves within 0.2%; see the README).
+        bool slide = false;         ///< sliding chain nodes (quality/curve_slide.hpp): the locked chain nodes slide
+                                    ///< along their curve in the smoothing (those next to poor hexes too) and in the
+                                    ///< final stage's passes, the octree clearance and the feature-constrained core
+                                    ///< smoothing are used, and the nodes of hexes still below
+                                    ///< SmoothStage::release_below are freed for a second smoothing. Default off
+                                    ///< (measured: more curves within 0.2% on joint, anchor, part, pinion, a lower
+                                    ///< minimum on joint, anchor, part; README "Sharp features").
     };
     Features features{};      ///< sharp features. Default none.
     // ---------------------------------------------------------------------------------------------------

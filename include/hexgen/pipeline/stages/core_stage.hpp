@@ -56,9 +56,8 @@ struct CoreStage {
     /// radius 2, 3 rounds: 239 curves but min SJ anchor 0.135, part 0.078, hook 0.045.
     /// The minimum rises on most models, but fewer chain nodes reach their curve (the final feature stage's
     /// guard holds every hex at the higher mesh minimum), so it is not the default.
-    /// With the feature chain nodes sliding in the smoothing (FeatureLockStage::slide), both are on: the octree
-    /// clearance with sharp features too, and 10 rounds of the feature-constrained core smoothing (measured: README,
-    /// "Sharp features", features5).
+    /// Used only with MeshOptions::features.slide (else 0 rounds and eps_factor): the octree clearance with sharp
+    /// features too, and 10 rounds of the feature-constrained core smoothing (measured: README "Sharp features").
     int feature_rounds = 10;
     bool features_octree_clearance = true;  ///< eps_octree also with sharp features (off: eps_factor). Default on.
     static const char* name() { return "core"; }
@@ -75,7 +74,7 @@ struct CoreStage {
         // 0.2% 23 -> 12 of 35, corners matched 23 -> 20: the feature stages were tuned on the paper's core)
         const bool closed_manifold = s.report.input_topology.closed && s.report.input_topology.manifold;
         const bool features = s.options.features.mode != MeshOptions::Features::Mode::none;
-        if (!rd && closed_manifold && (!features || features_octree_clearance)) zo.eps_factor = eps_octree;
+        if (!rd && closed_manifold && (!features || (features_octree_clearance && s.options.features.slide))) zo.eps_factor = eps_octree;
         if (s.options.clearance >= 0) zo.eps_factor = s.options.clearance;
         if (zo.keep_components == 0 && s.report.input.num_components > 0) zo.keep_components = s.report.input.num_components;
         zo.progress = s.options.progress;
@@ -119,7 +118,7 @@ struct CoreStage {
         // with sharp features the core's edges and corners are where the chains go: the vertices near them are
         // held (slide along the curves, corners fixed)
         const bool feature_core = !rd && features;
-        if (feature_core) so.rounds = feature_rounds;
+        if (feature_core) so.rounds = s.options.features.slide ? feature_rounds : 0;
         if (s.options.core_smooth_rounds >= 0) so.rounds = s.options.core_smooth_rounds;
         so.threads = s.options.threads;
         // the octree core's smoothing is distance-guarded (it keeps thin parts and corners within reach);

@@ -43,8 +43,9 @@ struct FeatureLockStage {
     double unlock_below = 0.2;  ///< feature vertices of hexes below this scaled Jacobian (and unlock_rings - 1 hex
                                 ///< rings around them) are not locked (0: lock all). Default 0.2.
     int unlock_rings = 1;       ///< see unlock_below. Default 1.
-    bool slide = true;  ///< locked chain nodes (not corners) slide along their curve in the smoothing instead of
-                        ///< staying fixed (PipelineState::feature_slide, quality/curve_slide.hpp). Default on.
+    bool slide = true;  ///< with MeshOptions::features.slide: locked chain nodes (not corners) slide along their curve
+                        ///< in the smoothing instead of staying fixed (PipelineState::feature_slide,
+                        ///< quality/curve_slide.hpp). Default on.
     bool slide_freed = true;  ///< with slide: the chain nodes on their curve next to poor hexes (unlock_below) stay
                               ///< locked and slide instead of being freed (SmoothStage::release_below frees those
                               ///< still next to poor hexes after the smoothing). Default on.
@@ -110,7 +111,8 @@ struct FeatureLockStage {
         const double seconds_fit = detail::pipeline_seconds(t_fit);
         PreserveOptions po = preserve;
         po.threads = s.options.threads;
-        const bool slide_freed_on = slide && slide_freed, force_on = slide && force_onto_curve;
+        const bool slide_on = slide && s.options.features.slide;
+        const bool slide_freed_on = slide_on && slide_freed, force_on = slide_on && force_onto_curve;
         std::string fp_msg;
         auto pillow_turns = [&](const FeatureReport& fr) {
             const std::vector<std::uint8_t> set = curve_turn_hexes(s.mesh, fr);
@@ -247,7 +249,7 @@ struct FeatureLockStage {
         }
         // the locked chain nodes slide along their curve in the smoothing (corners stay)
         Index n_slide = 0;
-        if (slide) {
+        if (slide_on) {
             CurveSlide cs;
             for (const FeatureCurve& c : fs.curves) cs.add_curve(c.points.size() >= 2 ? c.points : std::vector<Point>(2, c.points.empty() ? Point(Point::Zero()) : c.points.front()));
             std::vector<std::uint8_t> corner(s.mesh.points.size(), 0);

@@ -33,7 +33,7 @@ struct FeatureStage {
     PreserveOptions preserve = [] {  ///< threads are taken from MeshOptions
         PreserveOptions o;
         o.max_seconds = 10;
-        o.slide = true;  // chain nodes on their curve slide in the locked quality passes (measured: see the README)
+        o.slide = true;  // with MeshOptions::features.slide: chain nodes on their curve slide in the locked quality passes
         return o;
     }();
     double tolerance = 0.002;  ///< distance target curve <-> chain, relative to the diagonal (report only). Default 0.2%.
@@ -104,6 +104,7 @@ struct FeatureStage {
         const std::vector<BoundaryContact> contacts_before = boundary_contacts(s.mesh, contact_tolerance);
         PreserveOptions po = preserve;
         po.threads = s.options.threads;
+        po.slide = po.slide && s.options.features.slide;
         // with feature pillowing the lock stage's chains are kept: a new search finds chains through the copies,
         // which turn again (measured on fandisk: 0 -> 497 turn hexes)
         const bool reuse = (reuse_chains || s.options.features.pillow) && !s.feature_chains.empty();

@@ -38,7 +38,7 @@ struct SmoothStage {
     /// With sliding feature vertices (PipelineState::feature_slide): the sliding vertices of hexes still below this
     /// scaled Jacobian after the smoothing (and release_rings - 1 rings of hexes around them) are freed and the
     /// smoothing runs once more (0: off). Default 0.3.
-    double release_below = 0.3;
+    double release_below = 0.1;
     int release_rings = 1;  ///< see release_below. Default 1.
     ImproveOptions improve = [] {
         ImproveOptions o;
