@@ -305,6 +305,25 @@ TEST_CASE("feature-lock stage: features placed before the smoothing stay on thei
         for (const FeatureCurve& c : fs.curves) d = std::min(d, closest_point_on_polyline(r.mesh.points[ids[i]], c.points).distance);
         CHECK(d <= 1e-9);
     }
+    // sliding chain nodes (features.slide): the corners stay, the chain nodes end on their curves, valid mesh
+    {
+        MeshOptions os = o;
+        os.features.slide = true;
+        std::size_t moved_slide = 99;
+        Pipeline<CubeCell, IndexStage, TreeStage, ConformStage<TwoRefinement>, CoreStage, BufferStage, FeatureLockStage, LockProbe,
+                 SmoothStage, LockCheck, SnapStage, FeatureStage>
+            ps{IndexStage{}, TreeStage{}, ConformStage<TwoRefinement>{}, CoreStage{}, BufferStage{}, FeatureLockStage{},
+               LockProbe{&ids, &where}, SmoothStage{}, LockCheck{&ids, &where, &moved_slide}, SnapStage{}, FeatureStage{}};
+        const MeshResult rs = ps.run(turned_box(), os);
+        REQUIRE(rs.report.ok);
+        MESSAGE("turned box, sliding: min SJ " << rs.report.quality.min << ", " << rs.report.features.curves_within_tolerance
+                                               << "/12 curves within 0.2%");
+        CHECK(ids.size() > 20);
+        CHECK(moved_slide == 0);
+        CHECK(rs.report.quality.below_0 == 0);
+        CHECK(rs.report.valid);
+        CHECK(rs.report.features.curves_preserved == 12);
+    }
     // the default pipeline runs the same stages
     const MeshResult d = mesh(turned_box(), o);
     bool has_lock = false;
