@@ -468,6 +468,30 @@ TEST_CASE("clearance: a smaller factor keeps more core next to the surface; the 
     CHECK(f.report.topology_matches);
 }
 
+TEST_CASE("RD tree: MeshOptions::clearance reaches the RD core, whose default stays the paper's 0.5") {
+    // the octree's own clearance (CoreStage::eps_octree) is not used for RD cores: measured on the RD sweep
+    // (README "--tree rd"), 0.2 lowers the minimum on sphere and tetrahedron
+    const SurfaceMesh s = builtin_surface({.shape = BuiltinShape::sphere, .resolution = 16});
+    MeshOptions o;
+    o.tree = TreeKind::rd;
+    o.size = 0.1;
+    o.threads = 2;
+    o.stop_after = MeshStage::core;
+    const MeshResult d = mesh(s, o);
+    o.clearance = BufferZoneOptions{}.eps_factor;
+    const MeshResult paper = mesh(s, o);
+    o.clearance = 0.2;
+    const MeshResult close = mesh(s, o);
+    REQUIRE(d.report.ok);
+    REQUIRE(paper.report.ok);
+    REQUIRE(close.report.ok);
+    CHECK(BufferZoneOptions{}.eps_factor == 0.5);
+    CHECK(d.mesh.num_hexes() == paper.mesh.num_hexes());
+    CHECK(d.mesh.num_hexes() < close.mesh.num_hexes());
+    CHECK(close.report.core_topology.euler_total() == 2);
+    CHECK(close.report.quality.below_0 == 0);
+}
+
 TEST_CASE("sharp_levels: finer cells at sharp corners and creases only") {
     SurfaceMesh tet;
     tet.points = {Point(0, 0, 0), Point(1, 0, 0), Point(0, 1, 0), Point(0, 0, 1)};

@@ -24,7 +24,11 @@ struct CoreStage {
     /// Closed manifold inputs without sharp features only (else eps_factor). MeshOptions::clearance overrides it. Default 0.2 (see MeshOptions::clearance for the measurements).
     double eps_octree = 0.2;
     /// Core boundary smoothing of an RD core (its stepped boundary is not visible from the surface:
-    /// boundary/core_boundary_smooth.hpp). Default 5 rounds.
+    /// boundary/core_boundary_smooth.hpp). Default 5 rounds, not distance-guarded, with the paper's clearance
+    /// (zone.eps_factor 0.5). Measured against that default (`--tree rd`, min SJ / Hausdorff % after the whole
+    /// pipeline, sphere, tetrahedron, ellipsoid, cube: .348/.23 .214/8.24 .356/.41 .317/1.64): the octree's
+    /// clearance 0.2 gave .322/.19 .162/6.23 .374/.28 .317/1.64 (closer, but the minimum lower on two); the octree's
+    /// distance guard gave sphere .333, tetrahedron .168; 10 rounds .349 .042 .362 .289 (branch rd5, 2026-12-22).
     CoreSmoothOptions smooth_rd{};
     /// The same for an octree core, distance-guarded (a move may not take a vertex farther from the surface than
     /// its farthest boundary neighbour, nor slide its closest point more than half an edge). Default 10 rounds.
