@@ -3,9 +3,20 @@
 # carries doctest, Eigen and the standard library.
 find_package(doctest REQUIRED)
 
+# Optimisation of the test executables. The build of the tests is dominated by the compile time of
+# the header-only library at -O3 (each TU optimises the stages it calls); -O1 keeps the hot paths fast
+# enough for the tests and compiles the test sources in about 3/4 of the CPU time (test_smooth.cpp:
+# 37 -> 28 CPU-s). Added after the build type's flags
+# (so NDEBUG and the rest of Release stay); examples, hexgen-mesh and bench keep the build type's -O3.
+# Empty: the build type's flags unchanged.
+set(HEXGEN_TEST_OPTIMIZE "-O1" CACHE STRING "Optimisation flags of the test executables (after the build type's flags)")
+separate_arguments(hexgen_test_optimize UNIX_COMMAND "${HEXGEN_TEST_OPTIMIZE}")
+
 add_library(hexgen_test_main OBJECT main.cpp pch.cpp)
 target_link_libraries(hexgen_test_main PRIVATE doctest::doctest hexgen::hexgen)
 target_precompile_headers(hexgen_test_main PRIVATE pch.hpp)
+# The suites reuse this PCH: same optimisation flags, or GCC rejects it.
+target_compile_options(hexgen_test_main PRIVATE ${hexgen_test_optimize})
 # main.cpp defines DOCTEST_CONFIG_IMPLEMENT_WITH_MAIN before including doctest: no PCH there.
 set_source_files_properties(main.cpp PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
 
@@ -20,6 +31,7 @@ function(hexgen_add_test_suite area)
   set(target hexgen_tests_${area})
   add_executable(${target} ${sources} $<TARGET_OBJECTS:hexgen_test_main>)
   hexgen_project_options(${target})
+  target_compile_options(${target} PRIVATE ${hexgen_test_optimize})
   target_link_libraries(${target} PRIVATE doctest::doctest)
   target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_precompile_headers(${target} REUSE_FROM hexgen_test_main)
