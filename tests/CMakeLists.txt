@@ -5,8 +5,9 @@ find_package(doctest REQUIRED)
 
 # Optimisation of the test executables. The build of the tests is dominated by the compile time of
 # the header-only library at -O3 (each TU optimises the stages it calls); -O1 keeps the hot paths fast
-# enough for the tests and compiles the test sources in about 3/4 of the CPU time (test_smooth.cpp:
-# 37 -> 28 CPU-s). Added after the build type's flags
+# enough for the tests and compiles the test sources in about 3/5 of the CPU time (test_smooth.cpp,
+# same load: 47.5 CPU-s at -O3, 37.9 at -O2, 27.9 at -O1, 21.7 at -Og; -Og not taken: the run time of
+# the tests at -Og was not measured). Added after the build type's flags
 # (so NDEBUG and the rest of Release stay); examples, hexgen-mesh and bench keep the build type's -O3.
 # Empty: the build type's flags unchanged.
 set(HEXGEN_TEST_OPTIMIZE "-O1" CACHE STRING "Optimisation flags of the test executables (after the build type's flags)")
@@ -49,6 +50,17 @@ endfunction()
 foreach(area core io quality geometry tree conform boundary pipeline features)
   hexgen_add_test_suite(${area})
 endforeach()
+# ctest -j2 starts the tests in decreasing COST (a clean clone has no timings of an earlier run):
+# the longest suites first, so no long suite starts last on an idle second core. Costs are the measured
+# CPU seconds of each suite (2026-12-22, -O1 build); suites not listed (new areas) keep cost 0 and run
+# at the end.
+set(hexgen_test_costs conform 60 geometry 14 tree 14 pipeline 11 quality 7 io 5 features 2 boundary 2 core 1)
+while(hexgen_test_costs)
+  list(POP_FRONT hexgen_test_costs area cost)
+  if(TEST ${area})
+    set_tests_properties(${area} PROPERTIES COST ${cost})
+  endif()
+endwhile()
 
 add_subdirectory(cli)
 add_subdirectory(package)
