@@ -47,7 +47,9 @@ function(hexgen_add_test_suite area)
   set_tests_properties(${area} PROPERTIES TIMEOUT 600)
 endfunction()
 
-foreach(area core io quality geometry tree conform boundary pipeline features)
+# The build starts the suites in this order: pipeline (one long TU) first, so it does not end the build
+# alone on one core.
+foreach(area pipeline core io quality geometry tree conform boundary features)
   hexgen_add_test_suite(${area})
 endforeach()
 # ctest -j2 starts the tests in decreasing COST (a clean clone has no timings of an earlier run):
