@@ -53,9 +53,9 @@ foreach(area pipeline core io quality geometry tree conform boundary features)
   hexgen_add_test_suite(${area})
 endforeach()
 # ctest -j2 starts the tests in decreasing COST (a clean clone has no timings of an earlier run):
-# the longest suites first, so no long suite starts last on an idle second core. Costs are the measured
-# CPU seconds of each suite (2026-12-22, -O1 build); suites not listed (new areas) keep cost 0 and run
-# at the end.
+# the longest suites first, so no long suite starts last on an idle second core. Costs: CPU seconds of
+# each suite, measured 2026-12-22 on the -O3 build and rounded up (pipeline: 9.3 s at -O3, 14.8 s at
+# -O1); the package tests cost about 30 (tests/package). Suites not listed (new areas) keep cost 0.
 set(hexgen_test_costs conform 60 geometry 14 tree 14 pipeline 11 quality 7 io 5 features 2 boundary 2 core 1)
 while(hexgen_test_costs)
   list(POP_FRONT hexgen_test_costs area cost)

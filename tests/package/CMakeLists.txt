@@ -14,4 +14,5 @@ add_test(NAME package_add_subdirectory
     -DWORK=${CMAKE_CURRENT_BINARY_DIR}/add_subdirectory
     -DMODE=subdir
     -P ${CMAKE_CURRENT_SOURCE_DIR}/run_consumer.cmake)
-set_tests_properties(package_find_package package_add_subdirectory PROPERTIES TIMEOUT 600)
+# COST: ctest -j2 starts them right after the long suites (each compiles hexgen.hpp: about 30 CPU-s).
+set_tests_properties(package_find_package package_add_subdirectory PROPERTIES TIMEOUT 600 COST 30)
