@@ -13,6 +13,7 @@
 #pragma once
 #include <cmath>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "../boundary/buffer_layer.hpp"
@@ -157,6 +158,21 @@ struct MeshReport {
         std::size_t below_0_5 = 0; ///< hexes below 0.5
         double seconds = 0.0;      ///< wall time of the step
         double cpu_seconds = 0.0;  ///< CPU time of the step, all threads of the process (std::clock)
+        /// A step from the quality after it (a QualityStats: min, mean, inverted, below_0_2, below_0_5).
+        template <class Stats>
+        static SmoothingStep of(std::string step_name, bool step_ran, const Stats& q, double wall, double cpu) {
+            SmoothingStep st;
+            st.name = std::move(step_name);
+            st.ran = step_ran;
+            st.min = q.min;
+            st.mean = q.mean;
+            st.inverted = static_cast<std::size_t>(q.inverted);
+            st.below_0_2 = static_cast<std::size_t>(q.below_0_2);
+            st.below_0_5 = static_cast<std::size_t>(q.below_0_5);
+            st.seconds = wall;
+            st.cpu_seconds = cpu;
+            return st;
+        }
     };
     struct Smoothing {
         std::vector<SmoothingStep> steps;     ///< in order, "before" first

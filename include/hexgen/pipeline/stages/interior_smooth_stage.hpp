@@ -117,16 +117,8 @@ struct InteriorSmoothStage {
         const Result r = apply(s.mesh, s.options.threads, s.locked);
         const QualityStats after = detail::stats_of(s.mesh, s.options.threads);
         if (s.report.smoothing_ran) {
-            MeshReport::SmoothingStep step;
-            step.name = "interior";
-            step.ran = true;
-            step.min = after.min;
-            step.mean = after.mean;
-            step.inverted = static_cast<std::size_t>(after.inverted);
-            step.below_0_2 = static_cast<std::size_t>(after.below_0_2);
-            step.below_0_5 = static_cast<std::size_t>(after.below_0_5);
-            step.cpu_seconds = static_cast<double>(std::clock()) / CLOCKS_PER_SEC - c0;
-            s.report.smoothing.steps.push_back(step);
+            s.report.smoothing.steps.push_back(MeshReport::SmoothingStep::of(
+                "interior", true, after, 0.0, static_cast<double>(std::clock()) / CLOCKS_PER_SEC - c0));
         }
         st.message = "max-min " + std::to_string(r.max_min.vertices_moved) + (r.max_min_kept ? "" : " (undone: no gain)") +
                      " and mean " + std::to_string(r.mean.vertices_moved) + " interior vertices moved; min SJ " + detail::general_number(before.min, 4) + " -> " +

@@ -74,17 +74,7 @@ struct SmoothStage {
     static void fill_report(const ImproveReport& r, MeshReport::Smoothing& out) {
         out = MeshReport::Smoothing{};
         auto add = [&](const char* name, bool ran, const QualityStats& q, double seconds, double cpu_seconds) {
-            MeshReport::SmoothingStep st;
-            st.name = name;
-            st.ran = ran;
-            st.min = q.min;
-            st.mean = q.mean;
-            st.inverted = static_cast<std::size_t>(q.inverted);
-            st.below_0_2 = static_cast<std::size_t>(q.below_0_2);
-            st.below_0_5 = static_cast<std::size_t>(q.below_0_5);
-            st.seconds = seconds;
-            st.cpu_seconds = cpu_seconds;
-            out.steps.push_back(st);
+            out.steps.push_back(MeshReport::SmoothingStep::of(name, ran, q, seconds, cpu_seconds));
         };
         add("before", true, r.before, 0.0, 0.0);
         add("pillow", r.pillow.ran, r.pillow.quality, r.pillow.seconds, r.pillow.cpu_seconds);
