@@ -258,6 +258,21 @@ MeshResult run_checked(const SurfaceMesh& surface, const MeshOptions& options, b
         }
         if (over || attempts.back().outcome.rfind("failed", 0) == 0) break;  // finer is no option
     }
+    // RD tree: the first level's tree with the octree's smaller clearance (CoreStage::eps_octree) and the
+    // restoration, kept only when it matches (measured on lever.stl --tree rd: chi -10 as the input against -8,
+    // min SJ 0.086 -> 0.092, Hausdorff 2.47% -> 1.83%; at 0.2 the RD minimum is lower on sphere, tetrahedron and
+    // bunny, so it is not the RD default)
+    if (std::is_same_v<Policy, RhombicCell> && options.clearance < 0 &&
+        options.features.mode == MeshOptions::Features::Mode::none && CoreStage{}.eps_octree < clearance) {
+        MeshOptions o2 = options;
+        o2.clearance = CoreStage{}.eps_octree;
+        o2.topology_restore = true;
+        TopologyAttempt a;
+        a.kind = "clearance";
+        if (auto f = attempt(o2, a, over))
+            return keep(std::move(*f), "the smaller buffer-zone clearance (" + detail::general_number(o2.clearance, 3) +
+                                           ") and the topology restoration");
+    }
     // the first level's tree again, its clearance with the topology restoration (bridges through the thin bars
     // and walls the plain clearance cut; measured on hook.stl: chi -26 -> -28 as the input); kept when it
     // matches, or when its final mesh is valid and nearer the input's topology than the first core
