@@ -42,6 +42,7 @@
 #include "../boundary/detail/hex_adjacency.hpp"
 #include "../geometry/polyline_projection.hpp"
 #include "../geometry/surface_index.hpp"
+#include "../quality/curve_slide.hpp"
 #include "../quality/improve.hpp"
 #include "../quality/scaled_jacobian.hpp"
 #include "../quality/untangle.hpp"
@@ -145,6 +146,16 @@ inline double polyline_hausdorff(std::span<const Point> a, std::span<const Point
     return std::max(one(a, b), one(b, a));
 }
 }  // namespace detail
+
+/// A CurveSlide holding every curve of fs under its index in fs.curves (a curve of fewer than two points as a
+/// point), with no vertex sliding yet: the callers set the chain nodes that slide (CurveSlide::set).
+inline CurveSlide curve_slide_of(const FeatureSet& fs) {
+    CurveSlide cs;
+    for (const FeatureCurve& c : fs.curves)
+        cs.add_curve(c.points.size() >= 2 ? c.points
+                                          : std::vector<Point>(2, c.points.empty() ? Point(Point::Zero()) : c.points.front()));
+    return cs;
+}
 
 /// Measures again, after the mesh points changed (e.g. moves undone): per-chain Hausdorff distances, nodes short
 /// of their curve, corners matched, inverted hexes and the minimum scaled Jacobian. Chains and constraints stay.
@@ -637,8 +648,7 @@ inline FeatureReport preserve_features(HexMesh& mesh, const SurfaceIndex& surfac
         // chain nodes on their curve slide along it (not corners, not the nodes still short of it)
         CurveSlide cs;
         if (opt.slide) {
-            for (const FeatureCurve& c : fs.curves)
-                cs.add_curve(c.points.size() >= 2 ? c.points : std::vector<Point>(2, c.points.empty() ? Point(Point::Zero()) : c.points.front()));
+            cs = curve_slide_of(fs);
             for (const Index v : order_nodes)
                 if (r.constraint[v] == VertexConstraint::curve && r.curve_of_vertex[v] != invalid_index &&
                     (mesh.points[v] - target[v]).norm() <= eps)

@@ -159,9 +159,7 @@ struct FeatureLockStage {
             const double tol0 = 1e-9 * (s.index->diagonal() > 0 ? s.index->diagonal() : 1.0);
             const std::vector<Point> prev = s.mesh.points;
             std::vector<std::uint8_t> forced(s.mesh.points.size(), 0), lk(s.mesh.points.size(), 0);
-            CurveSlide cs;
-            for (const FeatureCurve& c : fs.curves)
-                cs.add_curve(c.points.size() >= 2 ? c.points : std::vector<Point>(2, c.points.empty() ? Point(Point::Zero()) : c.points.front()));
+            CurveSlide cs = curve_slide_of(fs);
             for (const Index v : r.corner_nodes)
                 if (v != invalid_index) lk[v] = 1;
             for (Index v = 0; v < s.mesh.num_points(); ++v) {
@@ -250,8 +248,7 @@ struct FeatureLockStage {
         // the locked chain nodes slide along their curve in the smoothing (corners stay)
         Index n_slide = 0;
         if (slide_on) {
-            CurveSlide cs;
-            for (const FeatureCurve& c : fs.curves) cs.add_curve(c.points.size() >= 2 ? c.points : std::vector<Point>(2, c.points.empty() ? Point(Point::Zero()) : c.points.front()));
+            CurveSlide cs = curve_slide_of(fs);
             std::vector<std::uint8_t> corner(s.mesh.points.size(), 0);
             for (const Index v : r.corner_nodes)
                 if (v != invalid_index) corner[v] = 1;
