@@ -98,31 +98,44 @@ struct MeanStarEval {
     double soft_mean = 0.0;  ///< mean of the per-hex soft minima (-log(sum exp(-T q)) / T over the nine samples)
     double mean = 0.0;       ///< mean of the per-hex minima (scaled Jacobians)
     bool ok = true;          ///< (with check) no hex inverted and none below min(its start value, F)
+    bool soft_done = true;   ///< soft_mean computed (false: the trial failed `need_mean_above`, soft_mean is 0)
 };
 
-inline MeanStarEval eval_mean_star(MeanStar& ms, const Point& x, double T, double F, bool check) {
+/// With check, a trial that is not ok or whose mean is not above need_mean_above is returned before its soft
+/// mean (the exponentials, most of the cost) is computed: soft_done false. The soft mean, when computed, takes
+/// the samples in the same order either way (bit-identical).
+inline MeanStarEval eval_mean_star(MeanStar& ms, const Point& x, double T, double F, bool check,
+                                   double need_mean_above = -std::numeric_limits<double>::infinity()) {
     MeanStarEval r;
-    double soft_sum = 0.0, sum = 0.0;
+    double sum = 0.0;
     VertexStar& star = ms.star;
     for (std::size_t i = 0; i < star.items.size(); ++i) {
         VertexStar::Item& it = star.items[i];
         it.P[it.at] = x;
-        // samples lie in [-1, 1], so exp(-T q) with T <= 100 neither overflows nor underflows to 0 for all nine
-        double mn = it.fixed_min, acc = ms.fixed_exp[i];
-        auto take = [&](double q) {
-            mn = std::min(mn, q);
-            acc += std::exp(-T * q);
-        };
-        take(VertexStar::corner_sample(it.P, it.at));
-        for (int e : hex_topology::corner_neighbors[it.at]) take(VertexStar::corner_sample(it.P, e));
-        take(VertexStar::centre_sample(it.P));
-        soft_sum += -std::log(acc) / T;
+        // the five samples involving the vertex, kept in it.trial for the soft minimum below
+        std::array<double, 9>& q = it.trial;
+        q[0] = VertexStar::corner_sample(it.P, it.at);
+        for (int k = 0; k < 3; ++k) q[1 + k] = VertexStar::corner_sample(it.P, hex_topology::corner_neighbors[it.at][k]);
+        q[4] = VertexStar::centre_sample(it.P);
+        double mn = it.fixed_min;
+        for (int k = 0; k < 5; ++k) mn = std::min(mn, q[k]);
         sum += mn;
         if (check && (mn <= 0.0 || mn < std::min(ms.start_q[i], F))) r.ok = false;
     }
     const double n = static_cast<double>(std::max<std::size_t>(1, star.items.size()));
-    r.soft_mean = soft_sum / n;
     r.mean = sum / n;
+    if (check && (!r.ok || !(r.mean > need_mean_above))) {
+        r.soft_done = false;
+        return r;
+    }
+    double soft_sum = 0.0;
+    for (std::size_t i = 0; i < star.items.size(); ++i) {
+        // samples lie in [-1, 1], so exp(-T q) with T <= 100 neither overflows nor underflows to 0 for all nine
+        double acc = ms.fixed_exp[i];
+        for (int k = 0; k < 5; ++k) acc += std::exp(-T * star.items[i].trial[k]);
+        soft_sum += -std::log(acc) / T;
+    }
+    r.soft_mean = soft_sum / n;
     return r;
 }
 
@@ -195,8 +208,8 @@ MeanAscentReport raise_mean(HexMesh& mesh, const Surface& surface, const MeanAsc
                     if ((yp - y).norm() > opt.max_projection_jump * L) continue;
                     y = yp;
                 }
-                const detail::MeanStarEval e = detail::eval_mean_star(star, y, T, F, true);
-                if (!e.ok || !(e.mean > cur.mean + 1e-12)) continue;
+                const detail::MeanStarEval e = detail::eval_mean_star(star, y, T, F, true, cur.mean + 1e-12);
+                if (!e.soft_done || !e.ok || !(e.mean > cur.mean + 1e-12)) continue;
                 if (on_surface && bounded_dev && ctx.surface_deviation(surface, v, y) > dev_bound) continue;
                 x = y;
                 cur = e;

@@ -368,6 +368,7 @@ struct VertexStar {
         double fixed_min = 1.0;    // minimum of the corner samples not involving it
         std::array<double, 8> corner{};  // the corner samples not involving it (the others are filled per trial)
         double last = 1.0;         // eval_plain: this hex's minimum sample at the last evaluated position
+        std::array<double, 9> trial{};  // eval_soft_if: the nine samples at the last trial (corners 0..7, centre)
     };
     std::vector<Item> items;
     Index v = -1;
@@ -482,6 +483,33 @@ struct VertexStar {
             hq = std::min(hq, centre);
             acc.add(hq);
         }
+        return acc.with_soft(soft, items.size());
+    }
+    /// eval_soft in two phases for line searches that reject most trials on the plain values: the samples, min,
+    /// mean and inverted count first; only when want(plain) holds (plain: soft = min, as eval_plain) the soft
+    /// minimum, from the stored samples in eval_soft's order (so bit-identical to eval_soft). `soft_done` says
+    /// which one was returned. Skipping the exponentials of rejected trials saves most of a visit's cost.
+    template <class Want>
+    LocalEval eval_soft_if(const Point& x, double temperature, double clip, Want&& want, bool& soft_done) {
+        if (!fixed_ready) compute_fixed();
+        HexMinima acc;
+        for (Item& it : items) {
+            it.P[it.at] = x;
+            std::array<double, 9>& c = it.trial;
+            std::copy(it.corner.begin(), it.corner.end(), c.begin());
+            c[it.at] = corner_sample(it.P, it.at);
+            for (int e : hex_topology::corner_neighbors[it.at]) c[e] = corner_sample(it.P, e);
+            c[8] = centre_sample(it.P);
+            double hq = 1.0;
+            for (double q : c) hq = std::min(hq, q);
+            acc.add(hq);
+        }
+        const LocalEval plain = acc.plain(items.size());
+        soft_done = items.empty() || want(plain);  // no hex: the default LocalEval either way
+        if (!soft_done || items.empty()) return plain;
+        SoftMin soft{temperature, clip};
+        for (const Item& it : items)
+            for (double q : it.trial) soft.add(q);
         return acc.with_soft(soft, items.size());
     }
 };
@@ -700,7 +728,14 @@ struct LocalContext {
             for (int ls = 0; ls < p.line_search; ++ls, a *= 0.5) {
                 Point y;
                 if (!place(s, mode, x + a * dir, L, p, y, v)) continue;
-                const LocalEval e = eval_at(y);
+                // scaled-Jacobian mode: a trial whose plain values fail `better` below (more inverted hexes or a
+                // lower minimum) is rejected before its soft minimum is computed (the same decisions)
+                bool soft_done = true;
+                const LocalEval e = p.untangle ? eval_at(y)
+                                               : star.eval_soft_if(y, p.temperature, p.clip, [&](const LocalEval& pl) {
+                                                     return pl.inverted <= cur.inverted && pl.min >= cur.min;
+                                                 }, soft_done);
+                if (!soft_done) continue;
                 const bool better = p.untangle ? e.soft > cur.soft + 1e-12
                                                : e.inverted <= cur.inverted &&
                                                      (e.min > cur.min + 1e-12 || (e.min >= cur.min && objective(e) > objective(cur) + 1e-12));
