@@ -101,6 +101,36 @@ inline PatchEval eval_patch(const HexMesh& m, const std::vector<Index>& hexes, d
     return e;
 }
 
+/// eval_patch in two phases for the line search: min and inverted count first (the samples kept in `buf`), the soft
+/// minimum only when want(min, inverted) holds (`soft_done`), from the stored samples in eval_patch's order, so the
+/// same bits as eval_patch. A rejected trial skips the exponentials.
+template <class Want>
+inline PatchEval eval_patch_if(const HexMesh& m, const std::vector<Index>& hexes, double T, double clip, Want&& want,
+                               std::vector<double>& buf, bool& soft_done) {
+    buf.resize(9 * hexes.size());
+    double truemin = std::numeric_limits<double>::infinity();
+    int inv = 0;
+    for (std::size_t k = 0; k < hexes.size(); ++k) {
+        double* out = buf.data() + 9 * k;
+        const double q = hex_min_quality(m.corners(hexes[k]), [&](double x) { *out++ = x; });
+        truemin = std::min(truemin, q);
+        inv += q <= 0.0;
+    }
+    PatchEval e;
+    soft_done = true;
+    if (hexes.empty()) return e;  // eval_patch: no samples, the default
+    e.min = truemin;
+    e.inverted = inv;
+    if (!want(e.min, e.inverted)) {
+        soft_done = false;
+        return e;
+    }
+    SoftMin soft{T, clip};
+    for (double x : buf) soft.add(x);
+    e.soft = soft.value();
+    return e;
+}
+
 }  // namespace detail
 
 template <class Surface>
@@ -268,8 +298,13 @@ PatchOptimizeReport optimize_patches(HexMesh& mesh, const Surface& surface, cons
                     }
                 }
                 if (any) {
-                    const detail::PatchEval e = detail::eval_patch(mesh, p.hexes, opt.temperature, opt.clip);
-                    bool ok = e.inverted <= cur.inverted && e.min > cur.min + 1e-9;
+                    // the acceptance needs only min and inverted: the soft minimum (for the next gradient) only then
+                    thread_local std::vector<double> sample_buf;
+                    bool soft_done = true;
+                    const detail::PatchEval e = detail::eval_patch_if(mesh, p.hexes, opt.temperature, opt.clip, [&](double mn, int inv) {
+                        return inv <= cur.inverted && mn > cur.min + 1e-9;
+                    }, sample_buf, soft_done);
+                    bool ok = soft_done && e.inverted <= cur.inverted && e.min > cur.min + 1e-9;
                     for (std::size_t i = 0; i < n && ok && check_dev; ++i)
                         if (mode[p.verts[i]] == detail::VertexMode::on_surface &&
                             ctx.surface_deviation(surface, p.verts[i], mesh.points[p.verts[i]]) > dev_bound[i])
