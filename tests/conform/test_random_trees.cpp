@@ -310,3 +310,27 @@ TEST_CASE("fix lookahead: the same tree on 1 and 2 threads gives the same splits
     CHECK(r1.mesh.num_hexes() == r2.mesh.num_hexes());
     CHECK(r1.mesh.points == r2.mesh.points);
 }
+
+TEST_CASE("fix lookahead: the bounded trials (iterative deepening) choose as running every trial to its end") {
+    std::int64_t fixes = 0, changed = 0;
+    for (std::uint32_t seed = 1; seed <= 12; ++seed) {
+        GridForest g = random_forest(seed, 2, 2, 1 + seed % 2, 4, 3, 0.3);
+        g.balance();
+        const LeafCells cells = detail::tree_leaf_cells(g);
+        detail::BlockOffsets o1, o2;
+        detail::RefinementClosure bounded(cells, o1), full(cells, o2);
+        bounded.lookahead_budget = full.lookahead_budget = 1000000;
+        full.bounded_lookahead = false;
+        bounded.run();
+        full.run();
+        CHECK(bounded.total_splits() == full.total_splits());
+        CHECK(bounded.original_splits() == full.original_splits());
+        CHECK(bounded.lookahead_fixes() == full.lookahead_fixes());
+        CHECK(bounded.lookahead_changed() == full.lookahead_changed());
+        CHECK(o1 == o2);
+        fixes += full.lookahead_fixes();
+        changed += full.lookahead_changed();
+    }
+    CHECK(changed > 0);  // the trees exercise choices other than the estimate's
+    MESSAGE("lookahead fixes " << fixes << ", " << changed << " of them not the estimate's choice");
+}

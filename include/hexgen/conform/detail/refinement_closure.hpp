@@ -246,7 +246,7 @@ private:
     // queues every node it changes: those are looked up in the sorted batch), so the result is that of
     // checking every node in order, on any thread count
     void check_nodes() {
-        while (!nodes_.empty()) {
+        while (!nodes_.empty() && !past_bound()) {
             std::vector<NodeRef> batch;
             batch.swap(nodes_);
             queued_ = GridCellMap<>(lo_, hi_, 16);
@@ -261,6 +261,7 @@ private:
             parallel_for(batch.size(), threads_, [&](std::size_t i) { check[i] = unpillowable(batch[i].k, batch[i].level) ? 1 : 0; }, 4096);
             for (std::size_t i = 0; i < batch.size(); ++i) {
                 if (!check[i]) continue;
+                if (past_bound()) return;
                 const std::size_t queued = nodes_.size();
                 fix_node(batch[i].k, batch[i].level);
                 drain();
@@ -630,7 +631,7 @@ private:
     }
 
     void drain() {
-        while (!stack_.empty()) {
+        while (!stack_.empty() && !past_bound()) {
             const Request r = stack_.back();
             stack_.pop_back();
             if (!stack_.empty()) cells_.prefetch(stack_.back().m, stack_.back().level);
@@ -701,6 +702,9 @@ public:
     /// Node fixes that used the lookahead, and those where it chose differently from the estimate.
     std::int64_t lookahead_fixes() const { return lookahead_fixes_; }
     std::int64_t lookahead_changed() const { return lookahead_changed_; }
+    /// false: the lookahead runs every trial to its fixed point (every_trial(); the reference for the bounded
+    /// deepening(), which makes the same choices with far fewer tried splits). Set before run().
+    bool bounded_lookahead = true;
     /// false: the closure skips rule (3) (no node is checked; only for measuring what rule (3) costs: the
     /// result is then not pillowable in general). Set before run().
     bool fix_nodes = true;
@@ -797,7 +801,16 @@ private:
             if (minimal) cand.push_back(s);
         }
         if (cand.size() < 2) return greedy;
-        unsigned best = greedy;
+        const unsigned best = bounded_lookahead ? deepening(cand, cell, L, r) : every_trial(cand, cell, L, r);
+        ++lookahead_fixes_;
+        if (best != greedy) ++lookahead_changed_;
+        return best;
+    }
+    /// The lookahead's choice among `cand` (cand[0] the estimate's) with every trial run to its fixed point: the
+    /// fewest splits, ties to the earlier candidate; the estimate's choice at once when it makes no further fix.
+    /// The reference for deepening() (bounded_lookahead = false).
+    unsigned every_trial(const std::vector<unsigned>& cand, const std::array<GridKey, 8>& cell, int L, int r) {
+        unsigned best = cand[0];
         std::int64_t best_splits = INT64_MAX;
         for (std::size_t i = 0; i < cand.size() && lookahead_work_ < lookahead_budget; ++i) {
             std::int64_t fixes = 0;
@@ -809,13 +822,52 @@ private:
             }
             if (i == 0 && fixes == 0) break;  // the estimate's choice cascades no further
         }
-        ++lookahead_fixes_;
-        if (best != greedy) ++lookahead_changed_;
         return best;
     }
+    /// The same choice as every_trial() (while the budget lasts) by iterative deepening: in rounds with a growing
+    /// bound B (32, 128, 512, ...), every candidate is tried with the trial stopped at B splits. A trial that ends
+    /// below B has its exact count; one stopped at B has at least B. The first round in which some candidate
+    /// ends below B decides: the fewest splits among those (ties to the earlier one), since every other has at
+    /// least B. The estimate's choice is kept at once when its trial ends with no further fix; when its trial is
+    /// stopped before any fix, it is run to its end to know that (a stopped trial's fixes are a prefix of the
+    /// whole run's, so fixes > 0 at the stop means fixes > 0). The fixes of Fig. 6 and of the pipeline cascade
+    /// for thousands of splits by the estimate's choice and end after 8-16 by another (armadillo: 106 k tried
+    /// splits -> ~11 k). Past lookahead_budget: the best exact candidate so far, else the estimate's.
+    unsigned deepening(const std::vector<unsigned>& cand, const std::array<GridKey, 8>& cell, int L, int r) {
+        std::int64_t exact0 = -1;  // the estimate's exact count once run to its end (it is not run again)
+        for (std::int64_t bound = 32;; bound *= 4) {
+            unsigned best = cand[0];
+            std::int64_t best_n = INT64_MAX;
+            for (std::size_t i = 0; i < cand.size(); ++i) {
+                if (lookahead_work_ >= lookahead_budget) return best;
+                std::int64_t fixes = 0, n = 0;
+                if (i == 0 && exact0 >= 0) {
+                    n = exact0;
+                } else {
+                    n = simulate(cand[i], cell, L, r, fixes, bound);
+                    lookahead_work_ += n + 1;
+                    if (i == 0 && n >= bound && fixes == 0) {  // stopped before any fix: run it to its end
+                        n = simulate(cand[i], cell, L, r, fixes);
+                        lookahead_work_ += n + 1;
+                        exact0 = n;
+                    }
+                    if (i == 0 && fixes == 0) return cand[0];  // the estimate's choice cascades no further
+                    if (i == 0 && n < bound) exact0 = n;
+                }
+                if (n < bound && n < best_n) {
+                    best_n = n;
+                    best = cand[i];
+                }
+            }
+            if (best_n < INT64_MAX) return best;
+        }
+    }
     /// Splits the octants `choice` of the node's cells and runs the node rule to its fixed point, then restores
-    /// the closure as it was; returns the splits it made, `fixes` the further node fixes.
-    std::int64_t simulate(unsigned choice, const std::array<GridKey, 8>& cell, int L, int r, std::int64_t& fixes) {
+    /// the closure as it was; returns the splits it made, `fixes` the further node fixes. With bound < INT64_MAX
+    /// the trial stops as soon as it has made `bound` splits (the return value is then >= bound and counts
+    /// only the splits made up to there).
+    std::int64_t simulate(unsigned choice, const std::array<GridKey, 8>& cell, int L, int r, std::int64_t& fixes,
+                          std::int64_t bound = INT64_MAX) {
         std::vector<NodeRef> nodes;
         nodes.swap(nodes_);
         GridCellMap<> queued = std::move(queued_);
@@ -826,6 +878,7 @@ private:
         const BlockOffsets offsets = *offsets_;
         const std::size_t regions = rparent_.size();
         const std::int64_t before = total_splits();
+        sim_stop_ = bound == INT64_MAX ? INT64_MAX : before + bound;
         simulating_ = true;
         sim_fixes_ = 0;
         undo_.clear();
@@ -857,6 +910,7 @@ private:
         queued_ = std::move(queued);
         stack_.clear();
         simulating_ = false;
+        sim_stop_ = INT64_MAX;
         return n;
     }
 
@@ -890,6 +944,9 @@ private:
     bool deeper_ = false;
     bool simulating_ = false;  ///< inside a lookahead trial: fixes its nodes by the estimate alone, logs its writes
     std::int64_t lookahead_work_ = 0, lookahead_fixes_ = 0, lookahead_changed_ = 0, sim_fixes_ = 0;
+    std::int64_t sim_stop_ = INT64_MAX;  ///< a lookahead trial stops at this many total splits (see simulate())
+    /// True inside a bounded lookahead trial that has reached its bound (drain and check_nodes stop).
+    bool past_bound() const { return simulating_ && total_splits() >= sim_stop_; }
     struct Undo {
         enum What : std::int8_t { cell, region, region_cell };
         GridKey m;
