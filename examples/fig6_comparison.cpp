@@ -2,8 +2,7 @@
 // octree, the eyes and the nose refined once, conformed by 2-refinement + pillowing, 3-refinement and
 // 3-refinement + pillowing (conform/three_refinement_comparison.hpp documents the counting).
 // Usage: fig6_comparison [surface.obj] [cell_edge=9.15] [threads=1]
-// (cell edge 9.15 gives about 7,500 leaves inside the head; a fourth row shows the literal all-8 rule, a fifth
-// ours with the block offset trial counting the splits inside the head first.)
+// (cell edge 9.15 gives about 7,500 leaves inside the head; a fourth row shows the literal all-8 rule.)
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -17,7 +16,7 @@ int main(int argc, char** argv) {
         const double edge = argc > 2 ? std::atof(argv[2]) : 9.15;
         const int threads = argc > 3 ? std::atoi(argv[3]) : 1;
         const hexgen::SurfaceMesh s = hexgen::read_surface(path);
-        const auto res = hexgen::refinement_comparison(s, edge, hexgen::max_planck_face_regions(), threads, true, true);
+        const auto res = hexgen::refinement_comparison(s, edge, hexgen::max_planck_face_regions(), threads, true);
         std::printf("initial head mesh: %lld hexes, %lld vertices (uniform tree of %lld leaves, cell edge %g)\n",
                     (long long)res.initial_hexes, (long long)res.initial_vertices, (long long)res.tree_leaves, edge);
         std::printf("| scheme | vertices | hexes | ratio | refined requested | refined propagated (pairing / non-manifold / balance) | min SJ | mean SJ | valid | time s |\n");

@@ -20,7 +20,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdint>
-#include <functional>
 #include <string>
 #include <vector>
 
@@ -60,10 +59,6 @@ struct ConformOptions {
                                      ///< fixes needs the fewest splits, each tried and undone in the closure, while
                                      ///< the tried splits stay within this many per closure run; beyond it, and with
                                      ///< 0, the block-cost estimate alone (detail/refinement_closure.hpp lookahead())
-    std::function<bool(const Point&)> trial_domain{};  ///< octree 2-refinement, offset trial: when set, the trial keeps
-                                     ///< the offsets with the fewest splits of leaves whose centre this accepts (the part
-                                     ///< of the tree the caller keeps, e.g. the inside of a surface), then the fewest in
-                                     ///< all; empty (default): every split counts alike
 };
 
 /// What the stage did.

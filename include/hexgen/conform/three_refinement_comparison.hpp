@@ -79,11 +79,9 @@ struct ComparisonSetup {
     std::vector<ComparisonRow> rows;
 };
 
-/// with_all8_rule adds a row: 3-refinement whose non-template hexes always get all 8 nodes marked;
-/// with_head_trial a last row: ours with the block offset trial minimising the splits inside the head first
-/// (ConformOptions::trial_domain = the head; the first row's trial counts every split of the box alike).
+/// with_all8_rule adds a fourth row: 3-refinement whose non-template hexes always get all 8 nodes marked.
 inline ComparisonSetup refinement_comparison(const SurfaceMesh& surface, double cell_edge, const std::vector<RefineRegion>& regions,
-                                             int threads = 1, bool with_all8_rule = false, bool with_head_trial = false) {
+                                             int threads = 1, bool with_all8_rule = false) {
     const SurfaceIndex index(surface);
     const Box box = index.surface().points.empty() ? Box{} : [&] { Box b; for (const Point& p : index.surface().points) b.extend(p); return b; }();
     CubeCellOptions co;
@@ -202,10 +200,10 @@ inline ComparisonSetup refinement_comparison(const SurfaceMesh& surface, double 
         }
         row.head_ratio = static_cast<double>(row.head_hexes) / static_cast<double>(std::max<std::int64_t>(1, out.initial_hexes));
     };
-    auto ours = [&](const std::string& name, const ConformOptions& o2) {
+    {
         Tree<CubeCell> t = base;
-        const ConformResult r2 = conform_two_refinement(t, std::span<const std::int32_t>(request), o2);
-        add(name, r2);
+        const ConformResult r2 = conform_two_refinement(t, std::span<const std::int32_t>(request), opt);
+        add("2-refinement + pillowing (ours)", r2);
         head_only(out.rows.back(), r2, true);
         // propagation inside the head: the split cells of the final tree below the initial level (2) whose
         // centre lies in the head, less the requested cells themselves
@@ -247,8 +245,7 @@ inline ComparisonSetup refinement_comparison(const SurfaceMesh& surface, double 
         std::sort(split_cells.begin(), split_cells.end());
         split_cells.erase(std::unique(split_cells.begin(), split_cells.end()), split_cells.end());
         out.rows.back().head_propagated = static_cast<std::int64_t>(split_cells.size());
-    };
-    ours("2-refinement + pillowing (ours)", opt);
+    }
     {
         // the breakdown: the closure of the 2-refinement row again, without and with rule (3)
         Tree<CubeCell> t = base;
@@ -319,12 +316,6 @@ inline ComparisonSetup refinement_comparison(const SurfaceMesh& surface, double 
     if (with_all8_rule) {
         add("3-refinement, literal all-8 propagation", conform_three_refinement(base, std::span<const std::int32_t>(request), opt, false));
         head_only(out.rows.back(), three_refinement(head, head_request, opt, false), false);
-    }
-    if (with_head_trial) {
-        // ours with the block offset trial counting the splits in the head first (ConformOptions::trial_domain)
-        ConformOptions oh = opt;
-        oh.trial_domain = in_head;
-        ours("2-refinement + pillowing (ours, offset trial counting the head)", oh);
     }
     return out;
 }

@@ -28,8 +28,6 @@
 #pragma once
 #include <bit>
 #include <chrono>
-#include <cmath>
-#include <functional>
 #include <concepts>
 #include <span>
 #include <vector>
@@ -173,9 +171,7 @@ inline void optimise_new_nodes(HexMesh& mesh, Index first_new, const Box& domain
 /// it keep their chosen offsets, the later ones the closure's own choice) and the offset with the fewest splits
 /// in all is kept; the closure's own choice (per region, by the estimate of its block completion) stays on a
 /// tie. Returns the forced offsets (-1 = the closure's choice), all -1 when the trials would exceed the budget.
-/// `domain` (optional, one flag per leaf of `cells`, see ConformOptions::trial_domain): the trial minimises first
-/// the splits of the flagged leaves the closure makes, then all splits.
-inline BlockOffsets offsets_by_trial(const LeafCells& cells, const ConformOptions& opt, const std::vector<std::uint8_t>* domain = nullptr) {
+inline BlockOffsets offsets_by_trial(const LeafCells& cells, const ConformOptions& opt) {
     const int M = cells.max_level;
     BlockOffsets forced(M + 1, -1);
     if (!opt.shifted_blocks || opt.offset_trial_budget <= 0 || !cells.axis_cubes) return forced;
@@ -190,24 +186,20 @@ inline BlockOffsets offsets_by_trial(const LeafCells& cells, const ConformOption
         if (has_leaves[L]) levels.push_back(L);
     const std::int64_t work = static_cast<std::int64_t>(cells.num_leaves()) * (8 * static_cast<std::int64_t>(levels.size()) + 1);
     if (levels.empty() || work > opt.offset_trial_budget) return forced;
-    // (splits of domain leaves, all splits), compared in that order
     auto total = [&](const BlockOffsets& o) {
         BlockOffsets tmp = o;
         RefinementClosure C(cells, tmp, opt.threads, true, opt.region_offsets);
         C.lookahead_budget = opt.fix_lookahead_budget;
         C.run();
-        std::int64_t in_domain = 0;
-        if (domain)
-            for (Index c : C.original_splits()) in_domain += (*domain)[c] != 0;
-        return std::pair<std::int64_t, std::int64_t>{in_domain, C.total_splits()};
+        return C.total_splits();
     };
-    auto best = total(forced);
+    std::int64_t best = total(forced);
     for (int L : levels) {
         int pick = -1;
         for (int o = 0; o < 8; ++o) {
             BlockOffsets t = forced;
             t[L] = static_cast<std::int8_t>(o);
-            const auto n = total(t);
+            const std::int64_t n = total(t);
             if (n < best) {
                 best = n;
                 pick = o;
@@ -216,23 +208,6 @@ inline BlockOffsets offsets_by_trial(const LeafCells& cells, const ConformOption
         if (pick >= 0) forced[L] = static_cast<std::int8_t>(pick);
     }
     return forced;
-}
-
-/// One flag per leaf of `cells` (the tree's leaf cells): does `accept` take the leaf's centre (world coordinates,
-/// from the tree's leaf mesh)? For ConformOptions::trial_domain; builds the leaf mesh once.
-template <class TreeT>
-std::vector<std::uint8_t> leaf_centres_in(const TreeT& tree, const LeafCells& cells, const std::function<bool(const Point&)>& accept) {
-    const LeafMesh lm = tree.leaf_mesh();
-    // the cells' keys are at the scale of cells.max_level, the leaf mesh's at lm.max_level
-    const double unit = lm.unit * std::ldexp(1.0, lm.max_level - cells.max_level);
-    std::vector<std::uint8_t> in(static_cast<std::size_t>(cells.num_leaves()), 0);
-    for (Index c = 0; c < cells.num_leaves(); ++c) {
-        const double half = 0.5 * static_cast<double>(cells.edge(c));
-        Point p;
-        for (int a = 0; a < 3; ++a) p[a] = lm.origin[a] + unit * (static_cast<double>(cells.corner[c][a]) + half);
-        in[static_cast<std::size_t>(c)] = accept(p) ? 1 : 0;
-    }
-    return in;
 }
 
 /// The tree's leaf cells: its leaf_cells() member when it has one, else taken from its leaf_mesh().
@@ -511,11 +486,7 @@ struct TwoRefinement {
         // (the closure works on the leaf cells; the leaf mesh, with its vertex welding, is built once per pass,
         // after the closure's splits are applied)
         detail::BlockGrid grid;
-        const detail::BlockOffsets forced = [&] {
-            if (!opt.trial_domain) return detail::offsets_by_trial(cells, opt);
-            const std::vector<std::uint8_t> domain = detail::leaf_centres_in(tree, cells, opt.trial_domain);
-            return detail::offsets_by_trial(cells, opt, &domain);
-        }();
+        const detail::BlockOffsets forced = detail::offsets_by_trial(cells, opt);
         for (int it = 0;; ++it) {
             if (opt.max_iterations > 0 && it >= opt.max_iterations)
                 throw Error("conform_two_refinement: no fixed point of pairing / pillowability after " + std::to_string(it) + " rounds");
