@@ -71,6 +71,11 @@ const char* const usage_text =
     "  --feature-pillow       pillow the hexes in which a feature chain turns (default off)\n"
     "  --feature-slide        feature chain nodes slide along their curves in the smoothing, octree clearance\n"
     "                         and core smoothing with features (default off)\n"
+    "  --feature-release X    --feature-slide: after the smoothing, free the sliding nodes of hexes below X and\n"
+    "                         smooth again (0: never; default 0.1)\n"
+    "  --feature-pillow-below X  --feature-slide: after the smoothing, pillow the hexes below X that have a\n"
+    "                         feature vertex and smooth again, before the release (0: never; default 0)\n"
+    "  --feature-floor-cap X  --feature-slide: the final feature moves may lower hexes above X down to X (0: off; default 0)\n"
     "  --stage tree|conform|core|final   stop after this stage (default final)\n"
     "  --threads N            worker threads (default: all cores)\n"
     "  --max-cells N          tree cell budget (default 20000000)\n"
@@ -247,6 +252,15 @@ int main(int argc, char** argv) {
                 opt.features.pillow = true;
             } else if (a == "--feature-slide") {
                 opt.features.slide = true;
+            } else if (a == "--feature-pillow-below") {
+                opt.features.pillow_below = parse_number<double>(a, value());
+                if (!(opt.features.pillow_below >= 0 && opt.features.pillow_below <= 1)) throw UsageError{"--feature-pillow-below must be 0..1"};
+            } else if (a == "--feature-floor-cap") {
+                opt.features.floor_cap = parse_number<double>(a, value());
+                if (!(opt.features.floor_cap >= 0 && opt.features.floor_cap <= 1)) throw UsageError{"--feature-floor-cap must be 0..1"};
+            } else if (a == "--feature-release") {
+                opt.features.release_below = parse_number<double>(a, value());
+                if (!(opt.features.release_below >= 0 && opt.features.release_below <= 1)) throw UsageError{"--feature-release must be 0..1"};
             } else if (a == "--clearance") {
                 opt.clearance = parse_number<double>(a, value());
                 if (!(opt.clearance >= 0 && opt.clearance <= 2)) throw UsageError{"--clearance must be 0..2"};

@@ -323,6 +323,33 @@ TEST_CASE("feature-lock stage: features placed before the smoothing stay on thei
         CHECK(rs.report.quality.below_0 == 0);
         CHECK(rs.report.valid);
         CHECK(rs.report.features.curves_preserved == 12);
+        // feature pillowing of the hexes the sliding chains hold (threshold raised so that some are pillowed on
+        // this small mesh): more hexes, the chain nodes still on their curves, the corners where they were, valid
+        MeshOptions op = os;
+        op.features.pillow_below = 0.95;
+        op.features.release_below = 0;
+        std::size_t moved_pillow = 99;
+        Pipeline<CubeCell, IndexStage, TreeStage, ConformStage<TwoRefinement>, CoreStage, BufferStage, FeatureLockStage, LockProbe,
+                 SmoothStage, LockCheck, SnapStage, FeatureStage>
+            pp{IndexStage{}, TreeStage{}, ConformStage<TwoRefinement>{}, CoreStage{}, BufferStage{}, FeatureLockStage{},
+               LockProbe{&ids, &where}, SmoothStage{}, LockCheck{&ids, &where, &moved_pillow}, SnapStage{}, FeatureStage{}};
+        const MeshResult rp2 = pp.run(turned_box(), op);
+        const MeshResult rp = mesh(turned_box(), op);  // the default pipeline: same stages but the interior smoothing
+        REQUIRE(rp2.report.ok);
+        bool pillowed = false;
+        for (const auto& st : rp2.report.stages)
+            pillowed |= st.name == std::string("smooth") && st.message.find("feature pillow of") != std::string::npos &&
+                        st.message.find("undone") == std::string::npos;
+        MESSAGE("turned box, sliding, pillow below 0.95: " << rp2.mesh.hexes.size() << " hexes (" << rs.mesh.hexes.size()
+                                                           << " without), min SJ " << rp2.report.quality.min << ", "
+                                                           << rp2.report.features.curves_within_tolerance << "/12 curves within 0.2%");
+        CHECK(pillowed);
+        CHECK(rp2.mesh.hexes.size() > rs.mesh.hexes.size());
+        CHECK(rp.mesh.hexes.size() == rp2.mesh.hexes.size());
+        CHECK(moved_pillow == 0);
+        CHECK(rp2.report.quality.below_0 == 0);
+        CHECK(rp2.report.valid);
+        CHECK(rp2.report.features.curves_preserved == 12);
     }
     // the default pipeline runs the same stages
     const MeshResult d = mesh(turned_box(), o);

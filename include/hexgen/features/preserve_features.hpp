@@ -68,6 +68,8 @@ struct PreserveOptions {
     double quality_floor = 0.05;    ///< a move may lower a hex's scaled Jacobian down to max(this, the mesh minimum on
                                     ///< entry), never below (nor below the hex's own entry value if that is lower).
                                     ///< So the mesh minimum never drops. Default 0.05.
+    double floor_cap = 1.0;         ///< the bound max(quality_floor, mesh minimum) is at most this: hexes above it may
+                                    ///< go down to it even when the mesh minimum is higher. Default 1 (no cap).
     bool floor_everywhere = false;  ///< every hex a move touches must end at >= quality_floor, also one that was below
                                     ///< it (or inverted) on entry: for a mesh that is smoothed afterwards with the
                                     ///< feature vertices locked, which could not repair such a hex. Default off.
@@ -565,7 +567,7 @@ inline FeatureReport preserve_features(HexMesh& mesh, const SurfaceIndex& surfac
     std::vector<double> entry_sj(mesh.hexes.size());
     double min_on_entry = std::numeric_limits<double>::infinity();
     for (Index hI = 0; hI < mesh.num_hexes(); ++hI) entry_sj[hI] = sj(hI), min_on_entry = std::min(min_on_entry, entry_sj[hI]);
-    const double floor_bound = std::max(opt.quality_floor, min_on_entry);
+    const double floor_bound = std::min(std::max(opt.quality_floor, min_on_entry), opt.floor_cap);
     auto bound_of = [&](Index hI) {
         return (opt.floor_everywhere ? opt.quality_floor : std::min(entry_sj[hI], floor_bound)) - 1e-12;
     };

@@ -166,6 +166,11 @@ struct MeshOptions {
                                     ///< SmoothStage::release_below are freed for a second smoothing. Default off
                                     ///< (measured: more curves within 0.2% on joint, anchor, part, pinion, a lower
                                     ///< minimum on joint, anchor, part; README "Sharp features").
+        double release_below = -1;  ///< with `slide`: overrides SmoothStage::release_below (0: no release; < 0: the
+                                    ///< stage's default). Default -1.
+        double floor_cap = -1;      ///< with `slide`: overrides FeatureStage::slide_floor_cap (< 0: the stage's). Default -1.
+        double pillow_below = -1;   ///< with `slide`: overrides SmoothStage::feature_pillow_below (0: no pillowing of
+                                    ///< the hexes the chains hold flat; < 0: the stage's default). Default -1.
     };
     Features features{};      ///< sharp features. Default none.
     // ---------------------------------------------------------------------------------------------------

@@ -41,6 +41,8 @@ struct PipelineState {
                                        ///< (FeatureLockStage, quality/curve_slide.hpp); empty = none
     FeatureChains feature_chains;      ///< the chains FeatureLockStage placed (mesh vertex ids), which the final
                                        ///< FeatureStage keeps; empty = none
+    bool feature_pillowed = false;     ///< SmoothStage pillowed hexes the chains held flat: the final FeatureStage keeps
+                                       ///< feature_chains (a new search would run through the copies)
     // progress of a run in steps (Pipeline::start / advance / finish)
     std::size_t next_stage = 0;  ///< index of the next stage to run
     bool stopped = false;        ///< a stage failed or options.stop_after was reached

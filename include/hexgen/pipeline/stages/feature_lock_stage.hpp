@@ -81,6 +81,7 @@ struct FeatureLockStage {
         s.locked.clear();
         s.feature_slide = {};
         s.feature_chains = {};
+        s.feature_pillowed = false;
         if (s.options.features.mode == MeshOptions::Features::Mode::none || !s.options.smoothing || !s.options.features.lock) {
             st.message = "off";
             return;

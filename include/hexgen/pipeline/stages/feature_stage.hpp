@@ -42,6 +42,10 @@ struct FeatureStage {
                                 ///< searching again. Default off: measured on fandisk, same min SJ (0.246), features stage
                                 ///< 1.00 -> 0.83 CPU-s, but 24 -> 21 curves within 0.2% (the search on the smoothed
                                 ///< mesh finds better chains for some curves).
+    /// With MeshOptions::features.slide: PreserveOptions::floor_cap of the moves (hexes above it may go down to it,
+    /// so a mesh whose minimum the feature pillowing raised still lets the chain nodes reach their curve; 0: none).
+    /// Default 0 (MeshOptions::features.floor_cap overrides it when >= 0).
+    double slide_floor_cap = 0;
     static const char* name() { return "features"; }
     static MeshStage completes() { return MeshStage::final; }
     static bool is_prefix() { return false; }
@@ -107,7 +111,9 @@ struct FeatureStage {
         po.slide = po.slide && s.options.features.slide;
         // with feature pillowing the lock stage's chains are kept: a new search finds chains through the copies,
         // which turn again (measured on fandisk: 0 -> 497 turn hexes)
-        const bool reuse = (reuse_chains || s.options.features.pillow) && !s.feature_chains.empty();
+        const bool reuse = (reuse_chains || s.options.features.pillow || s.feature_pillowed) && !s.feature_chains.empty();
+        const double cap = s.options.features.floor_cap >= 0 ? s.options.features.floor_cap : slide_floor_cap;
+        if (s.options.features.slide && cap > 0) po.floor_cap = cap;
         FeatureReport r = preserve_features(s.mesh, *s.index, fs, po, reuse ? &s.feature_chains : nullptr);
         // moves that made the boundary touch itself are undone (the mesh stays conforming), distances again
         if (undo_new_contacts(s.mesh, reference, contacts_before) > 0) update_feature_report(r, s.mesh, *s.index, fs, po);

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "../../conform/validate.hpp"
+#include "../../features/feature_pillow.hpp"
 #include "../../quality/improve.hpp"
 #include "../pipeline_state.hpp"
 
@@ -39,6 +40,17 @@ struct SmoothStage {
     /// scaled Jacobian after the smoothing (and release_rings - 1 rings of hexes around them) are freed and the
     /// smoothing runs once more (0: off). Default 0.3.
     double release_below = 0.1;
+    /// With sliding feature vertices: after the smoothing, the hexes still below this scaled Jacobian that have a
+    /// feature vertex (locked or sliding) get a pillow layer (features/feature_pillow.hpp: the copies are free,
+    /// the chain nodes keep their chain edges on the outer side) and the smoothing runs again, before the release
+    /// (0: off). These are the hexes a sliding staircase chain holds flat (a boundary quad with two chain edges at
+    /// a node, 180 degrees once the node is on the curve, or one folded over the crease). Default 0 (off): measured
+    /// with 0.2 and FeatureStage::slide_floor_cap 0.3 (--features auto --feature-slide; fandisk, joint, anchor_dense,
+    /// part, pinion, hook) min SJ 0.303 0.332 0.305 0.307 0.158 0.146 against 0.344 0.153 0.149 0.179 0.158 0.108,
+    /// but curves within 0.2% 17 21 19 1 102 121 against 16 22 39 3 102 153 (the final stage's guard then refuses
+    /// the moves of the chain nodes left short); fandisk's pillow is undone (boundary contacts), see the README.
+    double feature_pillow_below = 0;
+    ShrinkPillowOptions feature_pillow_options{};  ///< see feature_pillow_below
     int release_rings = 1;  ///< see release_below. Default 1.
     ImproveOptions improve = [] {
         ImproveOptions o;
@@ -132,13 +144,13 @@ struct SmoothStage {
         const bool retry = io.smooth_moves_sharp && retry_on_contact && io.feature_angle_deg < 180.0;
         if (retry) input_copy = s.mesh;
         ImproveReport r = improve_quality(s.mesh, *s.index, io);
+        auto contacts = [&](const HexMesh& m) {  // boundary touching itself: hanging nodes, coincident vertices
+            ValidateOptions vo;
+            vo.threads = s.options.threads;
+            const MeshValidity v = validate_mesh(m, vo);
+            return v.hanging_nodes + v.coincident_vertices;
+        };
         if (retry) {
-            auto contacts = [&](const HexMesh& m) {
-                ValidateOptions vo;
-                vo.threads = s.options.threads;
-                const MeshValidity v = validate_mesh(m, vo);
-                return v.hanging_nodes + v.coincident_vertices;
-            };
             const std::size_t c1 = contacts(s.mesh);
             if (c1 > 0) {
                 ImproveOptions io2 = io;
@@ -152,13 +164,60 @@ struct SmoothStage {
                 }
             }
         }
+        // hexes a sliding chain still holds flat: pillowed, then smoothed again with the chains still sliding
+        std::size_t n_pillowed = 0;
+        std::string pillow_msg;
+        const double pb = s.options.features.pillow_below >= 0 ? s.options.features.pillow_below : feature_pillow_below;
+        if (io.slide && pb > 0) {
+            std::vector<std::uint8_t> set(s.mesh.hexes.size(), 0);
+            for (Index h = 0; h < s.mesh.num_hexes(); ++h) {
+                bool held = false;
+                for (const Index v : s.mesh.hexes[h]) held = held || (static_cast<std::size_t>(v) < io.locked.size() && io.locked[v]);
+                if (held && scaled_jacobian(s.mesh.corners(h)) < pb) set[h] = 1, ++n_pillowed;
+            }
+            if (n_pillowed > 0) {
+                std::vector<Point> tangent(s.mesh.points.size(), Point::Zero());
+                for (Index v = 0; v < s.mesh.num_points(); ++v)
+                    if (s.feature_slide.slides(v)) tangent[v] = s.feature_slide.tangent(v, s.mesh.points[v]);
+                const HexMesh kept_mesh = s.mesh;
+                const std::size_t contacts_before = contacts(s.mesh);
+                const ShrinkPillowReport pr = pillow_shrink_set(s.mesh, set, s.index.get(), feature_pillow_options, tangent);
+                pillow_msg = "; feature pillow of " + std::to_string(n_pillowed) + " hexes below " + detail::general_number(pb, 3) +
+                             ": +" + std::to_string(pr.hexes_added) + " hexes (" + std::to_string(pr.inverted_after) + " inverted)";
+                if (pr.applied) {
+                    io.locked.resize(s.mesh.points.size(), 0);
+                    s.locked = io.locked;
+                    const QualityStats first = r.before;
+                    ImproveReport r2 = improve_quality(s.mesh, *s.index, io);
+                    pillow_msg += ", min SJ " + detail::general_number(r.after.min, 3) + " -> " + detail::general_number(r2.after.min, 3);
+                    // put back when the layer did not untangle, or when the boundary touches itself more than before
+                    // (measured on fandisk: copies of chain nodes on a concave crease that the fit puts back onto the
+                    // crease, at their original: coincident vertices)
+                    const bool worse_inverted = r2.inverted_remaining > r.inverted_remaining;
+                    const bool worse_contacts = !worse_inverted && contacts(s.mesh) > contacts_before;
+                    if (worse_inverted || worse_contacts) {
+                        s.mesh = kept_mesh;
+                        io.locked.resize(s.mesh.points.size());
+                        s.locked = io.locked;
+                        pillow_msg += worse_inverted ? " (inverted, undone)" : " (boundary contacts, undone)";
+                    } else {
+                        r = std::move(r2);
+                        r.before = first;
+                        s.feature_pillowed = true;
+                    }
+                } else {
+                    pillow_msg += " (not applied)";
+                }
+            }
+        }
         // sliding feature vertices that still hold poor hexes: freed (with release_rings - 1 rings of hexes around),
         // then the smoothing runs once more with the others still sliding
         std::size_t n_released = 0;
-        if (io.slide && release_below > 0) {
+        const double release = s.options.features.release_below >= 0 ? s.options.features.release_below : release_below;
+        if (io.slide && release > 0) {
             std::vector<std::uint8_t> near(s.mesh.points.size(), 0);
             for (Index h = 0; h < s.mesh.num_hexes(); ++h)
-                if (scaled_jacobian(s.mesh.corners(h)) < release_below)
+                if (scaled_jacobian(s.mesh.corners(h)) < release)
                     for (const Index v : s.mesh.hexes[h]) near[v] = 1;
             for (int ring = 1; ring < release_rings; ++ring)
                 for (Index h = 0; h < s.mesh.num_hexes(); ++h) {
@@ -197,7 +256,7 @@ struct SmoothStage {
                      detail::general_number(r.before.min, 3) + " -> " + detail::general_number(r.after.min, 3) + "; " +
                      std::to_string(r.hexes_pillowed) + " hexes pillowed, " + std::to_string(r.off_surface_vertices) +
                      " boundary vertices off the surface" +
-                     (n_released > 0 ? "; again with " + std::to_string(n_released) + " sliding feature vertices of poor hexes freed" : std::string());
+                     pillow_msg + (n_released > 0 ? "; again with " + std::to_string(n_released) + " sliding feature vertices of poor hexes freed" : std::string());
         if (r.time_budget_hit) s.report.warnings.push_back("smoothing stopped on its time budget (results depend on timing)");
         if (r.status == ImproveStatus::inverted_remaining)
             s.report.warnings.push_back(std::to_string(r.inverted_remaining) + " inverted hexes remain after smoothing");
