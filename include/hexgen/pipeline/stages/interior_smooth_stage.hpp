@@ -14,14 +14,25 @@
 // minimum) nor one under that below its own value, so the mesh minimum never falls and no hex inverts;
 // deterministic on any thread count (colour passes). Skipped when MeshOptions::smoothing is off or the mesh has
 // inverted hexes. Measured: see the budgets below and the README sweep.
+//
+// Boundary max-min (first, boundary_max_min): the worst hexes the snap leaves are buffer hexes whose minimum sits
+// at a boundary corner (two of its three edges are boundary edges), which the sweep with the boundary fixed
+// cannot reach. So the same max-min sweep runs first with the boundary vertices free to slide along the surface
+// (tangent step, re-projected onto it; the local surface deviation of a moved vertex may not exceed the mesh's
+// largest one), and is kept only when all of these hold: the mesh minimum rose by max_min_gain, the two-sided
+// Hausdorff distance (measure_fidelity, as the report measures it) grew by at most hausdorff_slack of itself, and
+// no boundary vertex touches another sheet that did not before (boundary_contacts). Otherwise every move of it is
+// undone, and the boundary is exactly that of the snap / feature stages.
 #pragma once
 #include <ctime>
 #include <string>
 #include <vector>
 
+#include "../../boundary/boundary_contacts.hpp"
 #include "../../quality/mean_ascent.hpp"
 #include "../../quality/optimize.hpp"
 #include "../pipeline_state.hpp"
+#include "../report.hpp"
 
 HEXGEN_NAMESPACE_BEGIN
 
@@ -63,6 +74,26 @@ struct InteriorSmoothStage {
         o.hold_boundary_hexes = false;
         return o;
     }();
+    /// The boundary max-min (see the header comment; off: the boundary is never touched here). Default on.
+    bool boundary_max_min = true;
+    /// Its sweep: the interior sweep's settings with the boundary vertices sliding on the surface.
+    OptimizeOptions boundary = [] {
+        OptimizeOptions o;
+        o.threshold = 0.5;
+        o.mean_weight = 0.0;
+        o.focus_band = 0.1;
+        o.steps_per_visit = 2;
+        o.max_passes = 40;
+        o.move_boundary = true;
+        o.max_seconds = 0;
+        return o;
+    }();
+    /// The boundary max-min is undone when the Hausdorff distance grows by more than this fraction of itself
+    /// (plus 1e-9 of the surface's diagonal, for a mesh already on the surface). Default 0.01.
+    double hausdorff_slack = 0.01;
+    /// Attempts after the first, while the Hausdorff guard fails: hold the boundary vertices near the input
+    /// samples farther than these fractions of the Hausdorff distance (where the distance is made: tips, corners).
+    std::vector<double> hold_fractions{0.5, 0.25};
     static const char* name() { return "interior-smooth"; }
     static MeshStage completes() { return MeshStage::final; }
     static bool is_prefix() { return false; }
@@ -70,6 +101,98 @@ struct InteriorSmoothStage {
     /// The max-min sweep is kept only when it raises the mesh minimum by this much; otherwise its moves are
     /// undone (they cost mean for nothing: measured on igea, minimum 0.460 unchanged, mean 0.860 -> 0.858).
     double max_min_gain = 1e-3;
+    struct BoundaryResult {
+        bool ran = false;
+        OptimizeReport sweep;
+        bool kept = false;              ///< every guard passed (see the header comment)
+        int attempts = 0;               ///< sweeps run (see hold_fractions)
+        double min_before = 0, min_after = 0;
+        double hausdorff_before = 0, hausdorff_after = 0;  ///< world units
+        std::size_t contacts_before = 0, contacts_after = 0;
+    };
+    /// Boundary vertices held by the boundary max-min where the Hausdorff distance is made: the corners of the
+    /// boundary quad nearest to every input sample (the vertices and centroids of the used triangles) farther
+    /// than `threshold` from the boundary, and the boundary vertices of the quads around those corners.
+    static void hold_near_far_samples(const HexMesh& mesh, const SurfaceIndex& surface, double threshold, int threads,
+                                      std::vector<std::uint8_t>& hold) {
+        const SurfaceMesh& S = surface.surface();
+        std::vector<Point> samples;
+        for (Index t = 0; t < S.num_triangles(); ++t) {
+            if (!surface.uses_triangle(t)) continue;
+            const auto& tri = S.triangles[t];
+            samples.push_back((S.points[tri[0]] + S.points[tri[1]] + S.points[tri[2]]) / 3.0);
+            for (Index v : tri) samples.push_back(S.points[v]);
+        }
+        SurfaceMesh bs;
+        bs.points = mesh.points;
+        for (const auto& q : mesh.boundary) {
+            bs.triangles.push_back({q.nodes[0], q.nodes[1], q.nodes[2]});
+            bs.triangles.push_back({q.nodes[0], q.nodes[2], q.nodes[3]});
+        }
+        const SurfaceIndex bidx(bs, {.repair_orientation = false, .threads = threads});
+        std::vector<ClosestPoint> cp(samples.size());
+        bidx.closest_points(samples, cp, threads);
+        std::vector<std::uint8_t> corner(mesh.points.size(), 0);
+        for (const auto& c : cp)
+            if (c.triangle >= 0 && c.distance > threshold)
+                for (Index v : mesh.boundary[static_cast<std::size_t>(c.triangle) / 2].nodes) corner[v] = 1;
+        for (const auto& q : mesh.boundary) {
+            bool touch = false;
+            for (Index v : q.nodes) touch = touch || corner[v];
+            if (touch)
+                for (Index v : q.nodes) hold[v] = 1;
+        }
+    }
+    /// The boundary max-min on a valid mesh (see the header comment); `locked` vertices held. When an attempt
+    /// fails the Hausdorff guard, the next one holds the boundary vertices near the input samples farther than
+    /// hold_fractions[k] x the Hausdorff distance before (hold_near_far_samples).
+    BoundaryResult apply_boundary(HexMesh& mesh, const SurfaceIndex& surface, int threads,
+                                  const std::vector<std::uint8_t>& locked = {}) const {
+        BoundaryResult b;
+        detail::ensure_boundary(mesh);
+        if (mesh.hexes.empty()) return b;
+        b.ran = true;
+        const detail::SmoothTopology topo = detail::build_topology(mesh);
+        const std::vector<Point> saved = mesh.points;
+        b.min_before = detail::stats_of(mesh, threads).min;
+        OptimizeOptions bo = boundary;
+        bo.move_boundary = true;
+        bo.threads = threads;
+        bo.locked = locked;
+        bo.locked.resize(mesh.points.size(), 0);
+        bo.slide = nullptr;
+        {
+            const detail::LocalContext ctx{mesh, topo};
+            bo.max_deviation = detail::max_surface_deviation(ctx, surface, threads);
+        }
+        const FidelityOptions fo{.threads = threads};
+        b.hausdorff_before = measure_fidelity(mesh, surface, fo).hausdorff;
+        const double allowed = (1 + hausdorff_slack) * b.hausdorff_before + 1e-9 * surface.diagonal();
+        for (int attempt = 0; attempt <= static_cast<int>(hold_fractions.size()); ++attempt) {
+            if (attempt > 0) {
+                mesh.points = saved;
+                hold_near_far_samples(mesh, surface, hold_fractions[attempt - 1] * b.hausdorff_before, threads, bo.locked);
+            }
+            ++b.attempts;
+            b.sweep = optimize_worst(mesh, surface, bo, &topo);
+            b.min_after = detail::stats_of(mesh, threads).min;
+            if (b.sweep.vertices_moved == 0 || b.min_after < b.min_before + max_min_gain) break;  // holding more cannot help
+            b.hausdorff_after = measure_fidelity(mesh, surface, fo).hausdorff;
+            if (b.hausdorff_after > allowed) continue;
+            b.contacts_after = boundary_contacts(mesh, 1e-4, threads).size();
+            if (b.contacts_after > 0) {
+                HexMesh prev;
+                prev.points = saved;
+                prev.hexes = mesh.hexes;
+                prev.boundary = mesh.boundary;
+                b.contacts_before = boundary_contacts(prev, 1e-4, threads).size();
+            }
+            b.kept = b.contacts_after <= b.contacts_before;
+            break;
+        }
+        if (!b.kept) mesh.points = saved;
+        return b;
+    }
     struct Result {
         OptimizeReport max_min;
         bool max_min_kept = false;  ///< the sweep raised the minimum by max_min_gain and was kept
@@ -114,13 +237,21 @@ struct InteriorSmoothStage {
             return;
         }
         const double c0 = static_cast<double>(std::clock()) / CLOCKS_PER_SEC;
+        BoundaryResult br;
+        if (boundary_max_min) br = apply_boundary(s.mesh, *s.index, s.options.threads, s.locked);
         const Result r = apply(s.mesh, s.options.threads, s.locked);
         const QualityStats after = detail::stats_of(s.mesh, s.options.threads);
         if (s.report.smoothing_ran) {
             s.report.smoothing.steps.push_back(MeshReport::SmoothingStep::of(
                 "interior", true, after, 0.0, static_cast<double>(std::clock()) / CLOCKS_PER_SEC - c0));
         }
-        st.message = "max-min " + std::to_string(r.max_min.vertices_moved) + (r.max_min_kept ? "" : " (undone: no gain)") +
+        if (br.ran)
+            st.message = "boundary max-min " + std::to_string(br.sweep.vertices_moved) + " vertices, min " +
+                         detail::general_number(br.min_before, 4) + " -> " + detail::general_number(br.min_after, 4) +
+                         ", Hausdorff " + detail::general_number(br.hausdorff_before, 4) + " -> " + detail::general_number(br.hausdorff_after, 4) +
+                         ", " + std::to_string(br.attempts) + " attempts, contacts " + std::to_string(br.contacts_before) + " -> " + std::to_string(br.contacts_after) +
+                         (br.kept ? " (kept); " : " (undone); ");
+        st.message += "max-min " + std::to_string(r.max_min.vertices_moved) + (r.max_min_kept ? "" : " (undone: no gain)") +
                      " and mean " + std::to_string(r.mean.vertices_moved) + " interior vertices moved; min SJ " + detail::general_number(before.min, 4) + " -> " +
                      detail::general_number(after.min, 4) + ", mean " + detail::general_number(before.mean, 4) + " -> " +
                      detail::general_number(after.mean, 4);
