@@ -23,7 +23,7 @@ HexMesh slid_grid(Index& moved) {
     for (Index v = 0; v < m.num_points(); ++v)
         if ((m.points[v] - Point(2, 2, 4)).norm() < 1e-12) moved = v;
     REQUIRE(moved != invalid_index);
-    m.points[moved] = Point(2.75, 2.7, 4);
+    m.points[moved] = Point(2.45, 2.4, 4);  // its worst hex: 0.25
     return m;
 }
 }  // namespace
@@ -42,6 +42,7 @@ TEST_CASE("InteriorSmoothStage::apply_boundary: a slid boundary vertex is moved 
     CHECK(r.kept);
     CHECK(r.sweep.vertices_moved > 0);
     CHECK(r.min_after > r.min_before + 0.1);
+    CHECK(r.attempts == 1);
     CHECK(detail::stats_of(a, 1).min == doctest::Approx(r.min_after));
     CHECK(std::abs(a.points[v].z() - 4.0) < 1e-9);  // still on the top face
     CHECK(r.hausdorff_after <= r.hausdorff_before + 1e-6);
@@ -102,4 +103,19 @@ TEST_CASE("InteriorSmoothStage::apply_boundary: undone when a guard fails; locke
         CHECK_FALSE(r.kept);
         CHECK(m.points == start);
     }
+}
+
+TEST_CASE("InteriorSmoothStage::apply with the surface: the boundary step runs after the interior sweep, the minimum never below it") {
+    const SurfaceIndex index(box_surface(Point(0, 0, 0), Point(4, 4, 4), 4));
+    Index v = invalid_index;
+    HexMesh a = slid_grid(v);
+    HexMesh b = a;
+    const InteriorSmoothStage stage;
+    const InteriorSmoothStage::Result fixed = stage.apply(a, 1);  // boundary fixed
+    const InteriorSmoothStage::Result slid = stage.apply(b, 1, {}, &index);
+    CHECK_FALSE(fixed.boundary.ran);
+    CHECK(slid.boundary.ran);
+    CHECK(slid.boundary.kept);
+    CHECK(detail::stats_of(b, 1).min > detail::stats_of(a, 1).min + 0.1);
+    CHECK(a.points[v] == Point(2.45, 2.4, 4));  // without the surface the boundary stays
 }

@@ -15,7 +15,7 @@
 // deterministic on any thread count (colour passes). Skipped when MeshOptions::smoothing is off or the mesh has
 // inverted hexes. Measured: see the budgets below and the README sweep.
 //
-// Boundary max-min (first, boundary_max_min): the worst hexes the snap leaves are buffer hexes whose minimum sits
+// Boundary max-min (after the interior max-min, before the mean ascent; boundary_max_min): the worst hexes the snap leaves are buffer hexes whose minimum sits
 // at a boundary corner (two of its three edges are boundary edges), which the sweep with the boundary fixed
 // cannot reach. So the same max-min sweep runs first with the boundary vertices free to slide along the surface
 // (tangent step, re-projected onto it; the local surface deviation of a moved vertex may not exceed the mesh's
@@ -88,6 +88,12 @@ struct InteriorSmoothStage {
         o.max_seconds = 0;
         return o;
     }();
+    /// After the boundary sweep, the mean ascent (the settings of `mean`) with the boundary vertices sliding too,
+    /// under the same guards; the step is then also kept when it raises the mesh mean by boundary_mean_gain
+    /// without lowering the minimum. Default off: measured on bunny.obj (boundary step before the interior sweep,
+    /// 2 attempts) mean 0.8786 -> 0.8818, minimum and Hausdorff unchanged, but the stage 1.9 -> 4.5 CPU-s.
+    bool boundary_mean = false;
+    double boundary_mean_gain = 1e-3;  ///< see boundary_mean. Default 1e-3.
     /// The boundary max-min is undone when the Hausdorff distance grows by more than this fraction of itself
     /// (plus 1e-9 of the surface's diagonal, for a mesh already on the surface). Default 0.01.
     double hausdorff_slack = 0.01;
@@ -106,6 +112,8 @@ struct InteriorSmoothStage {
         OptimizeReport sweep;
         bool kept = false;              ///< every guard passed (see the header comment)
         int attempts = 0;               ///< sweeps run (see hold_fractions)
+        MeanAscentReport mean;          ///< the boundary mean ascent (boundary_mean), last attempt
+        double mean_before = 0, mean_after = 0;
         double min_before = 0, min_after = 0;
         double hausdorff_before = 0, hausdorff_after = 0;  ///< world units
         std::size_t contacts_before = 0, contacts_after = 0;
@@ -154,7 +162,9 @@ struct InteriorSmoothStage {
         b.ran = true;
         const detail::SmoothTopology topo = detail::build_topology(mesh);
         const std::vector<Point> saved = mesh.points;
-        b.min_before = detail::stats_of(mesh, threads).min;
+        const QualityStats entry = detail::stats_of(mesh, threads);
+        b.min_before = entry.min;
+        const double mean_before = entry.mean;
         OptimizeOptions bo = boundary;
         bo.move_boundary = true;
         bo.threads = threads;
@@ -175,8 +185,23 @@ struct InteriorSmoothStage {
             }
             ++b.attempts;
             b.sweep = optimize_worst(mesh, surface, bo, &topo);
-            b.min_after = detail::stats_of(mesh, threads).min;
-            if (b.sweep.vertices_moved == 0 || b.min_after < b.min_before + max_min_gain) break;  // holding more cannot help
+            const QualityStats after_sweep = detail::stats_of(mesh, threads);
+            b.min_after = after_sweep.min;
+            const bool min_gain = b.sweep.vertices_moved > 0 && b.min_after >= b.min_before + max_min_gain;
+            if (boundary_mean) {
+                MeanAscentOptions ao = mean;
+                ao.move_boundary = true;
+                ao.threads = threads;
+                ao.locked = bo.locked;
+                ao.max_deviation = bo.max_deviation;
+                b.mean = raise_mean(mesh, surface, ao, &topo);
+                const QualityStats st = detail::stats_of(mesh, threads);
+                b.min_after = st.min;
+                b.mean_before = mean_before;
+                b.mean_after = st.mean;
+            }
+            const bool mean_gain = boundary_mean && b.min_after >= b.min_before && b.mean_after >= mean_before + boundary_mean_gain;
+            if (!min_gain && !mean_gain) break;  // holding more cannot help
             b.hausdorff_after = measure_fidelity(mesh, surface, fo).hausdorff;
             if (b.hausdorff_after > allowed) continue;
             b.contacts_after = boundary_contacts(mesh, 1e-4, threads).size();
@@ -197,9 +222,12 @@ struct InteriorSmoothStage {
         OptimizeReport max_min;
         bool max_min_kept = false;  ///< the sweep raised the minimum by max_min_gain and was kept
         MeanAscentReport mean;
+        BoundaryResult boundary;    ///< the boundary max-min (when apply was given the surface)
     };
     /// Both steps on a mesh (its boundary quads computed when empty): interior vertices only, `locked` ones held.
-    Result apply(HexMesh& mesh, int threads, const std::vector<std::uint8_t>& locked = {}) const {
+    /// With `surface` (and boundary_max_min), the boundary max-min runs between the two, from the interior
+    /// sweep's result, so the minimum is never below that of the interior sweep alone.
+    Result apply(HexMesh& mesh, int threads, const std::vector<std::uint8_t>& locked = {}, const SurfaceIndex* surface = nullptr) const {
         detail::ensure_boundary(mesh);
         const detail::SmoothTopology topo = detail::build_topology(mesh);
         const detail::NoSurface fixed;  // no projector: boundary vertices stay (and move_boundary is forced off)
@@ -215,6 +243,7 @@ struct InteriorSmoothStage {
             r.max_min_kept = detail::stats_of(mesh, threads).min >= min_before + max_min_gain;
             if (!r.max_min_kept) mesh.points = saved;
         }
+        if (surface && boundary_max_min) r.boundary = apply_boundary(mesh, *surface, threads, locked);
         MeanAscentOptions ao = mean;
         ao.move_boundary = false;
         ao.threads = threads;
@@ -237,9 +266,8 @@ struct InteriorSmoothStage {
             return;
         }
         const double c0 = static_cast<double>(std::clock()) / CLOCKS_PER_SEC;
-        BoundaryResult br;
-        if (boundary_max_min) br = apply_boundary(s.mesh, *s.index, s.options.threads, s.locked);
-        const Result r = apply(s.mesh, s.options.threads, s.locked);
+        const Result r = apply(s.mesh, s.options.threads, s.locked, s.index.get());
+        const BoundaryResult& br = r.boundary;
         const QualityStats after = detail::stats_of(s.mesh, s.options.threads);
         if (s.report.smoothing_ran) {
             s.report.smoothing.steps.push_back(MeshReport::SmoothingStep::of(
