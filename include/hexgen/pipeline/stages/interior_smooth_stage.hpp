@@ -8,7 +8,7 @@
 // follows works on those hexes (measured then: armadillo Hausdorff 6.32% -> 6.99% without the hold), and the snap
 // may take hexes down to its floor (0.3) after the max-min steps ran. Here nothing follows, so the inner vertices of
 // the buffer layer and the core vertices next to it may move: the core hexes there carry most of the mean's gain,
-// and the worst hexes the snap left get the max-min sweep again. The boundary is not touched, so the Hausdorff
+// and the worst hexes the snap left get the max-min sweep again. The boundary is not touched (but by the boundary max-min below, under its guards), so the Hausdorff
 // distance and the boundary topology are exactly those of the snap / feature stages; the max-min sweep never
 // lowers the minimum of the hexes around a moved vertex, the mean ascent takes no hex below max(floor, the mesh
 // minimum) nor one under that below its own value, so the mesh minimum never falls and no hex inverts;
@@ -17,12 +17,14 @@
 //
 // Boundary max-min (after the interior max-min, before the mean ascent; boundary_max_min): the worst hexes the snap leaves are buffer hexes whose minimum sits
 // at a boundary corner (two of its three edges are boundary edges), which the sweep with the boundary fixed
-// cannot reach. So the same max-min sweep runs first with the boundary vertices free to slide along the surface
+// cannot reach. So the same max-min sweep runs again with the boundary vertices free to slide along the surface
 // (tangent step, re-projected onto it; the local surface deviation of a moved vertex may not exceed the mesh's
 // largest one), and is kept only when all of these hold: the mesh minimum rose by max_min_gain, the two-sided
 // Hausdorff distance (measure_fidelity, as the report measures it) grew by at most hausdorff_slack of itself, and
 // no boundary vertex touches another sheet that did not before (boundary_contacts). Otherwise every move of it is
-// undone, and the boundary is exactly that of the snap / feature stages.
+// undone, and the boundary is exactly that of the snap / feature stages. When the Hausdorff guard fails, the sweep
+// is tried again with the boundary vertices near the farthest input samples held (hold_fractions). Measured: README
+// "Known gaps", session quality6.
 #pragma once
 #include <ctime>
 #include <string>
@@ -176,8 +178,7 @@ struct InteriorSmoothStage {
             bo.max_deviation = detail::max_surface_deviation(ctx, surface, threads);
         }
         const FidelityOptions fo{.threads = threads};
-        b.hausdorff_before = measure_fidelity(mesh, surface, fo).hausdorff;
-        const double allowed = (1 + hausdorff_slack) * b.hausdorff_before + 1e-9 * surface.diagonal();
+        double allowed = -1;  // the Hausdorff bound, measured on the entry mesh when first needed
         for (int attempt = 0; attempt <= static_cast<int>(hold_fractions.size()); ++attempt) {
             if (attempt > 0) {
                 mesh.points = saved;
@@ -202,6 +203,13 @@ struct InteriorSmoothStage {
             }
             const bool mean_gain = boundary_mean && b.min_after >= b.min_before && b.mean_after >= mean_before + boundary_mean_gain;
             if (!min_gain && !mean_gain) break;  // holding more cannot help
+            if (allowed < 0) {
+                std::vector<Point> swept = saved;
+                mesh.points.swap(swept);
+                b.hausdorff_before = measure_fidelity(mesh, surface, fo).hausdorff;
+                mesh.points.swap(swept);
+                allowed = (1 + hausdorff_slack) * b.hausdorff_before + 1e-9 * surface.diagonal();
+            }
             b.hausdorff_after = measure_fidelity(mesh, surface, fo).hausdorff;
             if (b.hausdorff_after > allowed) continue;
             b.contacts_after = boundary_contacts(mesh, 1e-4, threads).size();
