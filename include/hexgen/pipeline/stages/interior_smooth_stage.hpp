@@ -21,6 +21,8 @@
 
 #include "../../quality/mean_ascent.hpp"
 #include "../../quality/optimize.hpp"
+#include "../../quality/shape_smooth.hpp"
+#include "../../tree/rhombic_cell.hpp"
 #include "../pipeline_state.hpp"
 
 HEXGEN_NAMESPACE_BEGIN
@@ -70,10 +72,21 @@ struct InteriorSmoothStage {
     /// The max-min sweep is kept only when it raises the mesh minimum by this much; otherwise its moves are
     /// undone (they cost mean for nothing: measured on igea, minimum 0.460 unchanged, mean 0.860 -> 0.858).
     double max_min_gain = 1e-3;
+    /// RD tree only: before the two steps, the global shape smoothing of the interior vertices
+    /// (quality/shape_smooth.hpp: conjugate gradients on the inverse mean ratio of every corner, `shape`). The RD
+    /// core is made of affine copies of the rhombohedron (0.7698 at every corner), where the local smoothers stall;
+    /// the descent may lower the minimum, so the result (shape smoothing, max-min sweep, mean ascent) is kept only
+    /// when the mesh minimum did not fall and the mean rose; otherwise the points are put back and the two steps run
+    /// alone. Measured (`--tree rd`, final meshes, min / mean SJ): sphere 0.359 / 0.734 -> 0.439 / 0.817, bunny
+    /// 0.216 / 0.696 -> 0.216 / 0.759 (300 iterations; README "RD tree" for the sweep). The octree path never runs it.
+    bool shape_rd = true;
+    ShapeSmoothOptions shape{};  ///< threads are taken from MeshOptions
     struct Result {
         OptimizeReport max_min;
         bool max_min_kept = false;  ///< the sweep raised the minimum by max_min_gain and was kept
         MeanAscentReport mean;
+        ShapeSmoothReport shape;    ///< the shape smoothing, when it ran (apply_shaped)
+        bool shape_kept = false;    ///< ... and its result was kept
     };
     /// Both steps on a mesh (its boundary quads computed when empty): interior vertices only, `locked` ones held.
     Result apply(HexMesh& mesh, int threads, const std::vector<std::uint8_t>& locked = {}) const {
@@ -100,6 +113,29 @@ struct InteriorSmoothStage {
         return r;
     }
 
+    /// The shape smoothing, then apply(); kept when the minimum did not fall and the mean rose, else apply() alone.
+    Result apply_shaped(HexMesh& mesh, int threads, const std::vector<std::uint8_t>& locked = {}) const {
+        detail::ensure_boundary(mesh);
+        const std::vector<Point> saved = mesh.points;
+        const QualityStats before = detail::stats_of(mesh, threads);
+        ShapeSmoothOptions so = shape;
+        so.threads = threads;
+        const ShapeSmoothReport sr = shape_smooth(mesh, so, locked);
+        if (sr.moved) {
+            Result r = apply(mesh, threads, locked);
+            const QualityStats after = detail::stats_of(mesh, threads);
+            r.shape = sr;
+            if (after.inverted == 0 && after.min >= before.min && after.mean > before.mean) {
+                r.shape_kept = true;
+                return r;
+            }
+            mesh.points = saved;
+        }
+        Result r = apply(mesh, threads, locked);
+        r.shape = sr;
+        return r;
+    }
+
     template <class State>
     void run(State& s, StageReport& st) const {
         st.cells = s.mesh.hexes.size();
@@ -114,13 +150,18 @@ struct InteriorSmoothStage {
             return;
         }
         const double c0 = static_cast<double>(std::clock()) / CLOCKS_PER_SEC;
-        const Result r = apply(s.mesh, s.options.threads, s.locked);
+        const bool rd = std::is_same_v<typename State::policy_type, RhombicCell>;
+        const Result r = rd && shape_rd ? apply_shaped(s.mesh, s.options.threads, s.locked) : apply(s.mesh, s.options.threads, s.locked);
         const QualityStats after = detail::stats_of(s.mesh, s.options.threads);
         if (s.report.smoothing_ran) {
             s.report.smoothing.steps.push_back(MeshReport::SmoothingStep::of(
                 "interior", true, after, 0.0, static_cast<double>(std::clock()) / CLOCKS_PER_SEC - c0));
         }
-        st.message = "max-min " + std::to_string(r.max_min.vertices_moved) + (r.max_min_kept ? "" : " (undone: no gain)") +
+        st.message = (rd && shape_rd ? "shape " + std::to_string(r.shape.iterations) + " iterations, corner energy " +
+                                           detail::general_number(r.shape.energy_before, 4) + " -> " + detail::general_number(r.shape.energy_after, 4) +
+                                           (r.shape_kept ? " (kept); " : " (undone: minimum fell or no gain); ")
+                                     : std::string()) +
+                     "max-min " + std::to_string(r.max_min.vertices_moved) + (r.max_min_kept ? "" : " (undone: no gain)") +
                      " and mean " + std::to_string(r.mean.vertices_moved) + " interior vertices moved; min SJ " + detail::general_number(before.min, 4) + " -> " +
                      detail::general_number(after.min, 4) + ", mean " + detail::general_number(before.mean, 4) + " -> " +
                      detail::general_number(after.mean, 4);
