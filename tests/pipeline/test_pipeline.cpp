@@ -445,7 +445,7 @@ TEST_CASE("RD core: the smoothed core boundary is visible from outside, the RD m
         if (st.name == "interior-smooth") interior = st.message;
     INFO(interior);
     CHECK(interior.find("shape ") == 0);
-    CHECK(interior.find("(kept") != std::string::npos);
+    CHECK(interior.find("(kept)") != std::string::npos);
 }
 
 TEST_CASE("clearance: a smaller factor keeps more core next to the surface; the octree default is CoreStage's") {

@@ -53,8 +53,9 @@ TEST_CASE("shape_smooth: a perfect grid does not move") {
 }
 
 TEST_CASE("shape_smooth: a shaken grid gets better shapes, the boundary stays, no hex inverts, any thread count") {
-    HexMesh a = shaken(3, 0.3);
+    HexMesh a = shaken(3, 0.2);
     const QualityStats q0 = detail::stats_of(a, 1);
+    REQUIRE(q0.inverted == 0);
     const std::vector<Point> before = a.points;
     HexMesh b = a;
     ShapeSmoothOptions o;
@@ -76,7 +77,7 @@ TEST_CASE("shape_smooth: a shaken grid gets better shapes, the boundary stays, n
 }
 
 TEST_CASE("shape_smooth: locked vertices stay") {
-    HexMesh m = shaken(5, 0.3);
+    HexMesh m = shaken(5, 0.2);
     std::vector<std::uint8_t> locked(m.points.size(), 0);
     const Index v0 = 3 * 49 + 3 * 7 + 3;  // an interior vertex of the 7x7x7 node grid
     locked[v0] = 1;
@@ -87,8 +88,9 @@ TEST_CASE("shape_smooth: locked vertices stay") {
 
 TEST_CASE("InteriorSmoothStage::apply_shaped never lowers the minimum") {
     for (unsigned seed : {1u, 2u}) {
-        HexMesh m = shaken(seed, 0.35);
+        HexMesh m = shaken(seed, 0.25);
         const QualityStats q0 = detail::stats_of(m, 1);
+        REQUIRE(q0.inverted == 0);
         InteriorSmoothStage st;
         const InteriorSmoothStage::Result r = st.apply_shaped(m, 1);
         const QualityStats q1 = detail::stats_of(m, 1);

@@ -81,17 +81,12 @@ struct InteriorSmoothStage {
     /// 0.216 / 0.696 -> 0.216 / 0.759 (300 iterations; README "RD tree" for the sweep). The octree path never runs it.
     bool shape_rd = true;
     ShapeSmoothOptions shape{};  ///< threads are taken from MeshOptions
-    /// Rounds putting back the vertices of hexes that fell below the entry minimum after the shape smoothing and
-    /// the two steps (then the whole result is kept only when none is left). Default 20; 0: all or nothing
-    /// (measured: cube.off `--tree rd` mean 0.722 all or nothing, the minimum fell at a few hexes).
-    int shape_repair_rounds = 20;
     struct Result {
         OptimizeReport max_min;
         bool max_min_kept = false;  ///< the sweep raised the minimum by max_min_gain and was kept
         MeanAscentReport mean;
         ShapeSmoothReport shape;    ///< the shape smoothing, when it ran (apply_shaped)
         bool shape_kept = false;    ///< ... and its result was kept
-        Index shape_reverted = 0;   ///< vertices put back where hexes fell below the entry minimum
     };
     /// Both steps on a mesh (its boundary quads computed when empty): interior vertices only, `locked` ones held.
     Result apply(HexMesh& mesh, int threads, const std::vector<std::uint8_t>& locked = {}) const {
@@ -118,8 +113,10 @@ struct InteriorSmoothStage {
         return r;
     }
 
-    /// The shape smoothing, then apply(), then the vertices of hexes below the entry minimum put back
-    /// (shape_repair_rounds); kept when the minimum did not fall and the mean rose, else apply() alone.
+    /// The shape smoothing, then apply(); kept when the minimum did not fall and the mean rose, else apply() alone.
+    /// All or nothing: putting back only the vertices of the hexes that fell below the entry minimum made the mixed
+    /// hexes between old and new positions invert (measured on cube.off `--tree rd`: 1 hex at 0.3161 against the
+    /// entry's 0.3169, then -0.94 after one round of putting back), so that case keeps the plain steps.
     Result apply_shaped(HexMesh& mesh, int threads, const std::vector<std::uint8_t>& locked = {}) const {
         detail::ensure_boundary(mesh);
         const std::vector<Point> saved = mesh.points;
@@ -130,25 +127,6 @@ struct InteriorSmoothStage {
         if (sr.moved) {
             Result r = apply(mesh, threads, locked);
             r.shape = sr;
-            // where hexes fell below the entry minimum, their vertices go back to the entry positions, repeated
-            // while the mixed hexes this makes fall too (a hex of entry positions only is at the entry minimum or
-            // above, so this ends)
-            std::vector<double> q;
-            std::vector<std::uint8_t> back(mesh.points.size(), 0);
-            for (int round = 0; round < shape_repair_rounds; ++round) {
-                detail::all_hex_quality(mesh, q, threads);
-                bool any = false;
-                for (std::size_t h = 0; h < q.size(); ++h)
-                    if (q[h] < before.min)
-                        for (Index v : mesh.hexes[h])
-                            if (!back[v]) {
-                                back[v] = 1;
-                                mesh.points[v] = saved[v];
-                                any = true;
-                            }
-                if (!any) break;
-            }
-            for (std::uint8_t b : back) r.shape_reverted += b;
             const QualityStats after = detail::stats_of(mesh, threads);
             if (after.inverted == 0 && after.min >= before.min && after.mean > before.mean) {
                 r.shape_kept = true;
@@ -184,7 +162,7 @@ struct InteriorSmoothStage {
         }
         st.message = (rd && shape_rd ? "shape " + std::to_string(r.shape.iterations) + " iterations, corner energy " +
                                            detail::general_number(r.shape.energy_before, 4) + " -> " + detail::general_number(r.shape.energy_after, 4) +
-                                           (r.shape_kept ? " (kept, " + std::to_string(r.shape_reverted) + " vertices put back); " : " (undone: minimum fell or no gain); ")
+                                           (r.shape_kept ? " (kept); " : " (undone: minimum fell or no gain); ")
                                      : std::string()) +
                      "max-min " + std::to_string(r.max_min.vertices_moved) + (r.max_min_kept ? "" : " (undone: no gain)") +
                      " and mean " + std::to_string(r.mean.vertices_moved) + " interior vertices moved; min SJ " + detail::general_number(before.min, 4) + " -> " +
