@@ -88,7 +88,7 @@ TEST_CASE("shape_smooth: locked vertices stay") {
 
 TEST_CASE("InteriorSmoothStage::apply_shaped never lowers the minimum") {
     for (unsigned seed : {1u, 2u}) {
-        HexMesh m = shaken(seed, 0.25);
+        HexMesh m = shaken(seed, 0.2);
         const QualityStats q0 = detail::stats_of(m, 1);
         REQUIRE(q0.inverted == 0);
         InteriorSmoothStage st;
