@@ -219,6 +219,7 @@ TEST_CASE("improve_quality with smooth_moves_sharp: caller's locks hold, nothing
     o.threads = 2;
     const ImproveReport rb = improve_quality(b, box, o);
     CHECK(ra.inverted_remaining == 0);
+    CHECK(rb.inverted_remaining == 0);
     CHECK(a.points[5] == m0.points[5]);
     CHECK(ra.after.min >= ra.before.min);
     CHECK(ra.locked_vertices > 1);  // sharp-turn vertices are found (they hold for the untangling and the fit)

@@ -323,16 +323,16 @@ struct InteriorSmoothStage {
             s.report.smoothing.steps.push_back(MeshReport::SmoothingStep::of(
                 "interior", true, after, 0.0, static_cast<double>(std::clock()) / CLOCKS_PER_SEC - c0));
         }
-        if (br.ran)
-            st.message = "boundary max-min " + std::to_string(br.sweep.vertices_moved) + " vertices, min " +
-                         detail::general_number(br.min_before, 4) + " -> " + detail::general_number(br.min_after, 4) +
-                         ", Hausdorff " + detail::general_number(br.hausdorff_before, 4) + " -> " + detail::general_number(br.hausdorff_after, 4) +
-                         ", " + std::to_string(br.attempts) + " attempts, contacts " + std::to_string(br.contacts_before) + " -> " + std::to_string(br.contacts_after) +
-                         (br.kept ? " (kept); " : " (undone); ");
         if (rd && shape_rd)
             st.message += "shape " + std::to_string(r.shape.iterations) + " iterations, corner energy " +
                           detail::general_number(r.shape.energy_before, 4) + " -> " + detail::general_number(r.shape.energy_after, 4) +
                           (r.shape_kept ? " (kept); " : " (undone: minimum fell or no gain); ");
+        if (br.ran)
+            st.message += "boundary max-min " + std::to_string(br.sweep.vertices_moved) + " vertices, min " +
+                         detail::general_number(br.min_before, 4) + " -> " + detail::general_number(br.min_after, 4) +
+                         ", Hausdorff " + detail::general_number(br.hausdorff_before, 4) + " -> " + detail::general_number(br.hausdorff_after, 4) +
+                         ", " + std::to_string(br.attempts) + " attempts, contacts " + std::to_string(br.contacts_before) + " -> " + std::to_string(br.contacts_after) +
+                         (br.kept ? " (kept); " : " (undone); ");
         st.message += "max-min " + std::to_string(r.max_min.vertices_moved) + (r.max_min_kept ? "" : " (undone: no gain)") +
                      " and mean " + std::to_string(r.mean.vertices_moved) + " interior vertices moved; min SJ " + detail::general_number(before.min, 4) + " -> " +
                      detail::general_number(after.min, 4) + ", mean " + detail::general_number(before.mean, 4) + " -> " +
