@@ -27,6 +27,7 @@
 // "Known gaps", session quality6.
 #pragma once
 #include <ctime>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -158,15 +159,20 @@ struct InteriorSmoothStage {
     /// The boundary max-min on a valid mesh (see the header comment); `locked` vertices held. When an attempt
     /// fails the Hausdorff guard, the next one holds the boundary vertices near the input samples farther than
     /// hold_fractions[k] x the Hausdorff distance before (hold_near_far_samples).
+    /// `topology` (built for this mesh) and `entry` (detail::stats_of of the mesh as given) save apply() building
+    /// and measuring them again (at 2.3 M hexes about 1 CPU-s); computed here when null.
     BoundaryResult apply_boundary(HexMesh& mesh, const SurfaceIndex& surface, int threads,
-                                  const std::vector<std::uint8_t>& locked = {}) const {
+                                  const std::vector<std::uint8_t>& locked = {},
+                                  const detail::SmoothTopology* topology = nullptr,
+                                  const QualityStats* entry_stats = nullptr) const {
         BoundaryResult b;
         detail::ensure_boundary(mesh);
         if (mesh.hexes.empty()) return b;
         b.ran = true;
-        const detail::SmoothTopology topo = detail::build_topology(mesh);
+        std::optional<detail::SmoothTopology> own_topology;
+        const detail::SmoothTopology& topo = detail::use_topology(mesh, topology, own_topology);
         const std::vector<Point> saved = mesh.points;
-        const QualityStats entry = detail::stats_of(mesh, threads);
+        const QualityStats entry = entry_stats ? *entry_stats : detail::stats_of(mesh, threads);
         b.min_before = entry.min;
         const double mean_before = entry.mean;
         OptimizeOptions bo = boundary;
@@ -248,7 +254,9 @@ struct InteriorSmoothStage {
     /// Both steps on a mesh (its boundary quads computed when empty): interior vertices only, `locked` ones held.
     /// With `surface` (and boundary_max_min), the boundary max-min runs between the two, from the interior
     /// sweep's result, so the minimum is never below that of the interior sweep alone.
-    Result apply(HexMesh& mesh, int threads, const std::vector<std::uint8_t>& locked = {}, const SurfaceIndex* surface = nullptr) const {
+    /// `entry_stats`: detail::stats_of of the mesh as given, when the caller has it (run() does).
+    Result apply(HexMesh& mesh, int threads, const std::vector<std::uint8_t>& locked = {}, const SurfaceIndex* surface = nullptr,
+                 const QualityStats* entry_stats = nullptr) const {
         detail::ensure_boundary(mesh);
         const detail::SmoothTopology topo = detail::build_topology(mesh);
         const detail::NoSurface fixed;  // no projector: boundary vertices stay (and move_boundary is forced off)
@@ -257,14 +265,19 @@ struct InteriorSmoothStage {
         mo.move_boundary = false;
         mo.threads = threads;
         mo.locked = locked;
+        QualityStats current;  // the stats of the mesh after the interior sweep (kept or undone)
         {
             const std::vector<Point> saved = mesh.points;
-            const double min_before = detail::stats_of(mesh, threads).min;
+            const QualityStats before = entry_stats ? *entry_stats : detail::stats_of(mesh, threads);
             r.max_min = optimize_worst(mesh, fixed, mo, &topo);
-            r.max_min_kept = detail::stats_of(mesh, threads).min >= min_before + max_min_gain;
-            if (!r.max_min_kept) mesh.points = saved;
+            current = detail::stats_of(mesh, threads);
+            r.max_min_kept = current.min >= before.min + max_min_gain;
+            if (!r.max_min_kept) {
+                mesh.points = saved;
+                current = before;
+            }
         }
-        if (surface && boundary_max_min) r.boundary = apply_boundary(mesh, *surface, threads, locked);
+        if (surface && boundary_max_min) r.boundary = apply_boundary(mesh, *surface, threads, locked, &topo, &current);
         MeanAscentOptions ao = mean;
         ao.move_boundary = false;
         ao.threads = threads;
@@ -316,7 +329,7 @@ struct InteriorSmoothStage {
         const double c0 = static_cast<double>(std::clock()) / CLOCKS_PER_SEC;
         const bool rd = std::is_same_v<typename State::policy_type, RhombicCell>;
         const Result r = rd && shape_rd ? apply_shaped(s.mesh, s.options.threads, s.locked, s.index.get())
-                                        : apply(s.mesh, s.options.threads, s.locked, s.index.get());
+                                        : apply(s.mesh, s.options.threads, s.locked, s.index.get(), &before);
         const BoundaryResult& br = r.boundary;
         const QualityStats after = detail::stats_of(s.mesh, s.options.threads);
         if (s.report.smoothing_ran) {
