@@ -444,7 +444,7 @@ TEST_CASE("RD core: the smoothed core boundary is visible from outside, the RD m
     for (const StageReport& st : f.report.stages)
         if (st.name == "interior-smooth") interior = st.message;
     INFO(interior);
-    CHECK(interior.find("shape ") == 0);
+    CHECK(interior.find("shape ") != std::string::npos);  // after the boundary max-min part, when that ran
     CHECK((interior.find("(kept)") != std::string::npos || interior.find("(undone") != std::string::npos));
 }
 
