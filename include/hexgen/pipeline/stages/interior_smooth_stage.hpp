@@ -25,6 +25,13 @@
 // undone, and the boundary is exactly that of the snap / feature stages. When the Hausdorff guard fails, the sweep
 // is tried again with the boundary vertices near the farthest input samples held (hold_fractions). Measured: README
 // "Known gaps", session quality6.
+//
+// Cost (session speed7, 2 threads, CPU-s): bunny.obj default (94 k hexes) 1.6: interior max-min 0.02 (1,020
+// visits), boundary max-min 0.88 (its sweeps 0.13, the rest mostly the three measure_fidelity calls of the
+// Hausdorff guard), mean ascent 0.68 (101 k visits). --size 0.0065 (2.3 M hexes) 45.6: interior max-min 15.8
+// (1.6 M visits: the entry minimum there is 0.395, so the focus band min + 0.1 reaches the 0.5 threshold and takes
+// in every hex below 0.495, against those below 0.401 on the default size), boundary 7.3 (sweep 5.1), mean
+// ascent 21.3 (2.8 M visits, linear in the hexes). The growth is in what the band holds, not in rescans.
 #pragma once
 #include <ctime>
 #include <optional>
