@@ -1,7 +1,9 @@
 // fig6_comparison: the paper's Fig. 6 table on decimated-max.obj (or a given closed surface): a uniform
 // octree, the eyes and the nose refined once, conformed by 2-refinement + pillowing, 3-refinement and
 // 3-refinement + pillowing (conform/three_refinement_comparison.hpp documents the counting).
-// Usage: fig6_comparison [surface.obj] [cell_edge=9.15] [threads=1]
+// Usage: fig6_comparison [surface.obj] [cell_edge=9.15] [threads=1] [head_domain=1]
+// (head_domain 1: the 2-refinement minimises the propagation inside the head first, ConformOptions::domain;
+// 0: every split counts the same)
 // (cell edge 9.15 gives about 7,500 leaves inside the head; a fourth row shows the literal all-8 rule.)
 #include <cstdio>
 #include <cstdlib>
@@ -15,8 +17,9 @@ int main(int argc, char** argv) {
         const std::string path = argc > 1 ? argv[1] : std::string(HEXGEN_DATA_DIR) + "/decimated-max.obj";
         const double edge = argc > 2 ? std::atof(argv[2]) : 9.15;
         const int threads = argc > 3 ? std::atoi(argv[3]) : 1;
+        const bool head_domain = argc > 4 ? std::atoi(argv[4]) != 0 : true;
         const hexgen::SurfaceMesh s = hexgen::read_surface(path);
-        const auto res = hexgen::refinement_comparison(s, edge, hexgen::max_planck_face_regions(), threads, true);
+        const auto res = hexgen::refinement_comparison(s, edge, hexgen::max_planck_face_regions(), threads, true, head_domain);
         std::printf("initial head mesh: %lld hexes, %lld vertices (uniform tree of %lld leaves, cell edge %g)\n",
                     (long long)res.initial_hexes, (long long)res.initial_vertices, (long long)res.tree_leaves, edge);
         std::printf("| scheme | vertices | hexes | ratio | refined requested | refined propagated (pairing / non-manifold / balance) | min SJ | mean SJ | valid | time s |\n");

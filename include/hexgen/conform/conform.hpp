@@ -20,6 +20,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -59,6 +60,13 @@ struct ConformOptions {
                                      ///< fixes needs the fewest splits, each tried and undone in the closure, while
                                      ///< the tried splits stay within this many per closure run; beyond it, and with
                                      ///< 0, the block-cost estimate alone (detail/refinement_closure.hpp lookahead())
+    /// octree 2-refinement: optional domain whose propagation matters (e.g. the cells inside the surface, which the
+    /// pipeline keeps): domain(corner, level, max_level) is true when the leaf cell at level `level` with min
+    /// corner key `corner` (the tree's leaf_cells() keys, in cells of level max_level) lies in it. When set, the fix
+    /// lookahead and the offset trial minimise the splits of cells inside the domain first (a cell is inside
+    /// when the leaf of the tree it lies in is), the splits in all as the tie-break, and the lookahead's trial
+    /// bound applies to the domain splits. Empty (the default): every split counts the same.
+    std::function<bool(const GridKey& corner, int level, int max_level)> domain;
 };
 
 /// What the stage did.

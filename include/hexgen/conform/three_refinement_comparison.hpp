@@ -80,8 +80,10 @@ struct ComparisonSetup {
 };
 
 /// with_all8_rule adds a fourth row: 3-refinement whose non-template hexes always get all 8 nodes marked.
+/// head_domain: the 2-refinement's closure minimises the splits inside the head first (ConformOptions::domain =
+/// the cells in an inside leaf of the uniform tree); false: every split counts the same.
 inline ComparisonSetup refinement_comparison(const SurfaceMesh& surface, double cell_edge, const std::vector<RefineRegion>& regions,
-                                             int threads = 1, bool with_all8_rule = false) {
+                                             int threads = 1, bool with_all8_rule = false, bool head_domain = false) {
     const SurfaceIndex index(surface);
     const Box box = index.surface().points.empty() ? Box{} : [&] { Box b; for (const Point& p : index.surface().points) b.extend(p); return b; }();
     CubeCellOptions co;
@@ -176,6 +178,25 @@ inline ComparisonSetup refinement_comparison(const SurfaceMesh& surface, double 
         out.head_boundary_manifold = validate_mesh(head, vo).boundary_closed_manifold();
     }
     auto in_head = [&](const Point& p) { return std::binary_search(inside_cells.begin(), inside_cells.end(), cell_of(p)); };
+    // the 2-refinement's options: with head_domain, the domain is the cells inside an inside leaf of the uniform
+    // tree (its level-2 ancestor's corner key, on lm's key grid, is an inside leaf's)
+    ConformOptions opt2 = opt;
+    if (head_domain) {
+        std::vector<GridKey> inside_keys;
+        for (Index c = 0; c < lm.num_leaves(); ++c) {
+            Point ctr = Point::Zero();
+            for (Index v : lm.hexes[c]) ctr += lm.points[v];
+            if (index.inside(ctr / 8.0)) inside_keys.push_back(lm.keys[lm.hexes[c][0]]);
+        }
+        std::sort(inside_keys.begin(), inside_keys.end());
+        const int lm_level = lm.max_level;
+        opt2.domain = [inside_keys = std::move(inside_keys), lm_level](const GridKey& corner, int, int max_level) {
+            const std::int64_t h = std::int64_t{1} << (max_level - 2), u = std::int64_t{1} << (lm_level - 2);
+            GridKey k;
+            for (int a = 0; a < 3; ++a) k[a] = (corner[a] >= 0 ? corner[a] / h : -((-corner[a] + h - 1) / h)) * u;
+            return std::binary_search(inside_keys.begin(), inside_keys.end(), k);
+        };
+    }
     auto head_only = [&](ComparisonRow& row, const ConformResult& r, bool restrict) {
         if (restrict) {
             std::vector<std::uint8_t> used(r.mesh.points.size(), 0);
@@ -202,7 +223,7 @@ inline ComparisonSetup refinement_comparison(const SurfaceMesh& surface, double 
     };
     {
         Tree<CubeCell> t = base;
-        const ConformResult r2 = conform_two_refinement(t, std::span<const std::int32_t>(request), opt);
+        const ConformResult r2 = conform_two_refinement(t, std::span<const std::int32_t>(request), opt2);
         add("2-refinement + pillowing (ours)", r2);
         head_only(out.rows.back(), r2, true);
         // propagation inside the head: the split cells of the final tree below the initial level (2) whose
@@ -252,7 +273,7 @@ inline ComparisonSetup refinement_comparison(const SurfaceMesh& surface, double 
         t.split_leaves(std::span<const std::int32_t>(request));
         t.balance();
         const LeafCells cells = detail::tree_leaf_cells(t);
-        const detail::BlockOffsets forced = detail::offsets_by_trial(cells, opt);
+        const detail::BlockOffsets forced = detail::offsets_by_trial(cells, opt2);
         std::vector<std::uint8_t> is_request(lm.num_leaves(), 0), inside_leaf(lm.num_leaves(), 0);
         {
             std::vector<Index> of_handle(lm.num_leaves(), invalid_index);
@@ -271,6 +292,7 @@ inline ComparisonSetup refinement_comparison(const SurfaceMesh& surface, double 
             detail::RefinementClosure C(cells, off, threads, opt.shifted_blocks, opt.region_offsets);
             C.fix_nodes = fix;
             C.lookahead_budget = opt.fix_lookahead_budget;
+            C.domain = detail::domain_flags(cells, opt2);
             C.run();
             std::int64_t head = 0;
             std::vector<GridKey> corners;

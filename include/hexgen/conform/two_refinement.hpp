@@ -30,6 +30,7 @@
 #include <chrono>
 #include <concepts>
 #include <span>
+#include <utility>
 #include <vector>
 
 #include "../quality/scaled_jacobian.hpp"
@@ -166,11 +167,21 @@ inline void optimise_new_nodes(HexMesh& mesh, Index first_new, const Box& domain
 }
 
 
+/// The closure's domain flags of `cells` (RefinementClosure::domain) from ConformOptions::domain (empty without).
+inline std::vector<std::uint8_t> domain_flags(const LeafCells& cells, const ConformOptions& opt) {
+    std::vector<std::uint8_t> f;
+    if (!opt.domain) return f;
+    f.resize(static_cast<std::size_t>(cells.num_leaves()));
+    for (Index c = 0; c < cells.num_leaves(); ++c) f[static_cast<std::size_t>(c)] = opt.domain(cells.corner[c], cells.level[c], cells.max_level) ? 1 : 0;
+    return f;
+}
+
 /// Block offsets chosen by trial (ConformOptions::offset_trial_budget): per level that has both leaves and split
 /// cells, coarse to fine, the closure is run with each of the 8 offsets forced on the level (the levels before
 /// it keep their chosen offsets, the later ones the closure's own choice) and the offset with the fewest splits
 /// in all is kept; the closure's own choice (per region, by the estimate of its block completion) stays on a
-/// tie. Returns the forced offsets (-1 = the closure's choice), all -1 when the trials would exceed the budget.
+/// tie. With ConformOptions::domain the fewest splits inside the domain first, then in all. Returns the forced
+/// offsets (-1 = the closure's choice), all -1 when the trials would exceed the budget.
 inline BlockOffsets offsets_by_trial(const LeafCells& cells, const ConformOptions& opt) {
     const int M = cells.max_level;
     BlockOffsets forced(M + 1, -1);
@@ -186,20 +197,22 @@ inline BlockOffsets offsets_by_trial(const LeafCells& cells, const ConformOption
         if (has_leaves[L]) levels.push_back(L);
     const std::int64_t work = static_cast<std::int64_t>(cells.num_leaves()) * (8 * static_cast<std::int64_t>(levels.size()) + 1);
     if (levels.empty() || work > opt.offset_trial_budget) return forced;
+    const std::vector<std::uint8_t> dom = domain_flags(cells, opt);
     auto total = [&](const BlockOffsets& o) {
         BlockOffsets tmp = o;
         RefinementClosure C(cells, tmp, opt.threads, true, opt.region_offsets);
         C.lookahead_budget = opt.fix_lookahead_budget;
+        C.domain = dom;
         C.run();
-        return C.total_splits();
+        return std::pair<std::int64_t, std::int64_t>(dom.empty() ? 0 : C.domain_splits, C.total_splits());
     };
-    std::int64_t best = total(forced);
+    auto best = total(forced);
     for (int L : levels) {
         int pick = -1;
         for (int o = 0; o < 8; ++o) {
             BlockOffsets t = forced;
             t[L] = static_cast<std::int8_t>(o);
-            const std::int64_t n = total(t);
+            const auto n = total(t);
             if (n < best) {
                 best = n;
                 pick = o;
@@ -495,6 +508,7 @@ struct TwoRefinement {
                 detail::BlockOffsets offsets = it == 0 ? forced : detail::BlockOffsets{};
                 detail::RefinementClosure C(cells, offsets, opt.threads, opt.shifted_blocks, opt.region_offsets);
                 C.lookahead_budget = opt.fix_lookahead_budget;
+                C.domain = detail::domain_flags(cells, opt);
                 C.run();
                 grid = C.block_grid();
                 rep.pairing_splits += C.pairing_splits;

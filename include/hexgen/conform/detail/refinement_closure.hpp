@@ -55,6 +55,8 @@ public:
     static constexpr std::int32_t empty = INT32_MIN;
     static constexpr std::int32_t internal = -1;  ///< the cell is split
     static constexpr std::int32_t new_leaf = -2;  ///< a leaf made by the closure (>= 0: original leaf index)
+    static constexpr std::int32_t new_domain_leaf = -4;  ///< a leaf made by the closure inside the domain
+                                                         ///< (RefinementClosure::domain; only with a domain)
     static constexpr std::int32_t erased = -3;    ///< stored for a cell removed again (reads as empty; the
                                                   ///< maps have no erase: the lookahead's undo writes this)
     using GridCellMap::GridCellMap;
@@ -103,6 +105,13 @@ public:
     enum class State : std::uint8_t { leaf, internal, coarser, outside };
 
     std::int64_t balance_splits = 0, pairing_splits = 0, non_manifold_splits = 0;
+    /// Splits of cells inside the domain (counted only with a domain, see `domain`).
+    std::int64_t domain_splits = 0;
+    /// Optional domain: per input leaf (index of the LeafCells) 1 = inside. Empty (the default): no domain.
+    /// With a domain, the lookahead (and the caller's offset trial) minimise the splits of cells inside it
+    /// first (a cell is inside when the input leaf it lies in is), the splits in all as the tie-break, and a
+    /// bounded trial is stopped at its bound of domain splits. Set before run().
+    std::vector<std::uint8_t> domain;
 
     RefinementClosure(const LeafCells& lc, BlockOffsets& offsets, int threads = 1, bool shifted_blocks = true,
                       bool per_region = true)
@@ -137,6 +146,8 @@ public:
 
     /// Runs the closure to its fixed point.
     void run() {
+        if (!domain.empty() && domain.size() != static_cast<std::size_t>(lc_.num_leaves()))
+            throw Error("conform: the closure's domain flags do not match its leaves");
         // rule (2) on the refined cells of the input: the block-mates of every split cell, in order; mates that
         // are split already or outside the domain are left out (found in parallel): drain() would skip them,
         // since cells only ever become split, so the result is that of requesting all of them
@@ -592,12 +603,15 @@ private:
             if (r < 0) r = new_region(L, cheapest_offset(m, L));
         }
         label(m, L, r);
-        if (old == CellStateMap::new_leaf) deeper_ = true;
+        if (old == CellStateMap::new_leaf || old == CellStateMap::new_domain_leaf) deeper_ = true;
         (why == Reason::balance ? balance_splits : why == Reason::pairing ? pairing_splits : non_manifold_splits) += 1;
+        const bool in_domain = !domain.empty() && (old >= 0 ? domain[static_cast<std::size_t>(old)] != 0 : old == CellStateMap::new_domain_leaf);
+        domain_splits += in_domain;
+        const std::int32_t child = in_domain ? CellStateMap::new_domain_leaf : CellStateMap::new_leaf;
         const std::int64_t h = size(L), c = h / 2;
         for (int j = 0; j < 8; ++j) {
             const GridKey q{m[0] + (j & 1) * c, m[1] + ((j >> 1) & 1) * c, m[2] + ((j >> 2) & 1) * c};
-            const std::int32_t prev = cells_.set(q, L + 1, CellStateMap::new_leaf);
+            const std::int32_t prev = cells_.set(q, L + 1, child);
             if (simulating_) undo_.push_back({q, static_cast<std::int8_t>(L + 1), Undo::cell, prev});
         }
         // rule (1): the level-L cells around must exist (children at L+1 see at most level L)
@@ -806,79 +820,95 @@ private:
         if (best != greedy) ++lookahead_changed_;
         return best;
     }
+    /// A lookahead trial's count: `primary` the splits minimised first (inside the domain with one, else all),
+    /// `total` all splits (the tie-break with a domain).
+    struct Trial {
+        std::int64_t primary = INT64_MAX, total = INT64_MAX;
+        bool operator<(const Trial& o) const { return primary != o.primary ? primary < o.primary : total < o.total; }
+    };
+    /// The estimate's choice is kept without the other trials when it makes no further fix and (with a domain)
+    /// splits no domain cell: otherwise another choice could split fewer cells inside the domain.
+    bool keeps_estimate(std::int64_t fixes, const Trial& t) const { return fixes == 0 && (domain.empty() || t.primary == 0); }
     /// The lookahead's choice among `cand` (cand[0] the estimate's) with every trial run to its fixed point: the
-    /// fewest splits, ties to the earlier candidate; the estimate's choice at once when it makes no further fix.
-    /// The reference for deepening() (bounded_lookahead = false).
+    /// fewest splits (Trial order), ties to the earlier candidate; the estimate's choice at once when
+    /// keeps_estimate(). The reference for deepening() (bounded_lookahead = false).
     unsigned every_trial(const std::vector<unsigned>& cand, const std::array<GridKey, 8>& cell, int L, int r) {
         unsigned best = cand[0];
-        std::int64_t best_splits = INT64_MAX;
+        Trial best_t;
         for (std::size_t i = 0; i < cand.size() && lookahead_work_ < lookahead_budget; ++i) {
             std::int64_t fixes = 0;
-            const std::int64_t n = simulate(cand[i], cell, L, r, fixes);
-            lookahead_work_ += n + 1;
-            if (n < best_splits) {
-                best_splits = n;
+            const Trial t = simulate(cand[i], cell, L, r, fixes);
+            lookahead_work_ += t.total + 1;
+            if (t < best_t) {
+                best_t = t;
                 best = cand[i];
             }
-            if (i == 0 && fixes == 0) break;  // the estimate's choice cascades no further
+            if (i == 0 && keeps_estimate(fixes, t)) break;
         }
         return best;
     }
     /// The same choice as every_trial() (while the budget lasts) by iterative deepening: in rounds with a growing
-    /// bound B (32, 128, 512, ...), every candidate is tried with the trial stopped at B splits. A trial that ends
-    /// below B has its exact count; one stopped at B has at least B. The first round in which some candidate
-    /// ends below B decides: the fewest splits among those (ties to the earlier one), since every other has at
-    /// least B. The estimate's choice is kept at once when its trial ends with no further fix; when its trial is
-    /// stopped before any fix, it is run to its end to know that (a stopped trial's fixes are a prefix of the
-    /// whole run's, so fixes > 0 at the stop means fixes > 0). The fixes of Fig. 6 and of the pipeline cascade
-    /// for thousands of splits by the estimate's choice and end after 8-16 by another (armadillo: 106 k tried
-    /// splits -> ~11 k). Past lookahead_budget: the best exact candidate so far, else the estimate's.
+    /// bound B (32, 128, 512, ...), every candidate is tried with the trial stopped at B splits (of the primary
+    /// count: inside the domain with one). A trial that ends below B has its exact counts; one stopped at B has
+    /// at least B. The first round in which some candidate ends below B decides: the fewest splits among those
+    /// (Trial order, ties to the earlier one), since every other has at least B. The estimate's choice is kept
+    /// at once when keeps_estimate(); when its trial is stopped before any fix, it is run to its end to know
+    /// that (a stopped trial's fixes are a prefix of the whole run's, so fixes > 0 at the stop means fixes > 0).
+    /// The fixes of Fig. 6 and of the pipeline cascade for thousands of splits by the estimate's choice and end
+    /// after 8-16 by another (armadillo: 106 k tried splits -> ~11 k). Past lookahead_budget: the best exact
+    /// candidate so far, else the estimate's.
     unsigned deepening(const std::vector<unsigned>& cand, const std::array<GridKey, 8>& cell, int L, int r) {
-        std::int64_t exact0 = -1;  // the estimate's exact count once run to its end (it is not run again)
+        Trial exact0;  // the estimate's exact counts once run to its end (it is not run again)
+        bool have0 = false;
         for (std::int64_t bound = 32;; bound *= 4) {
             unsigned best = cand[0];
-            std::int64_t best_n = INT64_MAX;
+            Trial best_t;
             for (std::size_t i = 0; i < cand.size(); ++i) {
                 if (lookahead_work_ >= lookahead_budget) return best;
-                std::int64_t fixes = 0, n = 0;
-                if (i == 0 && exact0 >= 0) {
-                    n = exact0;
+                std::int64_t fixes = 0;
+                Trial t;
+                if (i == 0 && have0) {
+                    t = exact0;
                 } else {
-                    n = simulate(cand[i], cell, L, r, fixes, bound);
-                    lookahead_work_ += n + 1;
-                    if (i == 0 && n >= bound && fixes == 0) {  // stopped before any fix: run it to its end
-                        n = simulate(cand[i], cell, L, r, fixes);
-                        lookahead_work_ += n + 1;
-                        exact0 = n;
+                    t = simulate(cand[i], cell, L, r, fixes, bound);
+                    lookahead_work_ += t.total + 1;
+                    if (i == 0 && t.primary >= bound && fixes == 0) {  // stopped before any fix: run it to its end
+                        t = simulate(cand[i], cell, L, r, fixes);
+                        lookahead_work_ += t.total + 1;
+                        exact0 = t;
+                        have0 = true;
                     }
-                    if (i == 0 && fixes == 0) return cand[0];  // the estimate's choice cascades no further
-                    if (i == 0 && n < bound) exact0 = n;
+                    if (i == 0 && keeps_estimate(fixes, t)) return cand[0];
+                    if (i == 0 && t.primary < bound) {
+                        exact0 = t;
+                        have0 = true;
+                    }
                 }
-                if (n < bound && n < best_n) {
-                    best_n = n;
+                if (t.primary < bound && t < best_t) {
+                    best_t = t;
                     best = cand[i];
                 }
             }
-            if (best_n < INT64_MAX) return best;
+            if (best_t.primary < INT64_MAX) return best;
         }
     }
     /// Splits the octants `choice` of the node's cells and runs the node rule to its fixed point, then restores
-    /// the closure as it was; returns the splits it made, `fixes` the further node fixes. With bound < INT64_MAX
-    /// the trial stops as soon as it has made `bound` splits (the return value is then >= bound and counts
-    /// only the splits made up to there).
-    std::int64_t simulate(unsigned choice, const std::array<GridKey, 8>& cell, int L, int r, std::int64_t& fixes,
-                          std::int64_t bound = INT64_MAX) {
+    /// the closure as it was; returns the splits it made (primary and total, see Trial), `fixes` the further
+    /// node fixes. With bound < INT64_MAX the trial stops as soon as its primary count reaches `bound` (the
+    /// primary count is then >= bound and both count only the splits made up to there).
+    Trial simulate(unsigned choice, const std::array<GridKey, 8>& cell, int L, int r, std::int64_t& fixes,
+                   std::int64_t bound = INT64_MAX) {
         std::vector<NodeRef> nodes;
         nodes.swap(nodes_);
         GridCellMap<> queued = std::move(queued_);
         queued_ = GridCellMap<>(lo_, hi_, 16);
-        const std::int64_t counts[3] = {balance_splits, pairing_splits, non_manifold_splits};
+        const std::int64_t counts[4] = {balance_splits, pairing_splits, non_manifold_splits, domain_splits};
         const bool deeper = deeper_;
         const std::vector<int> level_region = level_region_;
         const BlockOffsets offsets = *offsets_;
         const std::size_t regions = rparent_.size();
-        const std::int64_t before = total_splits();
-        sim_stop_ = bound == INT64_MAX ? INT64_MAX : before + bound;
+        const std::int64_t before = total_splits(), before_primary = primary_splits();
+        sim_stop_ = bound == INT64_MAX ? INT64_MAX : before_primary + bound;
         simulating_ = true;
         sim_fixes_ = 0;
         undo_.clear();
@@ -886,7 +916,7 @@ private:
             if ((choice >> o) & 1) stack_.push_back({cell[o], L, Reason::non_manifold, r});
         drain();
         check_nodes();
-        const std::int64_t n = total_splits() - before;
+        const Trial n{primary_splits() - before_primary, total_splits() - before};
         fixes = sim_fixes_;
         for (std::size_t i = undo_.size(); i-- > 0;) {
             const Undo& u = undo_[i];
@@ -903,6 +933,7 @@ private:
         balance_splits = counts[0];
         pairing_splits = counts[1];
         non_manifold_splits = counts[2];
+        domain_splits = counts[3];
         deeper_ = deeper;
         level_region_ = level_region;
         *offsets_ = offsets;
@@ -946,7 +977,9 @@ private:
     std::int64_t lookahead_work_ = 0, lookahead_fixes_ = 0, lookahead_changed_ = 0, sim_fixes_ = 0;
     std::int64_t sim_stop_ = INT64_MAX;  ///< a lookahead trial stops at this many total splits (see simulate())
     /// True inside a bounded lookahead trial that has reached its bound (drain and check_nodes stop).
-    bool past_bound() const { return simulating_ && total_splits() >= sim_stop_; }
+    bool past_bound() const { return simulating_ && primary_splits() >= sim_stop_; }
+    /// The count the lookahead minimises first: the domain splits with a domain, else all splits.
+    std::int64_t primary_splits() const { return domain.empty() ? total_splits() : domain_splits; }
     struct Undo {
         enum What : std::int8_t { cell, region, region_cell };
         GridKey m;
