@@ -334,3 +334,66 @@ TEST_CASE("fix lookahead: the bounded trials (iterative deepening) choose as run
     CHECK(changed > 0);  // the trees exercise choices other than the estimate's
     MESSAGE("lookahead fixes " << fixes << ", " << changed << " of them not the estimate's choice");
 }
+
+namespace {
+/// Split cells of the forest (its internal cells) with their min corner in x < one root (the half-box domain).
+long splits_in_left_half(const GridForest& g) {
+    long n = 0;
+    for (const auto& c : g.cells) n += !c.leaf && c.min[0] < g.size(0);
+    return n;
+}
+}  // namespace
+
+TEST_CASE("domain: the lookahead and the offset trial count the splits inside it first, output valid") {
+    long with_in = 0, without_in = 0, with_all = 0, without_all = 0;
+    for (std::uint32_t seed = 1; seed <= 30; ++seed) {
+        GridForest base = random_forest(seed, 2, 2, 1 + seed % 2, 4, 3, 0.3);
+        base.balance();
+        const long before = splits_in_left_half(base);
+        GridForest g1 = base, g2 = base;
+        ConformOptions with, without;
+        // the left root column: roots are 2^max_level keys wide, and no cell straddles x = one root
+        with.domain = [](const GridKey& corner, int, int max_level) { return corner[0] < (std::int64_t{1} << max_level); };
+        const ConformResult r1 = conform_two_refinement(g1, with);
+        const ConformResult r2 = conform_two_refinement(g2, without);
+        with_in += splits_in_left_half(g1) - before;
+        without_in += splits_in_left_half(g2) - before;
+        with_all += r1.report.propagated_splits();
+        without_all += r2.report.propagated_splits();
+        const auto e = g1.extent();
+        const auto c = hexgen_test::check_box_mesh(r1.mesh, Point::Zero(), Point(e[0], e[1], e[2]));
+        CHECK_MESSAGE(c.ok, "seed " << seed << ": " << c.problem);
+        CHECK(c.min_sj >= 0.2);
+        CHECK(c.volume == doctest::Approx(e[0] * e[1] * e[2]).epsilon(1e-12));
+    }
+    MESSAGE("splits in the domain: with it " << with_in << ", without " << without_in << "; in all " << with_all << " / " << without_all);
+    CHECK(with_in < without_in);  // the option does something, and what it does is fewer splits in the domain
+}
+
+TEST_CASE("domain: an empty domain chooses as the lookahead that runs every trial to its end") {
+    // with no cell inside, every trial has 0 domain splits: the total decides, every trial runs to its end
+    for (std::uint32_t seed = 1; seed <= 12; ++seed) {
+        GridForest g = random_forest(seed, 2, 2, 1 + seed % 2, 4, 3, 0.3);
+        g.balance();
+        const LeafCells cells = detail::tree_leaf_cells(g);
+        detail::BlockOffsets o1, o2;
+        detail::RefinementClosure empty(cells, o1), full(cells, o2);
+        empty.lookahead_budget = full.lookahead_budget = 1000000;
+        empty.domain.assign(static_cast<std::size_t>(cells.num_leaves()), 0);
+        full.bounded_lookahead = false;
+        empty.run();
+        full.run();
+        CHECK(empty.domain_splits == 0);
+        CHECK(empty.total_splits() == full.total_splits());
+        CHECK(empty.original_splits() == full.original_splits());
+        CHECK(empty.lookahead_changed() == full.lookahead_changed());
+        CHECK(o1 == o2);
+    }
+    GridForest g = random_forest(3, 2, 2, 1, 4, 3, 0.3);
+    g.balance();
+    const LeafCells cells = detail::tree_leaf_cells(g);
+    detail::BlockOffsets o;
+    detail::RefinementClosure bad(cells, o);
+    bad.domain.assign(3, 1);
+    CHECK_THROWS_AS(bad.run(), Error);
+}

@@ -65,7 +65,8 @@ struct ConformOptions {
     /// corner key `corner` (the tree's leaf_cells() keys, in cells of level max_level) lies in it. When set, the fix
     /// lookahead and the offset trial minimise the splits of cells inside the domain first (a cell is inside
     /// when the leaf of the tree it lies in is), the splits in all as the tie-break, and the lookahead's trial
-    /// bound applies to the domain splits. Empty (the default): every split counts the same.
+    /// bound applies to the domain splits. Called from several threads (ConformOptions::threads). Empty (the
+    /// default): every split counts the same.
     std::function<bool(const GridKey& corner, int level, int max_level)> domain;
 };
 

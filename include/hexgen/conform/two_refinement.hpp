@@ -172,7 +172,9 @@ inline std::vector<std::uint8_t> domain_flags(const LeafCells& cells, const Conf
     std::vector<std::uint8_t> f;
     if (!opt.domain) return f;
     f.resize(static_cast<std::size_t>(cells.num_leaves()));
-    for (Index c = 0; c < cells.num_leaves(); ++c) f[static_cast<std::size_t>(c)] = opt.domain(cells.corner[c], cells.level[c], cells.max_level) ? 1 : 0;
+    parallel_for(f.size(), opt.threads, [&](std::size_t c) {
+        f[c] = opt.domain(cells.corner[c], cells.level[c], cells.max_level) ? 1 : 0;
+    }, 1024);
     return f;
 }
 
