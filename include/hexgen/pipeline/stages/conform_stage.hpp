@@ -33,9 +33,12 @@ struct ConformStage {
     static const char* name() { return "conform"; }
     static MeshStage completes() { return MeshStage::conform; }
     static bool is_prefix() { return false; }
-    /// The closure's lookahead minimises the splits of the leaves inside the surface first (ConformOptions::domain;
-    /// octree only). Default off (see the measurements below).
-    bool inside_domain = true;
+    /// The closure's lookahead minimises the splits of the leaves inside the surface first (ConformOptions::domain:
+    /// leaves whose centre has winding number >= 1/2; octree only). Default off: measured on bunny, fandisk, joint,
+    /// part, spot, hook (branch conform7, 2026-12-22) the conform output is the same tree and mesh (bunny: 10
+    /// lookahead fixes with a choice, each picks the same with the domain first), so the pipeline's hexes and min SJ
+    /// are unchanged, while the winding numbers of the leaves cost time (hook conform 4.1 -> 7.5 s, joint 1.4 -> 2.2 s).
+    bool inside_domain = false;
     template <class State>
     void run(State& s, StageReport& st) const {
         ConformOptions co;
