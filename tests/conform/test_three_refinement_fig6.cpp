@@ -32,3 +32,20 @@ TEST_CASE("fig6: 2-refinement has fewer elements than 3-refinement on the head (
     MESSAGE("2-ref ratio " << two.ratio << ", 3-ref ratio " << three.ratio << ", 3-ref pillowed ratio " << res.rows[2].ratio
                            << " (valid " << res.rows[2].valid << ")");
 }
+
+TEST_CASE("fig6: the head as the closure's domain propagates no more cells in the head, output valid") {
+    const auto path = hexgen_test::data_file("decimated-max.obj");
+    HEXGEN_REQUIRE_DATA(path);
+    const hexgen::SurfaceMesh s = hexgen::read_surface(path);
+    const auto plain = hexgen::refinement_comparison(s, 12.0, hexgen::max_planck_face_regions(), 2, false, false);
+    const auto head = hexgen::refinement_comparison(s, 12.0, hexgen::max_planck_face_regions(), 2, false, true);
+    const auto& a = plain.rows[0];
+    const auto& b = head.rows[0];
+    CHECK(b.valid);
+    CHECK(b.min_sj >= 0.2);
+    CHECK(b.head_propagated <= a.head_propagated);
+    CHECK(head.breakdown.head_full == b.head_propagated);  // the breakdown's closure is the row's
+    CHECK(head.rows[1].hexes == plain.rows[1].hexes);        // the 3-refinements do not use the domain
+    MESSAGE("cells propagated in the head: " << a.head_propagated << " -> " << b.head_propagated << ", on the box "
+                                              << a.propagated << " -> " << b.propagated);
+}
