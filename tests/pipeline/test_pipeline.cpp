@@ -107,14 +107,18 @@ TEST_CASE("picture: an SVG with one polygon per cut hex and the histogram") {
     o.size = 0.08;
     o.threads = 2;
     const MeshResult r = mesh(s, o);
-    const std::string svg = picture_svg(r.mesh, {.axis = 2});
+    PictureOptions along_z;
+    along_z.axis = 2;
+    const std::string svg = picture_svg(r.mesh, along_z);
     CHECK(svg.rfind("<?xml", 0) == 0);
     CHECK(svg.find("</svg>") != std::string::npos);
     std::size_t polys = 0;
     for (std::size_t p = svg.find("<polygon"); p != std::string::npos; p = svg.find("<polygon", p + 1)) ++polys;
     CHECK(polys > 20);
     const auto path = hexgen_test::tmp_file("section.svg");
-    write_picture(r.mesh, path, {.axis = 0});
+    PictureOptions along_x;
+    along_x.axis = 0;
+    write_picture(r.mesh, path, along_x);
     CHECK(std::filesystem::file_size(path) > 1000);
     CHECK_FALSE(std::filesystem::exists(path.string() + ".tmp"));
 }

@@ -49,6 +49,19 @@
 HEXGEN_NAMESPACE_BEGIN
 
 struct InteriorSmoothStage {
+    /// The settings of both max-min sweeps (interior and boundary): hexes below 0.5, minimum only, the band 0.1
+    /// above the current minimum, 2 steps per visit, at most 40 passes, no time budget.
+    static OptimizeOptions max_min_sweep(bool move_boundary) {
+        OptimizeOptions o;
+        o.threshold = 0.5;
+        o.mean_weight = 0.0;
+        o.focus_band = 0.1;
+        o.steps_per_visit = 2;
+        o.max_passes = 40;
+        o.move_boundary = move_boundary;
+        o.max_seconds = 0;
+        return o;
+    }
     /// Run the stage (default on).
     bool enabled = true;
     /// The max-min sweep: hexes below 0.5 (the smooth models' target), minimum only, the band 0.1 above the
@@ -58,17 +71,7 @@ struct InteriorSmoothStage {
     /// 0.322 (their worst corners are boundary corners of buffer hexes: two of the three edges there are boundary
     /// edges, which stay). With the smoothing's 0.6 the sweep also worked on models already above 0.5 and cost
     /// mean: sphere 0.862 -> 0.847 for a minimum 0.515 -> 0.530 (0.871 after the mean ascent against 0.875).
-    OptimizeOptions max_min = [] {
-        OptimizeOptions o;
-        o.threshold = 0.5;
-        o.mean_weight = 0.0;
-        o.focus_band = 0.1;
-        o.steps_per_visit = 2;
-        o.max_passes = 40;
-        o.move_boundary = false;
-        o.max_seconds = 0;
-        return o;
-    }();
+    OptimizeOptions max_min = max_min_sweep(false);
     /// The mean ascent: the interior vertices of hexes below 0.9, 2 passes of 2 ascent steps, hexes may fall to 0.5
     /// or the mesh minimum (the larger), no hold near the worst hexes or at the boundary. Measured on the final
     /// bunny mesh (94,051 hexes): mean 0.8695 -> 0.8786 (core hexes 0.952 -> 0.964, buffer 0.796 -> 0.799,
@@ -89,17 +92,7 @@ struct InteriorSmoothStage {
     /// The boundary max-min (see the header comment; off: the boundary is never touched here). Default on.
     bool boundary_max_min = true;
     /// Its sweep: the interior sweep's settings with the boundary vertices sliding on the surface.
-    OptimizeOptions boundary = [] {
-        OptimizeOptions o;
-        o.threshold = 0.5;
-        o.mean_weight = 0.0;
-        o.focus_band = 0.1;
-        o.steps_per_visit = 2;
-        o.max_passes = 40;
-        o.move_boundary = true;
-        o.max_seconds = 0;
-        return o;
-    }();
+    OptimizeOptions boundary = max_min_sweep(true);
     /// After the boundary sweep, the mean ascent (the settings of `mean`) with the boundary vertices sliding too,
     /// under the same guards; the step is then also kept when it raises the mesh mean by boundary_mean_gain
     /// without lowering the minimum. Default off: measured on bunny.obj (boundary step before the interior sweep,
