@@ -16,17 +16,6 @@ using namespace hexgen_test;
 namespace {
 QualityStats stats(const HexMesh& m) { return detail::stats_of(m, 1); }
 
-// a 6x6x6 grid whose interior vertices are shaken (no hex inverted)
-HexMesh shaken_grid(unsigned seed, double amount) {
-    HexMesh m = grid_mesh(6, 6, 6);
-    detail::ensure_boundary(m);
-    const detail::SmoothTopology t = detail::build_topology(m);
-    std::mt19937 rng(seed);
-    std::uniform_real_distribution<double> u(-amount, amount);
-    for (Index v = 0; v < m.num_points(); ++v)
-        if (!t.on_boundary[v]) m.points[v] += Vec3(u(rng), u(rng), u(rng));
-    return m;
-}
 std::vector<double> hex_quality(const HexMesh& m) {
     std::vector<double> q;
     detail::all_hex_quality(m, q, 1);
@@ -45,7 +34,7 @@ TEST_CASE("raise_mean: a perfect grid does not move") {
 }
 
 TEST_CASE("raise_mean raises the mean of a shaken grid, keeps its minimum and the floor, never inverts") {
-    HexMesh m = shaken_grid(5, 0.25);
+    HexMesh m = shaken_grid(6, 5, 0.25);
     const std::vector<double> q0 = hex_quality(m);
     const QualityStats s0 = stats(m);
     REQUIRE(s0.inverted == 0);
@@ -74,7 +63,7 @@ TEST_CASE("raise_mean raises the mean of a shaken grid, keeps its minimum and th
 }
 
 TEST_CASE("raise_mean: locked vertices stay, results do not depend on the thread count") {
-    HexMesh a = shaken_grid(11, 0.25), b = a;
+    HexMesh a = shaken_grid(6, 11, 0.25), b = a;
     std::vector<std::uint8_t> locked(a.points.size(), 0);
     for (std::size_t i = 0; i < locked.size(); i += 4) locked[i] = 1;
     const std::vector<Point> before = a.points;
@@ -119,7 +108,7 @@ TEST_CASE("improve_quality: the mean step raises the mean on a sphere, keeps the
 }
 
 TEST_CASE("raise_mean: vertices near hexes below keep_clear_below stay") {
-    HexMesh m = shaken_grid(5, 0.25);
+    HexMesh m = shaken_grid(6, 5, 0.25);
     const std::vector<double> q = hex_quality(m);
     const double worst = *std::min_element(q.begin(), q.end());
     detail::NoSurface none;
@@ -140,14 +129,14 @@ TEST_CASE("raise_mean: vertices near hexes below keep_clear_below stay") {
     CHECK(r.vertices_moved > 0);
     for (Index v : ring) CHECK(m.points[v] == before[v]);
     o.keep_clear_below = 1.1;  // every vertex held
-    HexMesh m2 = shaken_grid(5, 0.25);
+    HexMesh m2 = shaken_grid(6, 5, 0.25);
     const std::vector<Point> before2 = m2.points;
     CHECK(raise_mean(m2, none, o).vertices_moved == 0);
     CHECK(m2.points == before2);
 }
 
 TEST_CASE("raise_mean: hold_boundary_hexes keeps every vertex of a hex with a boundary vertex") {
-    HexMesh m = shaken_grid(5, 0.25);
+    HexMesh m = shaken_grid(6, 5, 0.25);
     const std::vector<Point> before = m.points;
     detail::NoSurface none;
     MeanAscentOptions o;
@@ -167,7 +156,7 @@ TEST_CASE("raise_mean: hold_boundary_hexes keeps every vertex of a hex with a bo
 }
 
 TEST_CASE("InteriorSmoothStage: moves interior vertices next to the boundary too, never a boundary vertex; minimum and floor kept") {
-    HexMesh a = shaken_grid(7, 0.25);
+    HexMesh a = shaken_grid(6, 7, 0.25);
     detail::ensure_boundary(a);
     HexMesh b = a;
     const std::vector<Point> before = a.points;
@@ -201,7 +190,7 @@ TEST_CASE("InteriorSmoothStage: moves interior vertices next to the boundary too
     }
     CHECK(moved_next_to_boundary > 0);
     // locked vertices stay
-    HexMesh c = shaken_grid(7, 0.25);
+    HexMesh c = shaken_grid(6, 7, 0.25);
     std::vector<std::uint8_t> locked(c.points.size(), 1);
     const std::vector<Point> cb = c.points;
     const InteriorSmoothStage::Result rc = stage.apply(c, 1, locked);

@@ -19,17 +19,6 @@ HexMesh sphere_mesh(double h) {
 }
 QualityStats stats(const HexMesh& m) { return detail::stats_of(m, 1); }
 
-// a 5x5x5 grid whose interior vertices are shaken (no hex inverted)
-HexMesh shaken_grid(unsigned seed) {
-    HexMesh m = grid_mesh(5, 5, 5);
-    detail::ensure_boundary(m);
-    const detail::SmoothTopology t = detail::build_topology(m);
-    std::mt19937 rng(seed);
-    std::uniform_real_distribution<double> u(-0.3, 0.3);
-    for (Index v = 0; v < m.num_points(); ++v)
-        if (!t.on_boundary[v]) m.points[v] += Vec3(u(rng), u(rng), u(rng));
-    return m;
-}
 }  // namespace
 
 TEST_CASE("optimize_patches: a perfect grid does not move") {
@@ -42,7 +31,7 @@ TEST_CASE("optimize_patches: a perfect grid does not move") {
 }
 
 TEST_CASE("optimize_patches raises the minimum of a shaken grid and never inverts a hex") {
-    HexMesh m = shaken_grid(3);
+    HexMesh m = shaken_grid(5, 3, 0.3);
     const QualityStats s0 = stats(m);
     REQUIRE(s0.inverted == 0);
     REQUIRE(s0.min < 0.6);
@@ -65,7 +54,7 @@ TEST_CASE("optimize_patches raises the minimum of a shaken grid and never invert
 }
 
 TEST_CASE("optimize_patches: locked vertices stay, results do not depend on the thread count") {
-    HexMesh a = shaken_grid(7), b = a;
+    HexMesh a = shaken_grid(5, 7, 0.3), b = a;
     std::vector<std::uint8_t> locked(a.points.size(), 0);
     for (std::size_t i = 0; i < locked.size(); i += 3) locked[i] = 1;
     const std::vector<Point> before = a.points;
@@ -125,7 +114,7 @@ TEST_CASE("improve_quality: the patch step runs after the max-min sweep and keep
 TEST_CASE("optimize_patches with star: the worst corner's neighbours move too; min raised, thread-independent") {
     // lock every corner of every hex but the star of one interior vertex's neighbours: with the hex's own
     // corners all locked the plain patch has nothing to move, the star patch moves the corner's neighbours
-    HexMesh a = shaken_grid(11);
+    HexMesh a = shaken_grid(5, 11, 0.3);
     const QualityStats s0 = stats(a);
     REQUIRE(s0.inverted == 0);
     detail::NoSurface none;
@@ -148,7 +137,7 @@ TEST_CASE("optimize_patches with star: the worst corner's neighbours move too; m
     CHECK(s1.min >= stats(plain).min - 0.05);  // not worse than the plain patch by more than noise
 
     // the star of a locked corner: all corners of the worst hex locked, only the star can move anything
-    HexMesh c = shaken_grid(11);
+    HexMesh c = shaken_grid(5, 11, 0.3);
     std::vector<double> q;
     detail::all_hex_quality(c, q, 1);
     const Index worst = static_cast<Index>(std::min_element(q.begin(), q.end()) - q.begin());

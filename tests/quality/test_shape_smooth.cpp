@@ -12,20 +12,6 @@
 using namespace hexgen;
 using namespace hexgen_test;
 
-namespace {
-// a 6x6x6 grid whose interior vertices are shaken (no hex inverted)
-HexMesh shaken(unsigned seed, double amount) {
-    HexMesh m = grid_mesh(6, 6, 6);
-    detail::ensure_boundary(m);
-    const detail::SmoothTopology t = detail::build_topology(m);
-    std::mt19937 rng(seed);
-    std::uniform_real_distribution<double> u(-amount, amount);
-    for (Index v = 0; v < m.num_points(); ++v)
-        if (!t.on_boundary[v]) m.points[v] += Vec3(u(rng), u(rng), u(rng));
-    return m;
-}
-}  // namespace
-
 TEST_CASE("hex_shape_energy: 8 for a cube, its gradient zero; infinite when a corner inverts") {
     HexMesh m = grid_mesh(1, 1, 1);
     std::array<Vec3, 8> g;
@@ -53,7 +39,7 @@ TEST_CASE("shape_smooth: a perfect grid does not move") {
 }
 
 TEST_CASE("shape_smooth: a shaken grid gets better shapes, the boundary stays, no hex inverts, any thread count") {
-    HexMesh a = shaken(3, 0.2);
+    HexMesh a = shaken_grid(6, 3, 0.2);
     const QualityStats q0 = detail::stats_of(a, 1);
     REQUIRE(q0.inverted == 0);
     const std::vector<Point> before = a.points;
@@ -77,7 +63,7 @@ TEST_CASE("shape_smooth: a shaken grid gets better shapes, the boundary stays, n
 }
 
 TEST_CASE("shape_smooth: locked vertices stay") {
-    HexMesh m = shaken(5, 0.2);
+    HexMesh m = shaken_grid(6, 5, 0.2);
     std::vector<std::uint8_t> locked(m.points.size(), 0);
     const Index v0 = 3 * 49 + 3 * 7 + 3;  // an interior vertex of the 7x7x7 node grid
     locked[v0] = 1;
@@ -88,7 +74,7 @@ TEST_CASE("shape_smooth: locked vertices stay") {
 
 TEST_CASE("InteriorSmoothStage::apply_shaped never lowers the minimum") {
     for (unsigned seed : {1u, 2u}) {
-        HexMesh m = shaken(seed, 0.2);
+        HexMesh m = shaken_grid(6, seed, 0.2);
         const QualityStats q0 = detail::stats_of(m, 1);
         REQUIRE(q0.inverted == 0);
         InteriorSmoothStage st;

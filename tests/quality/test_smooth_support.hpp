@@ -5,10 +5,12 @@
 //   hexes between the core boundary and the projected quads (the pipeline's hand-over to the quality stage).
 #pragma once
 #include <hexgen/core/hex_mesh.hpp>
+#include <hexgen/quality/detail/smooth_common.hpp>
 #include <hexgen/quality/scaled_jacobian.hpp>
 
 #include <algorithm>
 #include <cmath>
+#include <random>
 #include <unordered_map>
 #include <vector>
 
@@ -122,6 +124,19 @@ inline HexMesh grid_mesh(int nx, int ny, int nz, double h = 1.0, Point lo = Poin
                 m.hexes.push_back({id(i, j, k), id(i + 1, j, k), id(i + 1, j + 1, k), id(i, j + 1, k), id(i, j, k + 1),
                                    id(i + 1, j, k + 1), id(i + 1, j + 1, k + 1), id(i, j + 1, k + 1)});
     hexgen::compute_boundary(m);
+    return m;
+}
+
+/// An n x n x n grid of unit cubes whose interior vertices are moved by up to `amount` per coordinate (seeded;
+/// no hex inverted for amount <= 0.3): the starting mesh of the smoothing tests.
+inline HexMesh shaken_grid(int n, unsigned seed, double amount) {
+    HexMesh m = grid_mesh(n, n, n);
+    hexgen::detail::ensure_boundary(m);
+    const hexgen::detail::SmoothTopology t = hexgen::detail::build_topology(m);
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> u(-amount, amount);
+    for (Index v = 0; v < m.num_points(); ++v)
+        if (!t.on_boundary[v]) m.points[v] += Vec3(u(rng), u(rng), u(rng));
     return m;
 }
 
