@@ -67,7 +67,7 @@ struct ConformOptions {
     /// when the leaf of the tree it lies in is), the splits in all as the tie-break, and the lookahead's trial
     /// bound applies to the domain splits. Called from several threads (ConformOptions::threads). Empty (the
     /// default): every split counts the same.
-    std::function<bool(const GridKey& corner, int level, int max_level)> domain;
+    std::function<bool(const GridKey& corner, int level, int max_level)> domain{};
 };
 
 /// What the stage did.
